@@ -23,12 +23,18 @@ set(BUILD_SHARED_LIBS ON)
 # Only the MPI C API is used: keep the C++ bindings (and their link-time symbols) out.
 add_compile_definitions(OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 
-enable_testing()
+option(RAF_BUILD_TESTING "Build the test programs and register the test suite with CTest" ON)
+option(RAF_BUILD_BENCHMARKS "Build the benchmark programs of Benchmarks/" ON)
+if (RAF_BUILD_TESTING)
+  enable_testing()
+endif ()
 
-# The VTK-free numerical core, used by the VTK module and driven directly by unit tests.
-add_subdirectory(Filters/Core)
-add_subdirectory(Filters/Parallel)
-add_subdirectory(Filters/IO)
+# The VTK-free C++ libraries (Library/): the numerical core (raf_core), the distributed
+# computation over MPI (raf_parallel) and the RAF store (raf_io). The VTK module, the adaptor and
+# unit tests all build on them.
+add_subdirectory(Library/Core)
+add_subdirectory(Library/Parallel)
+add_subdirectory(Library/Store)
 
 # The plugin builds the RAF::Filters VTK module (Filters/vtk.module) and its proxies.
 paraview_plugin_scan(
@@ -44,6 +50,10 @@ paraview_plugin_build(
 # In situ: the adaptor library RAF::insitu (C API), its Catalyst path and the example simulation.
 add_subdirectory(Adaptor)
 
-add_subdirectory(Benchmarks/compositing)
-add_subdirectory(Benchmarks/peers)
-add_subdirectory(Testing)
+if (RAF_BUILD_BENCHMARKS)
+  add_subdirectory(Benchmarks/compositing)
+  add_subdirectory(Benchmarks/peers)
+endif ()
+if (RAF_BUILD_TESTING)
+  add_subdirectory(Testing)
+endif ()

@@ -1,4 +1,4 @@
-# RAF::Filters: thin VTK adapters over the core (Filters/Core).
+# RAF::Filters: thin VTK adapters over the core (Library/Core).
 vtk_module_add_module(RAF::Filters
   CLASSES vtkRayAttenuationFunction vtkRAFImageMerge vtkRAFStoreReader vtkRAFStoreWriter)
 vtk_module_link(RAF::Filters PRIVATE raf_core raf_parallel raf_io)

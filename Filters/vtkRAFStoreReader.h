@@ -20,7 +20,7 @@
  * announces the times of that view's entries as TIME_STEPS, and reads the entry with the
  * largest time not after the requested one (the first entry before every time).
  *
- * The store library (Filters/IO, raf_io) does the reading; every problem it finds (a damaged
+ * The store library (Library/Store, raf_io) does the reading; every problem it finds (a damaged
  * PNG, a NaN in a float payload, an unknown version) becomes one vtkErrorMacro naming the file
  * and the entry, and the request fails.
  */

@@ -15,7 +15,7 @@
  * and `optical_depth` (N components), or `rgb` and `transmittance` in DVR mode. VTK rows run
  * bottom to top (field data `raf_row_order`), so the image is upright in a render view.
  *
- * The mathematics lives in the VTK-free core (Filters/Core); this class adapts VTK data to it
+ * The mathematics lives in the VTK-free core (Library/Core); this class adapts VTK data to it
  * and spreads image rows over threads with vtkSMPTools (the STDThread backend is selected unless
  * VTK_SMP_BACKEND_IN_USE names another one).
  */

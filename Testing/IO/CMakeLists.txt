@@ -1,4 +1,4 @@
-# The RAF store in C++ (Filters/IO, raf_io) and the VTK reader/writer over it:
+# The RAF store in C++ (Library/Store, raf_io) and the VTK reader/writer over it:
 # - rafIoTests (GoogleTest): every encoding round-trips within its bound, writer and reader
 #   refuse bad input with messages naming file and entry, fuzzed stores give errors only.
 # - io.cross_language (pytest, Debian's Python): stores written by Python read by C++ (rafStoreTool

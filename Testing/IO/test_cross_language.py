@@ -1,4 +1,4 @@
-"""The C++ store library (Filters/IO) and the Python package read and write the same stores.
+"""The C++ store library (Library/Store) and the Python package read and write the same stores.
 
 Run by Debian's Python with ``RAF_STORE_TOOL`` naming the ``rafStoreTool`` driver (CTest sets
 it): stores written by :func:`raf.write_store` in every encoding are decoded by the C++ reader

@@ -1,6 +1,6 @@
 // Who sends which rows of the image to whom, stage by stage, to composite interval attenuation
 // functions held by p processes in visibility order. Pure bookkeeping, no communication: the MPI
-// executor (Filters/Parallel) moves the data, and unit tests check the schedule for any p.
+// executor (Library/Parallel) moves the data, and unit tests check the schedule for any p.
 //
 // Processes are named by their *position* in front-to-back order (0 = nearest the camera).
 // Every process starts holding its full-image IAF. A stage partitions the positions into groups
