@@ -1,8 +1,10 @@
 # All tests run through CTest: GoogleTest for C++, pytest for the Python package, and
 # pvpython / pvbatch scripts for the plugin and the generator.
 
+# Real volumes from public collections (never committed): the tests that read them are extra
+# cases, run when this folder exists and skipped with a message naming it when it does not.
 set(RAF_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-  "The shared folder holding test-vectors/ and test-data/")
+  "The shared folder holding test-data/ (real volumes; optional)")
 set(RAF_PYTHON "/usr/bin/python3" CACHE FILEPATH
   "Python with numpy and pytest for the Python tests (Debian's, as pvpython uses)")
 find_program(RAF_PVPYTHON pvpython REQUIRED)
@@ -20,12 +22,12 @@ add_executable(rafCoreTests
   Cxx/rafValidationTests.cxx)
 target_link_libraries(rafCoreTests PRIVATE raf_core GTest::gtest_main VTK::nlohmannjson)
 target_compile_definitions(rafCoreTests PRIVATE
-  RAF_TEST_VECTORS_DIR="${RAF_SHARED_DIR}/test-vectors")
+  RAF_TEST_VECTORS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/test-vectors")
 gtest_discover_tests(rafCoreTests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 # --- Python package (plain Python with numpy; no ParaView)
 add_test(NAME python.package
-  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python")
+  COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python")
 set_tests_properties(python.package PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/Python")
 
@@ -43,7 +45,7 @@ add_test(NAME paraview.filter
   COMMAND "${RAF_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/paraview/run_pytest.py"
           "${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_filter.py")
 add_test(NAME paraview.generate
-  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+  COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_generate.py")
 add_test(NAME demo.main_job
   COMMAND "${PROJECT_SOURCE_DIR}/scripts/run-demo.sh" "${CMAKE_CURRENT_BINARY_DIR}/demo-output")

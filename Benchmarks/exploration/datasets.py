@@ -51,6 +51,9 @@ class Dataset:
     modulation: tuple = ()
     # Bins made transparent in the occluded-feature case (s = 0), if the dataset shows one.
     occluders: tuple = ()
+    # A closed-form field of Python/raf_make_volume.py instead of a file: made on the spot and
+    # scaled to 0..255 (``dims`` must then be a cube), so it needs no test data.
+    analytic: str = None
 
     def factors(self, runs=None):
         """Per-bin opacity factors (N,) from (first, stop, factor) runs (default: modulation)."""
@@ -65,6 +68,12 @@ class Dataset:
 
     def load(self):
         """The volume as float32, shape (Z, Y, X), clamped to ``clamp`` when given."""
+        if self.analytic:
+            sys.path.insert(0, str(ROOT / "Python"))
+            from raf_make_volume import make
+            v = make(self.analytic, self.dims[0]).astype(np.float64)
+            return np.ascontiguousarray(255.0 * (v - v.min()) / (v.max() - v.min()),
+                                        dtype=np.float32)
         if not self.path.is_file():
             raise FileNotFoundError("test data missing: %s (set RAF_SHARED_DIR)" % self.path)
         x, y, z = self.dims
@@ -87,6 +96,15 @@ DATASETS = {
     "neghip": Dataset(
         name="neghip", title="neghip 64^3 (electron probability, simulation)",
         file="exact/neghip_64x64x64_uint8.raw", dims=(64, 64, 64), dtype="uint8",
+        colors=[(0, 0.23, 0.30, 0.75), (60, 0.30, 0.60, 0.95), (120, 0.95, 0.95, 0.85),
+                (190, 0.95, 0.50, 0.25), (255, 0.70, 0.02, 0.15)],
+        opacity=[(0, 0.0), (30, 0.0), (60, 0.02), (120, 0.05), (180, 0.25), (255, 0.6)],
+        recolor="Black-Body Radiation", view={"azimuth": 30, "elevation": 25, "zoom": 1.7},
+        single_bins=(6, 14, 24), modulation=((0, 12, 0.3), (20, 32, 2.0))),
+    # Marschner-Lobb with neghip's transfer functions: the cross-check on a clean clone.
+    "marschner_lobb": Dataset(
+        name="marschner_lobb", title="Marschner-Lobb 64^3 (closed-form test signal)",
+        file="", analytic="marschner-lobb", dims=(64, 64, 64), dtype="float32",
         colors=[(0, 0.23, 0.30, 0.75), (60, 0.30, 0.60, 0.95), (120, 0.95, 0.95, 0.85),
                 (190, 0.95, 0.50, 0.25), (255, 0.70, 0.02, 0.15)],
         opacity=[(0, 0.0), (30, 0.0), (60, 0.02), (120, 0.05), (180, 0.25), (255, 0.6)],

@@ -1,4 +1,4 @@
-// The core against ../shared/test-vectors: cases computed by an independent numpy
+// The core against Testing/data/test-vectors: cases computed by an independent numpy
 // implementation of the conventions page (float64, stored as float32).
 #include "rafTestHelpers.h"
 
@@ -11,7 +11,7 @@
 #include <fstream>
 
 #ifndef RAF_TEST_VECTORS_DIR
-#error "RAF_TEST_VECTORS_DIR must name ../shared/test-vectors"
+#error "RAF_TEST_VECTORS_DIR must name Testing/data/test-vectors"
 #endif
 
 namespace
@@ -100,6 +100,6 @@ TEST_P(TestVectors, MatchesIndependentImplementation)
   EXPECT_LT(maxTau, 1e-5) << "Tau (relative)";
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, TestVectors,
+INSTANTIATE_TEST_SUITE_P(Copied, TestVectors,
   ::testing::Values("persp_8bins", "parallel_5bins_narrow_range", "persp_inside_16bins_channels"));
 }

@@ -6,7 +6,7 @@ find_program(RAF_XVFB_RUN xvfb-run REQUIRED)
 
 foreach (name IN ITEMS truth recolor crosscheck)
   add_test(NAME explore.${name}
-    COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+    COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider
             "${CMAKE_CURRENT_SOURCE_DIR}/test_explore_${name}.py")
   set_tests_properties(explore.${name} PROPERTIES
     ENVIRONMENT "${RAF_TEST_ENV};RAF_PVPYTHON=${RAF_PVPYTHON};RAF_PYTHON=${RAF_PYTHON};RAF_XVFB_RUN=${RAF_XVFB_RUN}"

@@ -13,11 +13,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "Python"))
+sys.path.insert(0, str(ROOT / "Testing"))
+from volumes import volume  # noqa: E402,F401  (analytic volumes, and the real ones or a skip)
 
-SHARED = Path(os.environ.get("RAF_SHARED_DIR", ROOT.parent / "shared"))
-DATA = SHARED / "test-data" / "exact"
-NUCLEON = (DATA / "nucleon_41x41x41_uint8.raw", ["--dims", "41", "41", "41", "--dtype", "uint8"])
-NEGHIP = (DATA / "neghip_64x64x64_uint8.raw", ["--dims", "64", "64", "64", "--dtype", "uint8"])
+#: Pairs of volumes the exploration tests run on: the analytic pair always, the real pair
+#: (nucleon 41^3, neghip 64^3 from ../shared/test-data) as extra cases when it is there.
+VOLUME_SETS = {"analytic": ("blobs41", "marschner_lobb64"), "real": ("nucleon", "neghip")}
 GENERATE = ROOT / "Python" / "raf_generate.py"
 RECOLOR = ROOT / "Python" / "raf_recolor.py"
 PVBATCH = os.environ.get("RAF_PVBATCH", "pvbatch")
@@ -26,7 +27,7 @@ PYTHON = os.environ.get("RAF_PYTHON", sys.executable)
 XVFB_RUN = os.environ.get("RAF_XVFB_RUN", "xvfb-run")
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "Python"))
 
-#: Colours and opacity of the tests (nucleon and neghip values are 0..255).
+#: Colours and opacity of the tests (every test volume's values are 0..255).
 TF = [{"Name": "explore test", "ColorSpace": "RGB",
        "RGBPoints": [0, 0.0, 0.0, 1.0, 128, 0.0, 1.0, 0.0, 255, 1.0, 0.0, 0.0],
        "Points": [0, 0.0, 0.5, 0.0, 60, 0.05, 0.5, 0.0, 255, 0.6, 0.5, 0.0]}]
@@ -59,8 +60,6 @@ def write_json(path, doc):
 def generate(volume, out, *args):
     """``pvbatch raf_generate.py VOLUME ... -o OUT``; returns OUT."""
     path, raw = volume
-    if not path.exists():
-        raise AssertionError("test data missing: %s (set RAF_SHARED_DIR)" % path)
     run([PVBATCH, GENERATE, path, *raw, *args, "-o", out])
     return out
 

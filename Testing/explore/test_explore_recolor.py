@@ -14,14 +14,17 @@ import numpy as np
 import pytest
 
 import raf
-from explore_helpers import NUCLEON, PVPYTHON, RECOLOR, TF, generate, run, write_json, xvfb
+from explore_helpers import PVPYTHON, RECOLOR, TF, generate, run, volume, write_json, xvfb
 
 
-@pytest.fixture(scope="module")
-def store(tmp_path_factory):
+@pytest.fixture(scope="module", params=["blobs41", "nucleon"])
+def store(request, tmp_path_factory):
+    """A store of the analytic blobs (always) or of the real nucleon volume (an extra case,
+    skipped when ../shared/test-data is not there)."""
+    source = volume(request.param)
     d = tmp_path_factory.mktemp("recolor")
     tf = write_json(d / "tf.json", TF)
-    return generate(NUCLEON, d / "n.raf", "--bins", "16", "--size", "96", "80", "--azimuth", "30",
+    return generate(source, d / "n.raf", "--bins", "16", "--size", "96", "80", "--azimuth", "30",
                     "--opacity", tf, "--channels", "depth,tau")
 
 

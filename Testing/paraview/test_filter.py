@@ -23,8 +23,7 @@ from vtkmodules.vtkRenderingCore import vtkCamera, vtkRenderer
 import raf
 from raf import pvsupport
 
-SHARED = Path(os.environ.get("RAF_SHARED_DIR", Path(__file__).resolve().parents[3] / "shared"))
-VECTORS = SHARED / "test-vectors"
+VECTORS = Path(__file__).resolve().parents[1] / "data" / "test-vectors"  # copied into the project
 CASES = ["persp_8bins", "parallel_5bins_narrow_range", "persp_inside_16bins_channels"]
 
 # As a user does it: LoadPlugin(path, ns=globals()) defines the filter's function here.

@@ -1,6 +1,7 @@
 """The offline path end to end, as a user runs it: ``pvbatch Python/raf_generate.py`` (one and two
-MPI processes), then ``python -m raf info / recolor / compare`` on the store, on a real volume
-from ../shared/test-data; and every bad input refused with a message, exit status 2 and no
+MPI processes), then ``python -m raf info / recolor / compare`` on the store, on an analytic
+volume the test makes (blobs, 41^3 uint8; the real nucleon volume of ../shared/test-data is an
+extra case, skipped when that folder is not there); and every bad input refused with a message, exit status 2 and no
 output. Runs in /usr/bin/python3 (pytest), starting pvbatch and mpiexec as subprocesses.
 """
 
@@ -17,10 +18,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "Python"))
+sys.path.insert(0, str(ROOT / "Testing"))
 import raf  # noqa: E402
+import volumes  # noqa: E402
 
-SHARED = Path(os.environ.get("RAF_SHARED_DIR", ROOT.parent / "shared"))
-NUCLEON = SHARED / "test-data" / "exact" / "nucleon_41x41x41_uint8.raw"
+#: The volume of most tests: analytic blobs, 41^3 uint8 over 0..255 (made by the test).
+VOLUME, RAW = volumes.analytic("blobs41")
 GENERATE = ROOT / "Python" / "raf_generate.py"
 PVBATCH = os.environ.get("RAF_PVBATCH", "pvbatch")
 MPIEXEC = os.environ.get("RAF_MPIEXEC", "mpiexec")
@@ -31,7 +34,6 @@ ENV = dict(os.environ, PYTHONPATH=str(ROOT / "Python"), OMPI_ALLOW_RUN_AS_ROOT="
 TF = [{"Name": "test", "ColorSpace": "RGB",
        "RGBPoints": [0, 0.0, 0.0, 1.0, 128, 0.0, 1.0, 0.0, 255, 1.0, 0.0, 0.0],
        "Points": [0, 0.0, 0.5, 0.0, 60, 0.05, 0.5, 0.0, 255, 0.6, 0.5, 0.0]}]
-RAW = ["--dims", "41", "41", "41", "--dtype", "uint8"]
 
 
 def run(args, mpi=0, check=True):
@@ -57,25 +59,24 @@ def tf(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def nucleon_store(tmp_path_factory, tf):
-    if not NUCLEON.exists():
-        pytest.fail("test data missing: %s (set RAF_SHARED_DIR)" % NUCLEON)
-    out = tmp_path_factory.mktemp("gen") / "nucleon.raf"
-    p = run([NUCLEON, *RAW, "--bins", 16, "--size", 96, 80, "--azimuth", 30, "--elevation", 20,
+def volume_store(tmp_path_factory, tf):
+    out = tmp_path_factory.mktemp("gen") / "blobs.raf"
+    p = run([VOLUME, *RAW, "--bins", 16, "--size", 96, 80, "--azimuth", 30, "--elevation", 20,
              "--opacity", tf, "--channels", "depth,tau", "--ground-truth", tf,
              "--ground-truth-per-bin", "-o", out])
     assert "samples/s/thread" in p.stdout
     return out
 
 
-def test_store_contents(nucleon_store):
-    s = raf.open(nucleon_store)
+def test_store_contents(volume_store):
+    s = raf.open(volume_store)
     e = s.entry(time_step=0, view=0)
     assert e.attenuation.shape == (80, 96, 16)
     assert e.depth_moment.shape == (80, 96, 16) and e.optical_depth.shape == (80, 96, 16)
     assert np.abs(e.attenuation.sum(-1) + e.transmittance - 1).max() < 1e-5
     m = e.meta
-    assert m["range"] == [0.0, 249.0]  # nucleon's finite range
+    values = np.fromfile(VOLUME, np.uint8)
+    assert m["range"] == [float(values.min()), float(values.max())]  # the volume's finite range
     assert m["array"] == "values" and m["range_mode"] == "auto"
     assert m["sample_distance"] == 0.5 and m["unit_distance"] == 1.0
     assert m["timings"]["samples"] > 0 and m["timings"]["threads"] >= 1
@@ -84,15 +85,27 @@ def test_store_contents(nucleon_store):
     assert e.transmittance[40, 48] < 0.9 and e.transmittance[0, 0] == 1.0
 
 
-def test_info_recolor_compare_round_trip(nucleon_store, tf, tmp_path):
-    p = raf_cli("info", nucleon_store)
+def test_real_volume_store(tf, tmp_path):
+    """Extra case on a real volume (nucleon 41^3 from ../shared/test-data; skipped when it is
+    not there): the store holds the volume's own finite range and a complete RAF."""
+    path, raw = volumes.real("nucleon")
+    out = tmp_path / "nucleon.raf"
+    run([path, *raw, "--bins", 16, "--size", 48, 40, "--opacity", tf, "-o", out])
+    e = raf.open(out).single()
+    assert e.meta["range"] == [0.0, 249.0]  # nucleon's finite range
+    assert np.abs(e.attenuation.sum(-1) + e.transmittance - 1).max() < 1e-5
+    assert e.transmittance.min() < 0.9
+
+
+def test_info_recolor_compare_round_trip(volume_store, tf, tmp_path):
+    p = raf_cli("info", volume_store)
     assert p.returncode == 0, p.stderr
     info = json.loads(p.stdout)
     assert "16" in json.dumps(info)
     out = tmp_path / "recolor.png"
-    p = raf_cli("recolor", nucleon_store, "--tf", tf, "-o", out)
+    p = raf_cli("recolor", volume_store, "--tf", tf, "-o", out)
     assert p.returncode == 0, p.stderr
-    gt = nucleon_store / "t000000_v000" / "ground_truth.png"
+    gt = volume_store / "t000000_v000" / "ground_truth.png"
     heat = tmp_path / "heat.png"
     p = raf_cli("compare", out, gt, "--heatmap", heat, "--json")
     assert p.returncode == 0, p.stderr
@@ -101,16 +114,16 @@ def test_info_recolor_compare_round_trip(nucleon_store, tf, tmp_path):
     assert figures["max_abs"] <= 1
     assert heat.exists()
     # The reconstruction in numpy equals the stored DVR (float) closely.
-    e = raf.open(nucleon_store)
+    e = raf.open(volume_store)
     img = raf.reconstruct(e, str(tf))  # black background: I = sum_k C(k) F(k)
     assert np.abs(img - e.ground_truth.rgb).max() < 1e-4
 
 
-def test_two_mpi_processes_give_the_serial_result(nucleon_store, tf, tmp_path):
+def test_two_mpi_processes_give_the_serial_result(volume_store, tf, tmp_path):
     out = tmp_path / "mpi.raf"
-    run([NUCLEON, *RAW, "--bins", 16, "--size", 96, 80, "--azimuth", 30, "--elevation", 20,
+    run([VOLUME, *RAW, "--bins", 16, "--size", 96, 80, "--azimuth", 30, "--elevation", 20,
          "--opacity", tf, "--channels", "depth,tau", "-o", out], mpi=2)
-    a = raf.open(nucleon_store)
+    a = raf.open(volume_store)
     b = raf.open(out)
     assert np.abs(a.attenuation - b.attenuation).max() < 1e-6
     assert np.abs(a.transmittance - b.transmittance).max() < 1e-6
@@ -125,7 +138,7 @@ def test_views_camera_file_and_custom_range(tf, tmp_path):
     cf = tmp_path / "cams.json"
     cf.write_text(json.dumps(cams))
     out = tmp_path / "views.raf"
-    run([NUCLEON, *RAW, "--bins", 4, "--size", 32, 24, "--camera", cf, "--range", 10, 200,
+    run([VOLUME, *RAW, "--bins", 4, "--size", 32, 24, "--camera", cf, "--range", 10, 200,
          "--opacity", tf, "-o", out])
     s = raf.open(out)
     assert [(e.time_step, e.view) for e in s.entries] == [(0, 0), (0, 1)]
@@ -135,7 +148,7 @@ def test_views_camera_file_and_custom_range(tf, tmp_path):
     assert e1.meta["range"] == [10, 200] and e1.meta["range_mode"] == "custom"
     # --views N around the default view, then --append one more step to the store.
     out2 = tmp_path / "around.raf"
-    run([NUCLEON, *RAW, "--bins", 4, "--size", 16, 16, "--views", 3, "-o", out2])
+    run([VOLUME, *RAW, "--bins", 4, "--size", 16, 16, "--views", 3, "-o", out2])
     s2 = raf.open(out2)
     assert len(s2.entries) == 3
     pos = [np.array(e.meta["camera"]["position"]) - 20 for e in s2.entries]
@@ -187,7 +200,7 @@ def test_bad_options_fail_cleanly(tmp_path, extra, fragment):
     subst = {"MALFORMED": str(bad_tf), "SAMEPOINT": str(same), "PARALLELUP": str(par)}
     extra = [subst.get(x, x) for x in extra]
     out = tmp_path / "out.raf"
-    p = run([NUCLEON, *RAW, *extra, "-o", out], check=False)
+    p = run([VOLUME, *RAW, *extra, "-o", out], check=False)
     assert p.returncode == 2, (p.stdout, p.stderr)
     assert fragment in p.stderr, p.stderr
     assert not out.exists()
@@ -196,11 +209,11 @@ def test_bad_options_fail_cleanly(tmp_path, extra, fragment):
 
 def test_bad_inputs_and_outputs(tmp_path):
     out = tmp_path / "o.raf"
-    p = run([NUCLEON, "--dims", "40", "41", "41", "--dtype", "uint8", "-o", out], check=False)
+    p = run([VOLUME, "--dims", "40", "41", "41", "--dtype", "uint8", "-o", out], check=False)
     assert p.returncode == 2 and "68921 bytes" in p.stderr and "need 67240" in p.stderr
     p = run([tmp_path / "missing.vti", "-o", out], check=False)
     assert p.returncode == 2 and "does not exist" in p.stderr
-    p = run([NUCLEON, *RAW, "-o", tmp_path / "no" / "such" / "dir.raf"], check=False)
+    p = run([VOLUME, *RAW, "-o", tmp_path / "no" / "such" / "dir.raf"], check=False)
     assert p.returncode == 2 and "does not exist" in p.stderr
     ro = tmp_path / "ro"
     ro.mkdir()
@@ -211,13 +224,13 @@ def test_bad_inputs_and_outputs(tmp_path):
             (tmp_path / "afile").write_text("")
         else:
             target = ro / "x.raf"
-        p = run([NUCLEON, *RAW, "-o", target], check=False)
+        p = run([VOLUME, *RAW, "-o", target], check=False)
         assert p.returncode == 2 and str(target.parent) in p.stderr
     finally:
         ro.chmod(0o700)
     # An existing output is never replaced without --overwrite.
     out.mkdir()
-    p = run([NUCLEON, *RAW, "-o", out], check=False)
+    p = run([VOLUME, *RAW, "-o", out], check=False)
     assert p.returncode == 2 and "exists" in p.stderr
     assert not list(out.iterdir())
 
@@ -246,7 +259,7 @@ def test_cell_data_is_refused_or_converted(tmp_path):
 
 def test_interrupted_run_leaves_no_store(tmp_path):
     out = tmp_path / "big.raf"
-    cmd = [PVBATCH, str(GENERATE), str(NUCLEON), *RAW, "--size", "512", "512", "--bins", "16",
+    cmd = [PVBATCH, str(GENERATE), str(VOLUME), *RAW, "--size", "512", "512", "--bins", "16",
            "--views", "40", "-o", str(out)]
     proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     # Kill it once the first entry is written (the partial store exists, the store does not).
@@ -268,7 +281,7 @@ def test_interrupted_run_leaves_no_store(tmp_path):
 
 @pytest.fixture(scope="module")
 def pvti(tmp_path_factory):
-    """A 4-piece .pvti of the nucleon volume (float32), written serially."""
+    """A 4-piece .pvti of the test volume (float32), written serially."""
     d = tmp_path_factory.mktemp("pvti")
     script = d / "write.py"
     script.write_text(
@@ -281,10 +294,10 @@ def pvti(tmp_path_factory):
         "a = numpy_to_vtk(v); a.SetName('density'); img.GetPointData().SetScalars(a)\n"
         "w = vtkXMLPImageDataWriter(); w.SetFileName(%r); w.SetInputData(img)\n"
         "w.SetNumberOfPieces(4); w.SetStartPiece(0); w.SetEndPiece(3); w.Write()\n"
-        % (str(NUCLEON), str(d / "nucleon.pvti")))
+        % (str(VOLUME), str(d / "volume.pvti")))
     p = subprocess.run([PVBATCH, str(script)], env=ENV, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    return d / "nucleon.pvti"
+    return d / "volume.pvti"
 
 
 PARALLEL = [
@@ -305,7 +318,7 @@ def test_parallel_pvbatch_equals_serial(tmp_path, pvti, tf, name, kind, np_, ext
     if kind == "pvti":
         args = [pvti, "--opacity", tf]
     elif kind == "raw":
-        args = [NUCLEON, *RAW, "--opacity", tf]
+        args = [VOLUME, *RAW, "--opacity", tf]
     elif kind == "cube":
         args = ["source:Wavelet:WholeExtent=[-8,8,-8,8,-8,8]"]
     else:
@@ -326,7 +339,7 @@ def test_parallel_pvbatch_equals_serial(tmp_path, pvti, tf, name, kind, np_, ext
 def test_bad_option_under_mpi_ends_the_job(tmp_path):
     # The whole job ends with the message on rank 0 and nothing written (a failure inside the
     # filter on one rank is tested in C++: rafMpiTests, DistributedErrors).
-    p = run([NUCLEON, *RAW, "--range", "1", "2", "--bins", "300", "-o", tmp_path / "x.raf"],
+    p = run([VOLUME, *RAW, "--range", "1", "2", "--bins", "300", "-o", tmp_path / "x.raf"],
             mpi=3, check=False)
     assert p.returncode != 0
     assert "outside 1..256" in p.stderr
@@ -335,13 +348,13 @@ def test_bad_option_under_mpi_ends_the_job(tmp_path):
 
 def test_encoding_option(tmp_path):
     out = tmp_path / "png8.raf"
-    run([NUCLEON, *RAW, "--bins", 8, "--size", 40, 30, "--encoding", "png8", "-o", out])
+    run([VOLUME, *RAW, "--bins", 8, "--size", 40, 30, "--encoding", "png8", "-o", out])
     ref = tmp_path / "f32.raf"
-    run([NUCLEON, *RAW, "--bins", 8, "--size", 40, 30, "-o", ref])
+    run([VOLUME, *RAW, "--bins", 8, "--size", 40, 30, "-o", ref])
     a, b = raf.open(ref), raf.open(out)
     assert b.encoding == "png8"
     # png8: within half a quantum of each bin's scale (docs/format.md)
     assert np.abs(a.attenuation - b.attenuation).max() <= a.attenuation.max() / 255
-    p = run([NUCLEON, *RAW, "--encoding", "kde", "--encoding-param", "bogus=1", "-o",
+    p = run([VOLUME, *RAW, "--encoding", "kde", "--encoding-param", "bogus=1", "-o",
              tmp_path / "bad.raf"], check=False)
     assert p.returncode == 2 and "bogus" in p.stderr and not (tmp_path / "bad.raf").exists()

@@ -1,7 +1,8 @@
 """Real RAFs: the shared test vectors (an independent numpy implementation of the contract)
 go through the writer and the reader unchanged, and reconstruct consistently.
 
-Skipped when the shared folder is not there (e.g. an installed package tested on its own).
+The vectors are part of the project (Testing/data/test-vectors); the tests fail, not skip, when
+they are missing.
 Also checks, when ``pvpython`` is installed, that the package imports and works inside it.
 """
 
@@ -17,8 +18,9 @@ import pytest
 import raf
 from conftest import PYTHON_DIR
 
-VECTORS = Path(os.environ.get("RAF_SHARED_DIR", PYTHON_DIR.parents[1] / "shared")) / "test-vectors"
-CASES = sorted(p.stem for p in VECTORS.glob("*.json")) if VECTORS.is_dir() else []
+#: The test vectors, copied into the project (Testing/data/test-vectors, see its README).
+VECTORS = PYTHON_DIR.parent / "Testing" / "data" / "test-vectors"
+CASES = sorted(p.stem for p in VECTORS.glob("*.json"))
 
 
 def _load(case):
@@ -28,7 +30,10 @@ def _load(case):
     return doc, arrays
 
 
-@pytest.mark.skipif(not CASES, reason="shared test vectors not found")
+def test_the_three_vectors_are_there():
+    assert CASES == ["parallel_5bins_narrow_range", "persp_8bins", "persp_inside_16bins_channels"]
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_vector_round_trip(tmp_path, case):
     doc, a = _load(case)

@@ -17,8 +17,11 @@ from pathlib import Path
 
 from ..errors import RafError
 
-#: The built viewer in a source checkout: Python/raf/commands/serve.py -> Web/dist.
-DEFAULT_WEB_ROOT = Path(__file__).resolve().parents[3] / "Web" / "dist"
+#: The built viewer: inside an installed package (``pip install`` copies Web/dist to raf/web,
+#: see Python/setup.py), else Web/dist of the source checkout this file is in.
+_INSTALLED_WEB_ROOT = Path(__file__).resolve().parents[1] / "web"
+DEFAULT_WEB_ROOT = (_INSTALLED_WEB_ROOT if (_INSTALLED_WEB_ROOT / "index.html").is_file()
+                    else Path(__file__).resolve().parents[3] / "Web" / "dist")
 STORE_PREFIX = "/store/"
 
 _TYPES = {".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
