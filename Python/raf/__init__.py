@@ -29,7 +29,7 @@ from .store import Entry, GroundTruth, Store, open  # noqa: A004 - raf.open is t
 from .tf import (TransferFunction, bin_centers, bin_edges, color_function, colormap,
                  colormap_names, load_transfer_function, opacity_function, sample_colors)
 from .version import __version__
-from .writer import (EntryData, StoreWriter, append_entry, encode, entry_data, write_entry,
+from .writer import (EntryData, StoreWriter, append_entry, encode, entry_data,
                      write_store)
 from .encodings import ENCODINGS
 from .accuracy import ground_truth_error
@@ -39,7 +39,7 @@ from .modulation import METHODS, method_names, opacity_scale_from_opacity
 __all__ = [
     "RafError", "FORMAT_VERSION", "__version__",
     "Store", "Entry", "GroundTruth",
-    "EntryData", "StoreWriter", "write_store", "append_entry", "write_entry", "entry_data",
+    "EntryData", "StoreWriter", "write_store", "append_entry", "entry_data",
     "encode", "ENCODINGS",
     "reconstruct", "composite",
     "TransferFunction", "load_transfer_function", "colormap", "colormap_names",

@@ -15,6 +15,7 @@ import pkgutil
 import sys
 
 from . import store as _store
+from . import argtypes
 from .compare import difference, error_figures, heatmap
 from .errors import RafError
 from .image import to_uint8
@@ -37,12 +38,8 @@ def _info(args):
     print(json.dumps(doc, indent=2))
 
 
-def _select(r, time_step, view):
-    return _store.select_entry(r, time_step, view)
-
-
 def _recolor(args):
-    entry = _select(_store.open(args.store), args.time_step, args.view)
+    entry = _store.select_entry(_store.open(args.store), args.time_step, args.view)
     colors = args.tf if args.tf is not None else args.colormap
     scale = args.opacity if args.opacity is not None else args.opacity_scale
     image = reconstruct(entry, colors, background=args.background, opacity_scale=scale,
@@ -65,47 +62,6 @@ def _compare(args):
         print("mean_abs %.6f" % figures["mean_abs"])
         print("max_abs  %d" % figures["max_abs"])
         print("psnr     %s" % ("inf" if math.isinf(psnr) else "%.4f dB" % psnr))
-
-
-def _factors(text):
-    """One factor or a comma list, each a finite number >= 0."""
-    try:
-        values = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError("factors must be numbers, got %r" % text) from None
-    if not all(math.isfinite(v) and v >= 0 for v in values):
-        raise argparse.ArgumentTypeError("factors must be finite and >= 0, got %r" % text)
-    return values[0] if len(values) == 1 else values
-
-
-def _positive(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not a number" % text) from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError("%r must be a finite number > 0" % text)
-    return value
-
-
-def _unit(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not a number" % text) from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError("%r must lie in [0, 1]" % text)
-    return value
-
-
-def _nonnegative_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not an integer" % text) from None
-    if value < 0:
-        raise argparse.ArgumentTypeError("%r must be >= 0" % text)
-    return value
 
 
 def parser():
@@ -133,14 +89,14 @@ def parser():
     colors.add_argument("--colormap", metavar="NAME",
                         help="named colour map, rescaled to the store's range; one of: %s"
                              % ", ".join(colormap_names()))
-    rec.add_argument("--background", nargs=3, type=_unit, metavar=("R", "G", "B"),
+    rec.add_argument("--background", nargs=3, type=argtypes.unit, metavar=("R", "G", "B"),
                      default=(0.0, 0.0, 0.0), help="background colour in [0, 1] (default: black)")
-    rec.add_argument("--time-step", type=_nonnegative_int, metavar="T",
+    rec.add_argument("--time-step", type=argtypes.nonnegative_int, metavar="T",
                      help="time step of the entry (needed when the store has several)")
-    rec.add_argument("--view", type=_nonnegative_int, metavar="V",
+    rec.add_argument("--view", type=argtypes.nonnegative_int, metavar="V",
                      help="view of the entry (needed when the store has several)")
     scale = rec.add_mutually_exclusive_group()
-    scale.add_argument("--opacity-scale", type=_factors, metavar="S|S0,S1,...",
+    scale.add_argument("--opacity-scale", type=argtypes.factors, metavar="S|S0,S1,...",
                        help="opacity modulation: one factor for all bins or one per bin "
                             "(contract section 9)")
     scale.add_argument("--opacity", metavar="TF.json",
@@ -158,7 +114,7 @@ def parser():
     cmp_.add_argument("b", metavar="B.png")
     cmp_.add_argument("--heatmap", metavar="H.png",
                       help="also write a heat map of the per-pixel maximum channel difference")
-    cmp_.add_argument("--heatmap-max", type=_positive, metavar="V",
+    cmp_.add_argument("--heatmap-max", type=argtypes.positive, metavar="V",
                       help="difference shown brightest in the heat map (default: the largest)")
     cmp_.add_argument("--json", action="store_true", help="print the figures as JSON")
     cmp_.set_defaults(run=_compare)

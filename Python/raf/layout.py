@@ -7,6 +7,7 @@ store the writer accepts is one the reader accepts.
 
 import math
 import numbers
+from pathlib import Path
 
 from .errors import RafError
 
@@ -211,3 +212,14 @@ def check_component(value, where):
     if value != "magnitude" and not (is_int(value) and value >= 0):
         raise RafError("%s: 'component' must be an integer >= 0 or \"magnitude\", got %r"
                        % (where, value))
+
+
+def plain_relative(value, key, where):
+    """A path inside the directory: relative and without ``..``, so a store cannot point outside."""
+    if not isinstance(value, str) or not value:
+        raise RafError("%s: %r must be a non-empty string, got %r" % (where, key, value))
+    parts = Path(value).parts
+    if Path(value).is_absolute() or ".." in parts or "\\" in value:
+        raise RafError("%s: %r must be a relative path inside the directory, got %r"
+                       % (where, key, value))
+    return value

@@ -49,20 +49,6 @@ def open(path):  # noqa: A001 - the package's public name, used as ``raf.open``
     raise RafError("%s: no such file or directory" % p)
 
 
-def plain_relative(value, key, where):
-    """A path inside the directory: relative and without ``..``, so a store cannot point outside."""
-    if not isinstance(value, str) or not value:
-        raise RafError("%s: %r must be a non-empty string, got %r" % (where, key, value))
-    parts = Path(value).parts
-    if Path(value).is_absolute() or ".." in parts or "\\" in value:
-        raise RafError("%s: %r must be a relative path inside the directory, got %r"
-                       % (where, key, value))
-    return value
-
-
-_plain_relative = plain_relative
-
-
 def read_index(directory):
     """Read and validate ``raf.json`` of the store at ``directory`` without opening any entry.
 
@@ -88,7 +74,7 @@ def read_index(directory):
                layout.check_int(record["view"], "view", rwhere))
         if "time" in record and not layout.is_number(record["time"]):
             raise RafError("%s: 'time' must be a finite number, got %r" % (rwhere, record["time"]))
-        plain_relative(record["path"], "path", rwhere)
+        layout.plain_relative(record["path"], "path", rwhere)
         if key in seen:
             raise RafError("%s: time step %d, view %d is listed twice" % (where, *key))
         seen.add(key)
@@ -146,7 +132,7 @@ class GroundTruth:
         png = spec.get("png")
         self.png = None
         if png is not None:
-            self.png = directory / plain_relative(png, "png", where)
+            self.png = directory / layout.plain_relative(png, "png", where)
             if not self.png.is_file():
                 raise RafError("%s: 'png' names %s, which does not exist" % (where, self.png))
 

@@ -744,10 +744,6 @@ def append_entry(store_path, entry=None, /, **fields):
     return Entry(final)
 
 
-#: The name the generator script may know this function by.
-write_entry = append_entry
-
-
 def encode(source, destination, encoding="float32", *, overwrite=False, encoding_params=None,
            ground_truth=True, **params):
     """Write a new store at ``destination`` holding ``source`` in ``encoding``; return it.

@@ -504,10 +504,6 @@ def test_append_creates_store_and_adds(tmp_path):
     assert raf.open(path).single().attenuation.tolist() == [[[0.25], [0.25]], [[0.25], [0.25]]]
 
 
-def test_write_entry_is_append_entry():
-    assert raf.write_entry is raf.append_entry
-
-
 def test_append_refuses_duplicates(series_path):
     before = (series_path / "raf.json").read_bytes()
     with pytest.raises(raf.RafError, match="already holds time step 1, view 0"):

@@ -24,6 +24,7 @@ from .. import store as _store
 from ..accuracy import ground_truth_error, truth_settings
 from ..compare import difference, error_figures, heatmap
 from ..errors import RafError
+from .. import argtypes
 from ..image import to_uint8
 from ..modulation import METHODS, best_method, check_method
 from ..png import read_png, write_png
@@ -32,22 +33,8 @@ from ..tf import colormap_names
 _STORE_HELP = "store or entry directory (reconstructed from its RAF), or a PNG image"
 
 
-def parse_factors(text):
-    """``S`` or ``S0,S1,...`` as floats (validated against the bins later, by the library)."""
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not a number or a comma list of numbers"
-                                         % text) from None
-    return values[0] if len(values) == 1 else values
-
-
 def _is_png(path):
     return str(path).lower().endswith(".png") and os.path.isfile(path)
-
-
-def _select(r, time_step, view):
-    return _store.select_entry(r, time_step, view)
 
 
 def _reference_image(path, args, background):
@@ -55,7 +42,7 @@ def _reference_image(path, args, background):
     ``background`` (None: the background it was rendered with)."""
     if _is_png(path):
         return read_png(path)
-    ref = _select(_store.open(path), args.time_step, args.view)
+    ref = _store.select_entry(_store.open(path), args.time_step, args.view)
     if ref.ground_truth is None:
         raise RafError("%s: the reference entry has no ground truth" % path)
     return ref.ground_truth.composite(background)  # None: the stored background
@@ -99,7 +86,7 @@ def run(args):
             print(json.dumps(dict(doc, source=args.source, reference=args.reference), indent=2))
         return
 
-    entry = _select(_store.open(args.source), args.time_step, args.view)
+    entry = _store.select_entry(_store.open(args.source), args.time_step, args.view)
     has_truth = entry.ground_truth is not None
     if not has_truth and args.reference is None:
         raise RafError("%s: the entry has no ground truth; name a reference image or store, or "
@@ -140,7 +127,6 @@ def run(args):
 
 
 def register(subparsers):
-    from ..cli import _positive, _unit, _nonnegative_int
 
     p = subparsers.add_parser(
         "error", help="error figures of a reconstruction (colour and opacity changes) against "
@@ -159,7 +145,7 @@ def register(subparsers):
                                                          "truth's colours)")
     colors.add_argument("--colormap", metavar="NAME",
                         help="named colour map, one of: %s" % ", ".join(colormap_names()))
-    p.add_argument("--opacity-scale", type=parse_factors, metavar="S|S0,S1,...",
+    p.add_argument("--opacity-scale", type=argtypes.factors, metavar="S|S0,S1,...",
                    help="opacity factors, one for all bins or one per bin (default: the "
                         "modulation the ground truth was rendered with)")
     p.add_argument("--opacity", metavar="TF.json",
@@ -167,12 +153,12 @@ def register(subparsers):
     p.add_argument("--method", default="auto", metavar="M",
                    help="modulation method: auto (default: the best the entry holds), %s, or all"
                         % ", ".join(METHODS))
-    p.add_argument("--background", nargs=3, type=_unit, metavar=("R", "G", "B"),
+    p.add_argument("--background", nargs=3, type=argtypes.unit, metavar=("R", "G", "B"),
                    help="background (default: the ground truth's)")
-    p.add_argument("--time-step", type=_nonnegative_int, metavar="T")
-    p.add_argument("--view", type=_nonnegative_int, metavar="V")
+    p.add_argument("--time-step", type=argtypes.nonnegative_int, metavar="T")
+    p.add_argument("--view", type=argtypes.nonnegative_int, metavar="V")
     p.add_argument("--heatmap", metavar="H.png", help="write a heat map of the difference")
-    p.add_argument("--heatmap-max", type=_positive, metavar="V",
+    p.add_argument("--heatmap-max", type=argtypes.positive, metavar="V",
                    help="difference shown brightest (default: the largest)")
     p.add_argument("-o", "--output", metavar="OUT.png", help="also write the reconstruction")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")

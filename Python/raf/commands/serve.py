@@ -16,6 +16,7 @@ import urllib.parse
 from pathlib import Path
 
 from ..errors import RafError
+from .. import argtypes
 
 #: The built viewer: inside an installed package (``pip install`` copies Web/dist to raf/web,
 #: see Python/setup.py), else Web/dist of the source checkout this file is in.
@@ -130,12 +131,11 @@ def run(args):
 
 def register(subparsers):
     """Add the ``serve`` sub-command."""
-    from ..cli import _nonnegative_int
 
     p = subparsers.add_parser("serve", help="serve the web viewer and a store on localhost",
                               description=__doc__.split("\n\n", 1)[1].strip())
     p.add_argument("store", metavar="STORE", help="store directory (or its raf.json)")
-    p.add_argument("--port", type=_nonnegative_int, default=8000, metavar="P",
+    p.add_argument("--port", type=argtypes.nonnegative_int, default=8000, metavar="P",
                    help="TCP port (default 8000; 0 picks a free one)")
     p.add_argument("--host", default="127.0.0.1", metavar="ADDR",
                    help="address to listen on (default 127.0.0.1, this computer only; "

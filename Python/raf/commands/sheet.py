@@ -5,20 +5,19 @@ the picture each range of values is seen (see :mod:`raf.plotting`).
 """
 
 from .. import store as _store
+from .. import argtypes
 from ..plotting import save, sheet_figure
 from ..tf import colormap_names
 
 
 def run(args):
-    from .error import _select
-    entry = _select(_store.open(args.store), args.time_step, args.view)
+    entry = _store.select_entry(_store.open(args.store), args.time_step, args.view)
     colors = args.tf if args.tf is not None else args.colormap
     save(sheet_figure(entry, colors=colors, columns=args.columns, scale=args.scale), args.output)
     print("wrote %s" % args.output)
 
 
 def register(subparsers):
-    from ..cli import _nonnegative_int
 
     p = subparsers.add_parser("sheet", help="contact sheet of the per-bin images",
                               description=__doc__.split("\n\n", 1)[1].strip())
@@ -32,6 +31,6 @@ def register(subparsers):
     p.add_argument("--columns", type=int, metavar="C", help="images per row (default: square)")
     p.add_argument("--scale", choices=("global", "bin"), default="global",
                    help="brightness: one maximum for all bins (global) or per bin")
-    p.add_argument("--time-step", type=_nonnegative_int, metavar="T")
-    p.add_argument("--view", type=_nonnegative_int, metavar="V")
+    p.add_argument("--time-step", type=argtypes.nonnegative_int, metavar="T")
+    p.add_argument("--view", type=argtypes.nonnegative_int, metavar="V")
     p.set_defaults(run=run)

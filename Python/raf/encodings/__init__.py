@@ -211,13 +211,12 @@ class Float32Payload:
     """A raw little-endian float32 file (``docs/format.md``, encoding float32)."""
 
     def __init__(self, directory, record, shape, name, where, allow_posinf):
-        from ..store import plain_relative
         key = "arrays.%s" % name
         layout.require_keys(record, ("file", "dtype", "shape"), "%s: %s" % (where, key))
         if record["dtype"] != layout.DTYPE:
             raise RafError("%s: %s.dtype must be %r, got %r"
                            % (where, key, layout.DTYPE, record["dtype"]))
-        self.path = directory / plain_relative(record["file"], key + ".file", where)
+        self.path = directory / layout.plain_relative(record["file"], key + ".file", where)
         self.shape, self.where, self.allow_posinf = tuple(shape), where, allow_posinf
         expected = 4 * math.prod(shape)
         try:
@@ -271,7 +270,6 @@ class GmmPayload:
     """gmm / gmm-fixed: a count image and K slots of parameter planes."""
 
     def __init__(self, directory, record, shape, name, where, encoding):
-        from ..store import plain_relative
         key = "arrays.%s" % name
         need = ("components", "count", "weight", "mean", "sigma")
         layout.require_keys(record, need, "%s: %s" % (where, key))
@@ -281,7 +279,7 @@ class GmmPayload:
         height, width, _ = shape
         self.k = layout.check_int(record["components"], key + ".components", where, 1,
                                   MAX_COMPONENTS)
-        self.count_path = directory / plain_relative(record["count"], key + ".count", where)
+        self.count_path = directory / layout.plain_relative(record["count"], key + ".count", where)
         if not self.count_path.is_file():
             raise RafError("%s: %s.count names %s, which does not exist"
                            % (where, key, self.count_path))

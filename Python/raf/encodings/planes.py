@@ -170,9 +170,8 @@ class PlaneSet:
                                "float32's range, got offset %r, scale %r" % (self.where, i, o, s))
         self.size = (width, height)
         self.paths = []
-        from ..store import plain_relative  # a late import: store imports this module
         for i, name in enumerate(files):
-            path = directory / plain_relative(name, "%s.files[%d]" % (key, i), where)
+            path = directory / layout.plain_relative(name, "%s.files[%d]" % (key, i), where)
             if not path.is_file():
                 raise RafError("%s: names %s, which does not exist" % (self.where, path))
             w, h, depth, color_type = read_png_header(path)
