@@ -13,6 +13,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import time
 
@@ -36,8 +37,28 @@ CHANNELS = {"depth": "depth_moment", "depth_moment": "depth_moment",
 MAX_BYTES = 8 * 1024 ** 3  # the filter's default MaximumOutputBytes
 
 
+#: A negative number as pvbatch passes it: its command line turns "-20" into "--20" (it takes any
+#: "-word" for an old single-dash option), so "--range -20 -10" arrives as "--range --20 --10".
+_MANGLED_NUMBER = re.compile(r"^--((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)$")
+
+
+def restore_negative_numbers(argv):
+    """Undo pvbatch's rewriting of negative numbers: "--20" -> "-20". No option of this script
+    starts with a digit, so a "--" followed by a number can only be a mangled value."""
+    return [("-" + m.group(1)) if m else item
+            for item, m in ((item, _MANGLED_NUMBER.match(item)) for item in argv)]
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line and a hint instead of the whole usage text."""
+
+    def error(self, message):
+        sys.stderr.write("%s: error: %s (see %s --help)\n" % (self.prog, message, self.prog))
+        sys.exit(2)
+
+
 def parse_args(argv):
-    p = argparse.ArgumentParser(
+    p = OneLineParser(
         prog="raf_generate.py",
         description="Compute ray attenuation functions of a volume into a RAF store.")
     p.add_argument("input", help="volume file: anything ParaView opens, .raw with --dims/--dtype, "
@@ -102,7 +123,7 @@ def parse_args(argv):
                    default="2-3 swap", help="how the processes' partial RAFs are composited")
     g.add_argument("--boundary-exchange", choices=["automatic", "off", "on"], default="automatic",
                    help="exchange boundary points between pieces that do not share them")
-    return p.parse_args(argv)
+    return p.parse_args(restore_negative_numbers(argv))
 
 
 def fail(message):
@@ -113,6 +134,9 @@ def check_options(a):
     """Everything that can be checked without the volume, so that nothing is read or written
     for a run that cannot succeed."""
     a.source = None
+    if a.input.startswith("source:") and (a.dims or a.dtype):
+        fail("input %s is a ParaView source: --dims and --dtype describe raw files only"
+             % a.input)
     if a.input.startswith("source:"):
         # A ParaView source instead of a file: source:Wavelet or source:Wavelet:WholeExtent=...
         parts = a.input.split(":")

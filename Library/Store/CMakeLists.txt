@@ -11,6 +11,7 @@ add_library(raf_io STATIC
   rafKde.cxx
   rafPlanes.cxx
   rafPng.cxx
+  rafStoreFiles.cxx
   rafStoreLayout.cxx
   rafStoreReader.cxx
   rafStoreWriter.cxx

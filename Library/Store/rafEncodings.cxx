@@ -4,6 +4,7 @@
 #include "rafKde.h"
 #include "rafPng.h"
 #include "rafStoreError.h"
+#include "rafStoreFiles.h"
 #include "rafStoreLayout.h"
 #include "rafWorkers.h"
 
@@ -146,15 +147,12 @@ public:
     this->Shape = shape;
     this->Where = where;
     this->Encoding = "float32";
-    this->Path = (directory / layout::plainRelative(record["file"], key + ".file", where)).string();
-    const std::uintmax_t expected = 4 * layout::shapeSize(shape);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(this->Path, ec))
-    {
-      storeFail(where + ": " + key + " names " + this->Path + ", which does not exist");
-    }
-    const std::uintmax_t got = std::filesystem::file_size(this->Path, ec);
-    if (ec || got != expected)
+    this->Directory = directory.string();
+    this->Relative = layout::plainRelative(record["file"], key + ".file", where);
+    this->Path = (directory / this->Relative).string();
+    const std::uintmax_t expected = 4 * static_cast<std::uintmax_t>(layout::shapeSize(shape));
+    const std::uintmax_t got = files::fileSize(this->Directory, this->Relative, where + ": " + key);
+    if (got != expected)
     {
       storeFail(where + ": " + this->Path + " is " + std::to_string(got) + " bytes, expected " +
         std::to_string(expected) + " (float32, shape " + layout::shapeText(shape) + ")" +
@@ -166,10 +164,15 @@ public:
   std::vector<float> load() const override
   {
     const std::size_t count = layout::shapeSize(this->Shape);
-    std::vector<float> out(count);
-    std::ifstream in(this->Path, std::ios::binary);
-    in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(4 * count));
-    if (!in || static_cast<std::size_t>(in.gcount()) != 4 * count || in.peek() != EOF)
+    files::StoreFile in(this->Directory, this->Relative, this->Where);
+    if (in.size() != 4 * static_cast<std::uintmax_t>(count))
+    {
+      storeFail(this->Where + ": " + this->Path + " does not hold exactly " +
+        std::to_string(count) + " float32 values (changed since it was opened?)");
+    }
+    std::vector<float> out(count); // the file's real size, checked just above
+    std::uint8_t extra;
+    if (in.read(out.data(), 4 * count) != 4 * count || in.read(&extra, 1) != 0)
     {
       storeFail(this->Where + ": " + this->Path + " does not hold exactly " +
         std::to_string(count) + " float32 values (changed since it was opened?)");
@@ -198,6 +201,8 @@ public:
   }
 
 private:
+  std::string Directory;
+  std::string Relative;
   std::string Path;
   bool AllowPosinf;
 };
@@ -251,14 +256,10 @@ public:
     const int width = static_cast<int>(shape[1]), height = static_cast<int>(shape[0]);
     this->K = static_cast<int>(
       layout::checkInt(record["components"], key + ".components", where, 1, MaxComponents));
-    this->CountPath =
-      (directory / layout::plainRelative(record["count"], key + ".count", where)).string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(this->CountPath, ec))
-    {
-      storeFail(where + ": " + key + ".count names " + this->CountPath + ", which does not exist");
-    }
-    const PngHeader h = readPngHeader(this->CountPath);
+    this->Directory = directory.string();
+    this->CountRelative = layout::plainRelative(record["count"], key + ".count", where);
+    this->CountPath = (directory / this->CountRelative).string();
+    const PngHeader h = files::pngHeader(this->Directory, this->CountRelative, where + ": " + key + ".count");
     if (h.width != static_cast<std::uint32_t>(width) ||
       h.height != static_cast<std::uint32_t>(height) || h.bitDepth != 8 || h.colorType != 0)
     {
@@ -317,7 +318,8 @@ public:
     {
       try
       {
-        return decodeGrayPng(readFileBytes(this->CountPath), width, height, 8, this->CountPath);
+        return decodeGrayPng(files::readBytes(this->Directory, this->CountRelative, ""), width,
+          height, 8, this->CountPath);
       }
       catch (const StoreError& e)
       {
@@ -366,6 +368,8 @@ public:
 
 private:
   int K = 1;
+  std::string Directory;
+  std::string CountRelative;
   std::string CountPath;
   PlaneSet Weight, Mean, Sigma;
   double FixedSigma = 1.0;

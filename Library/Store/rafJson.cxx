@@ -1,6 +1,10 @@
 #include "rafJson.h"
 
 #include "rafStoreError.h"
+#include "rafStoreFiles.h"
+#include "rafStoreLayout.h"
+
+#include <algorithm>
 
 #include <charconv>
 #include <filesystem>
@@ -12,22 +16,54 @@
 
 namespace raf
 {
-Json readJsonObject(const std::string& path)
+int jsonDepth(const std::string& text)
 {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
+  int depth = 0, deepest = 0;
+  bool inString = false, escaped = false;
+  for (const char c : text)
   {
-    storeFail(path + ": file not found");
+    if (inString)
+    {
+      if (escaped)
+      {
+        escaped = false;
+      }
+      else if (c == '\\')
+      {
+        escaped = true;
+      }
+      else if (c == '"')
+      {
+        inString = false;
+      }
+    }
+    else if (c == '"')
+    {
+      inString = true;
+    }
+    else if (c == '[' || c == '{')
+    {
+      deepest = std::max(deepest, ++depth);
+    }
+    else if (c == ']' || c == '}')
+    {
+      --depth;
+    }
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path, ec))
+  return deepest;
+}
+
+Json parseStoreJson(std::string text, const std::string& where)
+{
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0)
   {
-    storeFail(path + ": cannot read it (a directory, or no permission)");
+    text.erase(0, 3); // a UTF-8 byte-order mark is ignored, as Python's utf-8-sig does
   }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad())
+  const int depth = jsonDepth(text);
+  if (depth > layout::MaxJsonDepth)
   {
-    storeFail(path + ": cannot read it");
+    storeFail(where + ": not valid JSON for a store: nested " + std::to_string(depth) +
+      " levels deep, more than " + std::to_string(layout::MaxJsonDepth));
   }
   Json doc;
   try
@@ -36,13 +72,35 @@ Json readJsonObject(const std::string& path)
   }
   catch (const std::exception& e)
   {
-    storeFail(path + ": not valid JSON: " + e.what());
+    // The parser quotes what it last read, which may be any bytes: keep the message one line
+    // of printable ASCII.
+    std::string what = e.what();
+    for (auto& c : what)
+    {
+      const auto u = static_cast<unsigned char>(c);
+      c = (u < 0x20 || u > 0x7e) ? '?' : c;
+    }
+    storeFail(where + ": not valid JSON: " + what);
   }
   if (!doc.is_object())
   {
-    storeFail(path + ": must hold a JSON object, got a " + std::string(doc.type_name()));
+    storeFail(where + ": must hold a JSON object, got a " + std::string(doc.type_name()));
   }
   return doc;
+}
+
+Json readStoreJson(const std::string& directory, const std::string& name)
+{
+  const std::vector<std::uint8_t> bytes =
+    files::readBytes(directory, name, "", layout::MaxJsonBytes);
+  return parseStoreJson(std::string(bytes.begin(), bytes.end()),
+    (std::filesystem::path(directory) / name).string());
+}
+
+Json readJsonObject(const std::string& path)
+{
+  const auto [directory, name] = files::splitPath(path);
+  return readStoreJson(directory, name);
 }
 
 std::string pythonFloatRepr(double value)

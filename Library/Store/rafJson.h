@@ -22,8 +22,18 @@ namespace raf
 using Json = nlohmann::ordered_json;
 
 /// Parses the JSON file at `path`; any failure (missing, unreadable, not JSON, not an object at
-/// the top level) is a StoreError naming the file.
+/// the top level) is a StoreError naming the file. The file must be a regular file (no link,
+/// FIFO or device; rafStoreFiles.h) of at most layout::MaxJsonBytes.
 Json readJsonObject(const std::string& path);
+/// The JSON object of file `name` inside trusted `directory`, under the reader contract
+/// (docs/format.md): a regular file reached without links, at most layout::MaxJsonBytes, UTF-8
+/// (a leading byte-order mark is ignored), nested at most layout::MaxJsonDepth deep, strict JSON
+/// (no NaN or Infinity), an object at the top level.
+Json readStoreJson(const std::string& directory, const std::string& name);
+/// Parses `text` as readStoreJson() does; `where` names it in errors.
+Json parseStoreJson(std::string text, const std::string& where);
+/// The deepest nesting of '[' and '{' in JSON `text` (strings skipped), without recursion.
+int jsonDepth(const std::string& text);
 
 /// The text of `doc` as Python's raf.jsonio.to_json writes it, with a final newline. Throws
 /// std::invalid_argument naming `what` and the key (e.g. "camera.position[2]") of the first NaN

@@ -2,6 +2,7 @@
 
 #include "rafPng.h"
 #include "rafStoreError.h"
+#include "rafStoreFiles.h"
 #include "rafStoreLayout.h"
 #include "rafWorkers.h"
 
@@ -195,12 +196,7 @@ PlaneSet::PlaneSet(const std::filesystem::path& directory, const Json& record, i
     const std::string name =
       layout::plainRelative(files[i], key + ".files[" + std::to_string(i) + "]", where);
     const std::string path = (directory / name).string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-    {
-      storeFail(this->Where + ": names " + path + ", which does not exist");
-    }
-    const PngHeader h = readPngHeader(path);
+    const PngHeader h = files::pngHeader(directory.string(), name, this->Where);
     if (h.colorType != 0 || h.bitDepth != this->Bits)
     {
       storeFail(this->Where + ": " + path + " must be a " + std::to_string(this->Bits) +
@@ -214,7 +210,9 @@ PlaneSet::PlaneSet(const std::filesystem::path& directory, const Json& record, i
         std::to_string(height));
     }
     this->Paths.push_back(path);
+    this->Names.push_back(name);
   }
+  this->Directory = directory.string();
 }
 
 std::vector<std::uint16_t> PlaneSet::codes(std::size_t i) const
@@ -222,7 +220,8 @@ std::vector<std::uint16_t> PlaneSet::codes(std::size_t i) const
   const std::string& path = this->Paths.at(i);
   try
   {
-    return decodeGrayPng(readFileBytes(path), this->Width, this->Height, this->Bits, path);
+    return decodeGrayPng(files::readBytes(this->Directory, this->Names.at(i), ""), this->Width,
+      this->Height, this->Bits, path);
   }
   catch (const StoreError& e)
   {

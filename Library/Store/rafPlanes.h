@@ -98,6 +98,8 @@ private:
   std::vector<double> Offset;
   std::vector<double> Scale;
   std::vector<std::string> Paths;
+  std::string Directory;
+  std::vector<std::string> Names;
 };
 }
 

@@ -278,6 +278,13 @@ std::vector<std::uint16_t> decodeGrayPng(
       ", but the entry's size is " + std::to_string(width) + "x" + std::to_string(height));
   }
   const std::size_t stride = static_cast<std::size_t>(width) * static_cast<std::size_t>(bits / 8);
+  const std::uint64_t raw = static_cast<std::uint64_t>(height) * (1 + stride);
+  if (raw > 1032 * static_cast<std::uint64_t>(file.size()))
+  {
+    storeFail(where + ": corrupt PNG (its header claims " + std::to_string(width) + "x" +
+      std::to_string(height) + " pixels, " + std::to_string(raw) +
+      " bytes of image data, more than its " + std::to_string(file.size()) + " bytes can hold)");
+  }
   std::vector<std::uint8_t> pixels(stride * static_cast<std::size_t>(height));
   PngIo io;
   io.data = file.data();

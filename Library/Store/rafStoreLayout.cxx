@@ -86,12 +86,22 @@ std::vector<std::int64_t> groundTruthShape(const std::string& name, int width, i
 
 std::size_t shapeSize(const std::vector<std::int64_t>& shape)
 {
-  std::size_t n = 1;
+  std::uint64_t n = 1;
   for (auto d : shape)
   {
-    n *= static_cast<std::size_t>(d);
+    if (d < 0 || (d > 0 && n > MaxValues / static_cast<std::uint64_t>(d)))
+    {
+      storeFail("array shape " + shapeText(shape) + " holds more than the " +
+        std::to_string(MaxValues) + " values a store may hold");
+    }
+    n *= static_cast<std::uint64_t>(d);
   }
-  return n;
+  if (n > MaxValues)
+  {
+    storeFail("array shape " + shapeText(shape) + " holds more than the " +
+      std::to_string(MaxValues) + " values a store may hold");
+  }
+  return static_cast<std::size_t>(n);
 }
 
 std::string shapeText(const std::vector<std::int64_t>& shape)
@@ -201,17 +211,27 @@ Geometry checkGeometry(const Json& meta, const std::string& where)
   bool ok = size.is_array() && size.size() == 2;
   for (std::size_t i = 0; ok && i < 2; ++i)
   {
-    ok = isJsonInt(size[i]) && size[i].get<long long>() > 0 &&
-      size[i].get<long long>() <= IntMax;
+    ok = isJsonInt(size[i]) && !(size[i].is_number_unsigned() &&
+      size[i].get<unsigned long long>() > static_cast<unsigned long long>(MaxSide)) &&
+      size[i].get<long long>() > 0 && size[i].get<long long>() <= MaxSide;
   }
   if (!ok)
   {
-    storeFail(where + ": 'size' must be [W, H] with positive integers, got " + shortJson(size));
+    storeFail(where + ": 'size' must be [W, H] with integers in 1.." + std::to_string(MaxSide) +
+      ", got " + shortJson(size));
   }
   g.width = size[0].get<int>();
   g.height = size[1].get<int>();
   g.bins = static_cast<int>(
     checkInt(meta.contains("bins") ? meta["bins"] : Json(), "bins", where, 1, MaxBins));
+  const std::uint64_t values = static_cast<std::uint64_t>(g.width) *
+    static_cast<std::uint64_t>(g.height) * static_cast<std::uint64_t>(g.bins);
+  if (values > MaxValues)
+  {
+    storeFail(where + ": 'size' " + std::to_string(g.width) + "x" + std::to_string(g.height) +
+      " with " + std::to_string(g.bins) + " bins makes " + std::to_string(values) +
+      " values per array, more than the " + std::to_string(MaxValues) + " a store may hold");
+  }
   g.range = checkRange(meta.contains("range") ? meta["range"] : Json(), "range", where);
   return g;
 }
@@ -390,13 +410,13 @@ std::string plainRelative(const Json& value, const std::string& key, const std::
     storeFail(where + ": " + quoted(key) + " must be a non-empty string, got " + shortJson(value));
   }
   const std::string path = value.get<std::string>();
-  bool ok = path[0] != '/' && path.find('\\') == std::string::npos &&
-    path.find('\0') == std::string::npos;
+  bool ok = path.find('\\') == std::string::npos && path.find('\0') == std::string::npos;
   std::size_t start = 0;
   while (ok && start <= path.size())
   {
     const auto end = std::min(path.find('/', start), path.size());
-    ok = path.compare(start, end - start, "..") != 0;
+    const std::string part = path.substr(start, end - start);
+    ok = !part.empty() && part != "." && part != "..";
     start = end + 1;
   }
   if (!ok)

@@ -34,6 +34,16 @@ inline constexpr const char* RowOrder = "top_to_bottom";
 inline constexpr const char* DType = "<f4";
 inline constexpr const char* GroundTruthPng = "ground_truth.png";
 inline constexpr int MaxBins = 256;
+/// Limits of the reader contract (docs/format.md, "Limits"): the largest image side, and the
+/// most values one array may hold (2^31 float32 values, 8 GiB; the generator's output bound).
+inline constexpr long long MaxSide = 65536;
+inline constexpr std::uint64_t MaxValues = std::uint64_t(1) << 31;
+/// No deflate stream expands more than 1032-fold, so a PNG whose header claims more image bytes
+/// than 1032 times its own size cannot be valid: it is refused before anything is allocated.
+inline constexpr std::uint64_t PngMaxRatio = 1032;
+/// The largest JSON file of a store, and the deepest nesting of its lists and objects.
+inline constexpr std::uint64_t MaxJsonBytes = 16u * 1024u * 1024u;
+inline constexpr int MaxJsonDepth = 64;
 
 /// Payload names in the order meta.json lists them: attenuation, transmittance, depth_moment,
 /// optical_depth.
@@ -52,7 +62,8 @@ std::string entryDirName(long long timeStep, long long view);
 std::vector<std::int64_t> payloadShape(const std::string& name, int width, int height, int bins);
 /// Shape of ground-truth array `name`: (H, W, 3) for rgb, (H, W) for transmittance.
 std::vector<std::int64_t> groundTruthShape(const std::string& name, int width, int height);
-/// The number of values of `shape`.
+/// The number of values of `shape`; StoreError when it exceeds MaxValues (checked with
+/// overflow-safe arithmetic, so no caller ever allocates for a wrapped-around product).
 std::size_t shapeSize(const std::vector<std::int64_t>& shape);
 /// "[5, 6, 4]".
 std::string shapeText(const std::vector<std::int64_t>& shape);
@@ -99,8 +110,9 @@ void checkCamera(const Json& camera, const std::string& where);
 /// `component`: an integer >= 0 or "magnitude".
 void checkComponent(const Json& value, const std::string& where);
 
-/// A file name inside a directory: a non-empty relative path without "..", backslashes or NUL
-/// characters, so that a store cannot make a reader open files outside it.
+/// A file name inside a directory: a non-empty relative path of '/'-separated components, none
+/// empty, "." or "..", without backslashes or NUL characters, so that a store cannot make a
+/// reader open files outside it and both languages read the same file.
 std::string plainRelative(const Json& value, const std::string& key, const std::string& where);
 }
 }

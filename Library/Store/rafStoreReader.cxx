@@ -1,11 +1,14 @@
 #include "rafStoreReader.h"
 
 #include "rafStoreError.h"
+#include "rafStoreFiles.h"
 #include "rafStoreLayout.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <new>
+#include <stdexcept>
 #include <set>
 #include <system_error>
 
@@ -164,11 +167,9 @@ StoreEntry::StoreEntry(const std::string& directory)
     layout::checkColor(gt["background"], "background", gwhere);
     if (gt.contains("png") && !gt["png"].is_null())
     {
-      const fs::path png = dir / layout::plainRelative(gt["png"], "png", gwhere);
-      if (!isFile(png))
-      {
-        storeFail(gwhere + ": 'png' names " + png.string() + ", which does not exist");
-      }
+      const std::string rel = layout::plainRelative(gt["png"], "png", gwhere);
+      const fs::path png = dir / rel;
+      files::fileSize(dir.string(), rel, gwhere);
       this->GroundTruthPngPath = png.string();
     }
     this->HasGroundTruth = true;
@@ -321,7 +322,21 @@ std::vector<std::int64_t> StoreEntry::arrayShape(const std::string& name) const
 
 std::vector<float> StoreEntry::readArray(const std::string& name) const
 {
-  return this->payload(name).load();
+  const ArrayPayload& p = this->payload(name);
+  try
+  {
+    return p.load();
+  }
+  catch (const std::bad_alloc&)
+  {
+    storeFail(this->Where + ": not enough memory to decode '" + name + "' (" +
+      layout::shapeText(p.shape()) + " float32 values)");
+  }
+  catch (const std::length_error&)
+  {
+    storeFail(this->Where + ": not enough memory to decode '" + name + "' (" +
+      layout::shapeText(p.shape()) + " float32 values)");
+  }
 }
 
 std::uintmax_t StoreEntry::arrayBytes(const std::string& name) const
@@ -469,6 +484,8 @@ StoreReader::StoreReader(const std::string& path)
   for (std::size_t i = 0; i < records.size(); ++i)
   {
     const Json& r = records[i];
+    files::checkDirectory(dir.string(), r["path"].get<std::string>(),
+      where + ": entries[" + std::to_string(i) + "]");
     StoreEntry e((dir / r["path"].get<std::string>()).string());
     const long long ts = r["time_step"].get<long long>(), view = r["view"].get<long long>();
     if (e.timeStep() != ts || e.view() != view)

@@ -29,12 +29,27 @@ EXIT_ERROR = 2
 _STORE_HELP = "store or entry directory, raf.json or meta.json"
 
 
+def _check_arrays(r):
+    """Decode every array (and ground truth) of every entry of ``r``; return how many."""
+    entries = r.entries if isinstance(r, _store.Store) else [r]
+    count = 0
+    for e in entries:
+        for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+            count += getattr(e, name) is not None
+        if e.ground_truth is not None:
+            e.ground_truth.rgb, e.ground_truth.transmittance  # noqa: B018 - decodes them
+            count += 2
+    return count
+
+
 def _info(args):
     r = _store.open(args.store)
     if isinstance(r, _store.Store):
         doc = {"path": str(r.path), "index": r.index, "entries": [e.meta for e in r.entries]}
     else:
         doc = {"path": str(r.path), "index": None, "entries": [r.meta]}
+    if args.check:
+        doc["check"] = {"arrays_decoded": _check_arrays(r)}
     print(json.dumps(doc, indent=2))
 
 
@@ -64,9 +79,18 @@ def _compare(args):
         print("psnr     %s" % ("inf" if math.isinf(psnr) else "%.4f dB" % psnr))
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line and a hint instead of the whole usage text
+    (the sub-command parsers are of this class too)."""
+
+    def error(self, message):
+        sys.stderr.write("%s: error: %s (see %s --help)\n" % (self.prog, message, self.prog))
+        sys.exit(EXIT_ERROR)
+
+
 def parser():
     """The argument parser (exposed for documentation tools and tests)."""
-    p = argparse.ArgumentParser(
+    p = OneLineParser(
         prog="python -m raf",
         description="Inspect, recolour and compare ray attenuation function (RAF) stores.",
         epilog="Exit status: 0 on success, 2 on any error (nothing is written then).")
@@ -77,6 +101,9 @@ def parser():
                           description="Print the store index and every entry's meta.json as one "
                                       "JSON document {path, index, entries}.")
     info.add_argument("store", metavar="STORE", help=_STORE_HELP)
+    info.add_argument("--check", action="store_true",
+                      help="also decode every array of every entry (a full validation; "
+                           "the exit status says whether the store reads cleanly)")
     info.set_defaults(run=_info)
 
     rec = sub.add_parser("recolor", help="reconstruct an image with new colours",

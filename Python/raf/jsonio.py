@@ -7,9 +7,77 @@ refuses NaN and infinity, which strict JSON readers (the web viewer, ``jq``) rej
 
 import json
 import math
+import re
 from pathlib import Path
 
 from .errors import RafError
+
+
+#: The largest JSON file a store may hold (meta.json with 256-point colour maps is ~30 KB).
+MAX_JSON_BYTES = 16 * 1024 * 1024
+#: The deepest nesting of lists and objects a store's JSON may use (the format needs 4).
+MAX_JSON_DEPTH = 64
+
+
+_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"')
+_BRACKETS = {ord(c): c for c in "[]{}"}
+
+
+def json_depth(text):
+    """The deepest nesting of ``[`` and ``{`` in JSON ``text`` (strings skipped), found without
+    recursion so that a hostile file cannot exhaust the stack of the parser that follows."""
+    brackets = _STRINGS.sub("", text).translate(_Keep())
+    depth = deepest = 0
+    for c in brackets:
+        if c in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+        else:
+            depth -= 1
+    return deepest
+
+
+class _Keep(dict):
+    """str.translate table keeping only the four bracket characters."""
+
+    def __missing__(self, key):
+        return _BRACKETS.get(key)
+
+
+def _refuse_constant(name):
+    raise ValueError("%s is not a JSON number (strict JSON has no NaN or infinity)" % name)
+
+
+def parse_store_json(data, where):
+    """Parse the bytes of a store's JSON file under the reader contract (``docs/format.md``):
+    UTF-8 (a leading byte-order mark is ignored), nested at most ``MAX_JSON_DEPTH`` deep, strict
+    JSON (no NaN, Infinity), an object at the top level. Failures are :class:`RafError`."""
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise RafError("%s: not valid JSON: not UTF-8 text (%s)" % (where, exc)) from None
+    depth = json_depth(text)
+    if depth > MAX_JSON_DEPTH:
+        raise RafError("%s: not valid JSON for a store: nested %d levels deep, more than %d"
+                       % (where, depth, MAX_JSON_DEPTH))
+    try:
+        doc = json.loads(text, parse_constant=_refuse_constant)
+    except (ValueError, RecursionError) as exc:
+        raise RafError("%s: not valid JSON: %s" % (where, exc)) from None
+    if not isinstance(doc, dict):
+        raise RafError("%s: must hold a JSON object, got a %s" % (where, type(doc).__name__))
+    return doc
+
+
+def read_store_json(directory, name, where=None):
+    """The JSON object of file ``name`` inside trusted ``directory`` of a store: a regular file
+    reached without symbolic links (:mod:`raf.storefiles`), at most ``MAX_JSON_BYTES`` long,
+    parsed by :func:`parse_store_json`."""
+    from . import storefiles
+    path = Path(directory) / name
+    data = storefiles.read_bytes(directory, name, where, limit=MAX_JSON_BYTES)
+    return parse_store_json(data, str(path))
 
 
 def read_json(path):
@@ -21,11 +89,17 @@ def read_json(path):
         raise RafError("%s: file not found" % path) from None
     except UnicodeDecodeError as exc:
         raise RafError("%s: not UTF-8 text (%s)" % (path, exc)) from None
-    except OSError as exc:
-        raise RafError("%s: cannot read: %s" % (path, exc.strerror)) from None
+    except (OSError, ValueError) as exc:
+        raise RafError("%s: cannot read: %s" % (path, getattr(exc, "strerror", None) or exc)) \
+            from None
+    except MemoryError:
+        raise RafError("%s: too large to read" % path) from None
+    if json_depth(text) > MAX_JSON_DEPTH:
+        raise RafError("%s: not valid JSON: nested more than %d levels deep"
+                       % (path, MAX_JSON_DEPTH))
     try:
         return json.loads(text)
-    except ValueError as exc:
+    except (ValueError, RecursionError) as exc:
         raise RafError("%s: not valid JSON: %s" % (path, exc)) from None
 
 

@@ -7,7 +7,6 @@ store the writer accepts is one the reader accepts.
 
 import math
 import numbers
-from pathlib import Path
 
 from .errors import RafError
 
@@ -28,6 +27,13 @@ ENCODING = "float32"
 CINEMA_FILE = "data.csv"
 DTYPE = "<f4"
 MAX_BINS = 256
+#: Limits of the reader contract (docs/format.md, "Limits"): the largest image side, and the most
+#: values one array may hold (2^31 float32 values, 8 GiB; the generator's output bound).
+MAX_SIDE = 65536
+MAX_VALUES = 2 ** 31
+#: No deflate stream expands more than 1032-fold, so a PNG whose header claims more image bytes
+#: than 1032 times its own size cannot be valid: it is refused before anything is allocated.
+PNG_MAX_RATIO = 1032
 
 #: Payload name -> file name, in the order they are listed in ``meta.json``.
 PAYLOAD_FILES = {
@@ -98,6 +104,24 @@ def is_number(value):
             and math.isfinite(value))
 
 
+def _short(value):
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def plain_relative(value, key, where):
+    """A path inside the directory: relative, components separated by ``/``, none empty, ``.``
+    or ``..``, no backslash or NUL; so a store cannot point outside, and the C++ reader, which
+    does not normalise paths, reads the same file (``docs/format.md``)."""
+    if not isinstance(value, str) or not value:
+        raise RafError("%s: %r must be a non-empty string, got %s" % (where, key, _short(value)))
+    if ("\\" in value or "\0" in value
+            or any(p in ("", ".", "..") for p in value.split("/"))):
+        raise RafError("%s: %r must be a relative path inside the directory, got %s"
+                       % (where, key, _short(value)))
+    return value
+
+
 def check_int(value, key, where, minimum=0, maximum=None):
     """Return ``value`` if it is an integer in ``[minimum, maximum]``, else raise naming ``key``."""
     if not is_int(value) or value < minimum or (maximum is not None and value > maximum):
@@ -118,9 +142,14 @@ def check_geometry(meta, where):
     """Validate ``size``, ``bins`` and ``range`` of an entry; return ``(W, H, N, (s0, s1))``."""
     size = meta.get("size")
     if (not isinstance(size, (list, tuple)) or len(size) != 2
-            or not all(is_int(v) and v > 0 for v in size)):
-        raise RafError("%s: 'size' must be [W, H] with positive integers, got %r" % (where, size))
+            or not all(is_int(v) and 0 < v <= MAX_SIDE for v in size)):
+        raise RafError("%s: 'size' must be [W, H] with integers in 1..%d, got %s"
+                       % (where, MAX_SIDE, _short(size)))
     bins = check_int(meta.get("bins"), "bins", where, 1, MAX_BINS)
+    values = size[0] * size[1] * bins
+    if values > MAX_VALUES:
+        raise RafError("%s: 'size' %dx%d with %d bins makes %d values per array, more than the "
+                       "%d a store may hold" % (where, size[0], size[1], bins, values, MAX_VALUES))
     rng = check_range(meta.get("range"), "range", where)
     return size[0], size[1], bins, rng
 
@@ -159,7 +188,8 @@ def check_color(value, key, where):
 
 def check_channels(channels, where):
     """Validate the ``channels`` list (each of ``CHANNELS`` at most once); return it as a tuple."""
-    if (not isinstance(channels, (list, tuple)) or not set(channels) <= set(CHANNELS)
+    if (not isinstance(channels, (list, tuple)) or not all(isinstance(c, str) for c in channels)
+            or not set(channels) <= set(CHANNELS)
             or len(set(channels)) != len(channels)):
         raise RafError("%s: 'channels' must be a list of distinct names among %s, got %r"
                        % (where, ", ".join(CHANNELS), channels))
@@ -212,14 +242,3 @@ def check_component(value, where):
     if value != "magnitude" and not (is_int(value) and value >= 0):
         raise RafError("%s: 'component' must be an integer >= 0 or \"magnitude\", got %r"
                        % (where, value))
-
-
-def plain_relative(value, key, where):
-    """A path inside the directory: relative and without ``..``, so a store cannot point outside."""
-    if not isinstance(value, str) or not value:
-        raise RafError("%s: %r must be a non-empty string, got %r" % (where, key, value))
-    parts = Path(value).parts
-    if Path(value).is_absolute() or ".." in parts or "\\" in value:
-        raise RafError("%s: %r must be a relative path inside the directory, got %r"
-                       % (where, key, value))
-    return value

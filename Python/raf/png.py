@@ -286,6 +286,12 @@ def read_png_header(path):
         raise RafError("%s: is a directory, not a PNG file" % where) from None
     except OSError as exc:
         raise RafError("%s: cannot read: %s" % (where, exc.strerror)) from None
+    return parse_png_header(data, where)
+
+
+def parse_png_header(data, where):
+    """The (width, height, bit depth, colour type) of the PNG whose first bytes are ``data``
+    (at least 33 of them: signature, IHDR and its CRC)."""
     if not data.startswith(SIGNATURE):
         raise RafError("%s: not a PNG file (bad signature)" % where)
     if len(data) < 33:

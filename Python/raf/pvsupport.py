@@ -189,7 +189,9 @@ def _field(fd, name, required=True):
     return [a.GetValue(i) for i in range(n)]
 
 
-def _image_array(pd, name, width, height, components):
+def _image_array(pd, name, width, height, components, planar=False):
+    """Point array ``name`` as (H, W, components), or (H, W) when ``planar`` (transmittance);
+    a one-bin RAF keeps its bin axis, (H, W, 1)."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     a = pd.GetArray(name)
     if a is None:
@@ -197,7 +199,7 @@ def _image_array(pd, name, width, height, components):
     v = vtk_to_numpy(a).reshape(height, width, components)
     # VTK rows run bottom to top (conventions item 7); stores keep row 0 at the top.
     v = np.ascontiguousarray(v[::-1], dtype=np.float32)
-    return v[..., 0] if components == 1 else v
+    return v[..., 0] if planar else v
 
 
 def fetch_result(f, time=None):
@@ -241,7 +243,7 @@ def fetch_result(f, time=None):
     bins = int(_field(fd, "raf_bins")[0])
     for name, comps in (("attenuation", bins), ("depth_moment", bins), ("optical_depth", bins),
                         ("rgb", 3), ("transmittance", 1)):
-        a = _image_array(pd, name, width, height, comps)
+        a = _image_array(pd, name, width, height, comps, planar=name == "transmittance")
         if a is not None:
             out[name] = a
     cam = _field(fd, "raf_camera")

@@ -12,14 +12,15 @@ Reading is lenient where the format allows it (unknown keys are ignored, descrip
 as ``camera`` are not required); :mod:`raf.writer` is the strict side.
 """
 
+import contextlib
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from . import encodings, layout
+from . import encodings, layout, storefiles
 from .errors import RafError
-from .jsonio import read_json_object
+from .jsonio import read_store_json
 from .reconstruction import composite
 from .tf import bin_centers, bin_edges
 
@@ -29,9 +30,34 @@ def open(path):  # noqa: A001 - the package's public name, used as ``raf.open``
 
     ``path`` is a store directory (holding ``raf.json``), an entry directory (holding
     ``meta.json``), or the path of either file. Returns a :class:`Store` or an :class:`Entry`.
-    Raises :class:`~raf.RafError` naming the offending file when anything does not validate.
+    Raises :class:`~raf.RafError` naming the offending file when anything does not validate;
+    no other exception escapes (the reader contract, ``docs/format.md``).
     """
+    with guard(path):
+        return _open(path)
+
+
+@contextlib.contextmanager
+def guard(where):
+    """Turn what hostile input can still provoke below the checks (a claimed size beyond this
+    machine's memory, an OS error, deep recursion) into a :class:`RafError` naming ``where``."""
+    try:
+        yield
+    except RafError:
+        raise
+    except MemoryError:
+        raise RafError("%s: not enough memory to read it" % where) from None
+    except RecursionError:
+        raise RafError("%s: nested too deeply to read" % where) from None
+    except (OSError, ValueError, OverflowError) as exc:
+        raise RafError("%s: cannot read it: %s" % (where, getattr(exc, "strerror", None) or exc)) \
+            from None
+
+
+def _open(path):
     p = Path(path)
+    if "\0" in str(path):
+        raise RafError("%r: not a path (it holds a NUL character)" % str(path))
     if p.is_file():
         if p.name == layout.INDEX_FILE:
             return Store(p.parent)
@@ -58,7 +84,7 @@ def read_index(directory):
     """
     index_path = Path(directory) / layout.INDEX_FILE
     where = str(index_path)
-    doc = read_json_object(index_path)
+    doc = read_store_json(directory, layout.INDEX_FILE)
     layout.check_format(doc, layout.STORE_FORMAT, where)
     layout.require_keys(doc, ("entries",), where)
     records = doc["entries"]
@@ -98,7 +124,8 @@ def _array_file(directory, arrays, name, shape, where):
 
 def _load(payload):
     """Decode a payload; read-only, because the entry caches and shares it."""
-    data = payload.load()
+    with guard(payload.where):
+        data = payload.load()
     data.flags.writeable = False
     return data
 
@@ -133,8 +160,7 @@ class GroundTruth:
         self.png = None
         if png is not None:
             self.png = directory / layout.plain_relative(png, "png", where)
-            if not self.png.is_file():
-                raise RafError("%s: 'png' names %s, which does not exist" % (where, self.png))
+            storefiles.size(directory, png, where)
 
     def __repr__(self):
         return "<raf.GroundTruth background=%r png=%s>" % (self.background, self.png)
@@ -174,7 +200,7 @@ class Entry:
         self.path = Path(path)
         meta_path = self.path / layout.META_FILE
         where = str(meta_path)
-        self.meta = read_json_object(meta_path)
+        self.meta = read_store_json(self.path, layout.META_FILE)
         version = layout.check_format(self.meta, layout.ENTRY_FORMAT, where,
                                       layout.ENTRY_VERSIONS)
         layout.require_keys(self.meta, self._REQUIRED, where)
@@ -292,6 +318,7 @@ class Store:
         entries = {}
         for i, record in enumerate(records):
             key = (record["time_step"], record["view"])
+            storefiles.check_directory(self.path, record["path"], "%s: entries[%d]" % (where, i))
             entry = Entry(self.path / record["path"])
             if (entry.time_step, entry.view) != key:
                 raise RafError("%s: entries[%d] lists time step %d, view %d but %s says "

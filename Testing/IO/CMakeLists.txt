@@ -39,3 +39,11 @@ add_test(NAME io.paraview_mpi.prepare
 set_tests_properties(io.paraview_mpi.clean PROPERTIES FIXTURES_SETUP io_mpi_out_clean)
 set_tests_properties(io.paraview_mpi.prepare PROPERTIES FIXTURES_SETUP io_mpi_out
   FIXTURES_REQUIRED io_mpi_out_clean)
+
+# The hostile-store corpus (Testing/data/hostile) through the Python, C++ and ParaView readers:
+# the same accept/refuse decision and one-line refusals naming the file (docs/format.md).
+add_test(NAME io.hostile
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.py")
+set_tests_properties(io.hostile PROPERTIES
+  ENVIRONMENT "${RAF_TEST_ENV};RAF_STORE_TOOL=$<TARGET_FILE:rafStoreTool>;RAF_PVPYTHON=${RAF_PVPYTHON}"
+  TIMEOUT 900)

@@ -4,6 +4,10 @@
 //   rafStoreTool dump STORE OUTDIR
 //       decodes every array of every entry with the C++ reader into OUTDIR/<entry>_<array>.f32
 //       (raw little-endian float32) and writes OUTDIR/summary.json describing them
+//   rafStoreTool check STORE
+//       opens STORE and decodes every array and ground truth of every entry, writing nothing:
+//       status 0 when it reads cleanly, 2 with the reader's one-line error otherwise (the hostile
+//       corpus, test_hostile.py, and the mutation fuzzer run the C++ reader through this)
 //   rafStoreTool encode SOURCE DEST ENCODING [PARAMS_JSON] [--overwrite | --append]
 //       reads SOURCE with the C++ reader and writes its entries with the C++ writer in ENCODING,
 //       as a new store (writeStore) or one appendEntry per entry
@@ -51,6 +55,22 @@ void dump(const std::string& store, const std::string& out)
     << raf::formatJson({ { "is_store", r.isStore() }, { "entries", entries } }, "summary");
 }
 
+void check(const std::string& store)
+{
+  const raf::StoreReader r(store);
+  for (const auto& e : r.entries())
+  {
+    for (const auto& name : e.arrayNames())
+    {
+      e.readArray(name);
+    }
+    if (e.hasGroundTruth())
+    {
+      e.readGroundTruth();
+    }
+  }
+}
+
 raf::EntryData entryData(const raf::StoreEntry& e)
 {
   raf::EntryData d;
@@ -92,6 +112,11 @@ int main(int argc, char** argv)
   try
   {
     const std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.size() == 2 && args[0] == "check")
+    {
+      check(args[1]);
+      return 0;
+    }
     if (args.size() == 3 && args[0] == "dump")
     {
       dump(args[1], args[2]);
@@ -119,13 +144,18 @@ int main(int argc, char** argv)
       encode(args[1], args[2], encoding, overwrite, append);
       return 0;
     }
-    std::cerr << "usage: rafStoreTool dump STORE OUTDIR | encode SOURCE DEST ENCODING "
+    std::cerr << "usage: rafStoreTool check STORE | dump STORE OUTDIR | encode SOURCE DEST ENCODING "
                  "[PARAMS_JSON] [--overwrite|--append]\n";
     return 2;
   }
   catch (const std::exception& e)
   {
     std::cerr << "rafStoreTool: " << e.what() << "\n";
+    return 2;
+  }
+  catch (...)
+  {
+    std::cerr << "rafStoreTool: unknown error\n";
     return 2;
   }
 }

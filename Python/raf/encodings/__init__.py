@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import layout
+from .. import layout, storefiles
 from ..errors import RafError
-from ..png import decode_png, encode_png, read_png_header
+from ..png import decode_png, encode_png
 from . import gmm as _gmm
 from . import kde as _kde
 from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, encode_planes, pool_map)
@@ -216,14 +216,12 @@ class Float32Payload:
         if record["dtype"] != layout.DTYPE:
             raise RafError("%s: %s.dtype must be %r, got %r"
                            % (where, key, layout.DTYPE, record["dtype"]))
-        self.path = directory / layout.plain_relative(record["file"], key + ".file", where)
+        self.directory = directory
+        self.rel = layout.plain_relative(record["file"], key + ".file", where)
+        self.path = directory / self.rel
         self.shape, self.where, self.allow_posinf = tuple(shape), where, allow_posinf
         expected = 4 * math.prod(shape)
-        try:
-            got = self.path.stat().st_size
-        except OSError:
-            raise RafError("%s: %s names %s, which does not exist"
-                           % (where, key, self.path)) from None
+        got = storefiles.size(directory, self.rel, "%s: %s" % (where, key))
         if got != expected:
             raise RafError("%s: %s is %d bytes, expected %d (float32, shape %r)%s"
                            % (where, self.path, got, expected, list(shape),
@@ -231,10 +229,9 @@ class Float32Payload:
         self.paths = [self.path]
 
     def load(self):
-        try:
-            data = np.fromfile(str(self.path), dtype=layout.DTYPE)
-        except OSError as exc:
-            raise RafError("%s: %s: cannot read: %s" % (self.where, self.path, exc)) from None
+        data = np.frombuffer(storefiles.read_bytes(self.directory, self.rel, self.where,
+                                                   limit=4 * math.prod(self.shape)),
+                             dtype=layout.DTYPE)
         if data.size != math.prod(self.shape):
             raise RafError("%s: %s holds %d float32 values, expected %d (changed since it was "
                            "opened?)" % (self.where, self.path, data.size, math.prod(self.shape)))
@@ -279,11 +276,11 @@ class GmmPayload:
         height, width, _ = shape
         self.k = layout.check_int(record["components"], key + ".components", where, 1,
                                   MAX_COMPONENTS)
-        self.count_path = directory / layout.plain_relative(record["count"], key + ".count", where)
-        if not self.count_path.is_file():
-            raise RafError("%s: %s.count names %s, which does not exist"
-                           % (where, key, self.count_path))
-        w, h, depth, color_type = read_png_header(self.count_path)
+        self.directory = directory
+        self.count_rel = layout.plain_relative(record["count"], key + ".count", where)
+        self.count_path = directory / self.count_rel
+        w, h, depth, color_type = storefiles.png_header(directory, self.count_rel,
+                                                        "%s: %s.count" % (where, key))
         if (w, h, depth, color_type) != (width, height, 8, 0):
             raise RafError("%s: %s must be an 8-bit gray PNG of %dx%d, it is %d-bit colour type "
                            "%d, %dx%d" % (where, self.count_path, width, height, depth,
@@ -313,11 +310,9 @@ class GmmPayload:
 
     def load(self):
         height, width, bins = self.shape
+        data = storefiles.read_bytes(self.directory, self.count_rel, self.where)
         try:
-            count = decode_png(self.count_path.read_bytes(), str(self.count_path))
-        except OSError as exc:
-            raise RafError("%s: %s: cannot read: %s"
-                           % (self.where, self.count_path, exc.strerror)) from None
+            count = decode_png(data, str(self.count_path))
         except RafError as exc:
             raise RafError("%s: %s" % (self.where, exc)) from None
         if count.shape != (height, width):

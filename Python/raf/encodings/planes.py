@@ -21,9 +21,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from .. import layout
+from .. import layout, storefiles
 from ..errors import RafError
-from ..png import decode_png, encode_png, read_png_header
+from ..png import decode_png, encode_png
 
 #: zlib settings of every plane the package writes (measured: Benchmarks/compression/).
 PNG_OPTIONS = {"filters": "adaptive", "strategy": zlib.Z_FILTERED}
@@ -169,12 +169,10 @@ class PlaneSet:
                 raise RafError("%s: plane %d: scale must be >= 0 and offset + scale within "
                                "float32's range, got offset %r, scale %r" % (self.where, i, o, s))
         self.size = (width, height)
-        self.paths = []
+        self.paths, self.directory, self.files = [], directory, []
         for i, name in enumerate(files):
             path = directory / layout.plain_relative(name, "%s.files[%d]" % (key, i), where)
-            if not path.is_file():
-                raise RafError("%s: names %s, which does not exist" % (self.where, path))
-            w, h, depth, color_type = read_png_header(path)
+            w, h, depth, color_type = storefiles.png_header(directory, name, self.where)
             if color_type != 0 or depth != self.bits:
                 raise RafError("%s: %s must be a %d-bit gray PNG, it is %d-bit of colour type %d"
                                % (self.where, path, self.bits, depth, color_type))
@@ -182,6 +180,7 @@ class PlaneSet:
                 raise RafError("%s: %s is %dx%d, but the entry's size is %dx%d"
                                % (self.where, path, w, h, width, height))
             self.paths.append(path)
+            self.files.append(name)
 
     def __len__(self):
         return len(self.paths)
@@ -189,10 +188,7 @@ class PlaneSet:
     def codes(self, i):
         """The integer codes of plane ``i``, (H, W) uint8 or uint16."""
         path = self.paths[i]
-        try:
-            data = path.read_bytes()
-        except OSError as exc:
-            raise RafError("%s: %s: cannot read: %s" % (self.where, path, exc.strerror)) from None
+        data = storefiles.read_bytes(self.directory, self.files[i], self.where)
         try:
             image = decode_png(data, str(path))
         except RafError as exc:
