@@ -9,6 +9,7 @@ add_library(raf_core STATIC
   rafScalarRange.cxx
   rafTransferFunction.cxx
   rafVisibilityOrder.cxx)
-target_include_directories(raf_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+include(rafOptions.cmake)
+target_include_directories(raf_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${raf_options_dir}")
 set_target_properties(raf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(raf_core PRIVATE -Wall -Wextra)

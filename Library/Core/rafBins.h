@@ -2,19 +2,21 @@
 #ifndef rafBins_h
 #define rafBins_h
 
+#include "rafOptions.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace raf
 {
-constexpr int MaxBins = 256;
+constexpr int MaxBins = options::MaxBins; ///< the options table
 
 class BinSpec
 {
 public:
   BinSpec() = default;
-  /// Throws std::invalid_argument unless 1 <= bins <= 256 and s0 < s1, both finite.
+  /// Throws std::invalid_argument unless 1 <= bins <= MaxBins and s0 < s1, both finite.
   BinSpec(int bins, double s0, double s1)
     : N(bins)
     , S0(s0)

@@ -3,6 +3,7 @@
 #define rafCamera_h
 
 #include "rafBox.h"
+#include "rafOptions.h"
 #include "rafVec3.h"
 
 #include <string>
@@ -72,8 +73,9 @@ private:
 CameraSpec defaultCamera(const Box& bounds, double azimuth = 0.0, double elevation = 0.0,
   double zoom = 1.0, bool parallelProjection = false, double viewAngle = 30.0);
 
-/// Upper bounds that keep a request from exhausting memory; see validateImageSize.
-constexpr int MaxImageDimension = 16384;
+/// Upper bound of W and H that keeps a request from exhausting memory (the options table);
+/// see validateImageSize.
+constexpr int MaxImageDimension = options::MaxImageSide;
 
 /// Throws std::invalid_argument when W or H is outside 1..MaxImageDimension, or when the
 /// output (bytesPerPixel per pixel) would exceed maxBytes; the message states the memory needed.

@@ -11,6 +11,7 @@
 #define rafDistributedRaf_h
 
 #include "rafCompositeSchedule.h"
+#include "rafOptions.h"
 #include "rafMpiBoundaryExchange.h"
 #include "rafMpiCompositor.h"
 #include "rafRenderer.h"
@@ -60,7 +61,7 @@ struct RafRequest
   /// Benchmarks: a barrier before the exchange and before compositing, so that each phase's
   /// time is its own and not the wait for slower ranks of the previous phase.
   bool separatePhases = false;
-  double maximumOutputBytes = 8.0 * 1024.0 * 1024.0 * 1024.0;
+  double maximumOutputBytes = options::MaxOutputBytes;
 };
 
 /// This rank's part of the volume.

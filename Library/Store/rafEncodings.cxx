@@ -2,6 +2,7 @@
 
 #include "rafGmm.h"
 #include "rafKde.h"
+#include "rafOptions.h"
 #include "rafPng.h"
 #include "rafStoreError.h"
 #include "rafStoreFiles.h"
@@ -538,8 +539,8 @@ Json encodeKde(const std::string& name, const float* values, const std::vector<s
 
 const std::vector<std::string>& encodingNames()
 {
-  static const std::vector<std::string> names = { "float32", "png16", "png8", "gmm", "gmm-fixed",
-    "kde" };
+  static const std::vector<std::string> names(
+    options::EncodingNames.begin(), options::EncodingNames.end());
   return names;
 }
 

@@ -10,6 +10,7 @@
 #define rafStoreLayout_h
 
 #include "rafJson.h"
+#include "rafOptions.h"
 
 #include <array>
 #include <cstdint>
@@ -33,17 +34,18 @@ inline constexpr const char* CinemaFile = "data.csv";
 inline constexpr const char* RowOrder = "top_to_bottom";
 inline constexpr const char* DType = "<f4";
 inline constexpr const char* GroundTruthPng = "ground_truth.png";
-inline constexpr int MaxBins = 256;
-/// Limits of the reader contract (docs/format.md, "Limits"): the largest image side, and the
-/// most values one array may hold (2^31 float32 values, 8 GiB; the generator's output bound).
-inline constexpr long long MaxSide = 65536;
-inline constexpr std::uint64_t MaxValues = std::uint64_t(1) << 31;
+inline constexpr int MaxBins = options::MaxBins; ///< the options table
+/// Limits of the reader contract (docs/format.md, "Limits"; values from the options table): the
+/// largest image side, and the most values one array may hold (2^31 float32 values, 8 GiB; the
+/// generator's output bound).
+inline constexpr long long MaxSide = options::MaxStoreSide;
+inline constexpr std::uint64_t MaxValues = options::MaxStoreValues;
 /// No deflate stream expands more than 1032-fold, so a PNG whose header claims more image bytes
 /// than 1032 times its own size cannot be valid: it is refused before anything is allocated.
 inline constexpr std::uint64_t PngMaxRatio = 1032;
 /// The largest JSON file of a store, and the deepest nesting of its lists and objects.
-inline constexpr std::uint64_t MaxJsonBytes = 16u * 1024u * 1024u;
-inline constexpr int MaxJsonDepth = 64;
+inline constexpr std::uint64_t MaxJsonBytes = options::MaxJsonBytes;
+inline constexpr int MaxJsonDepth = options::MaxJsonDepth;
 
 /// Payload names in the order meta.json lists them: attenuation, transmittance, depth_moment,
 /// optical_depth.

@@ -10,13 +10,14 @@ import math
 import re
 from pathlib import Path
 
+from . import options
 from .errors import RafError
 
 
-#: The largest JSON file a store may hold (meta.json with 256-point colour maps is ~30 KB).
-MAX_JSON_BYTES = 16 * 1024 * 1024
-#: The deepest nesting of lists and objects a store's JSON may use (the format needs 4).
-MAX_JSON_DEPTH = 64
+#: The largest JSON file a store may hold (meta.json with 256-point colour maps is ~30 KB), and
+#: the deepest nesting of its lists and objects (the format needs 4): the options table.
+MAX_JSON_BYTES = options.LIMITS["json_bytes"]["max"]
+MAX_JSON_DEPTH = options.LIMITS["json_depth"]["max"]
 
 
 _STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"')

@@ -8,6 +8,7 @@ store the writer accepts is one the reader accepts.
 import math
 import numbers
 
+from . import options
 from .errors import RafError
 
 STORE_FORMAT = "raf-store"
@@ -26,11 +27,12 @@ ENCODING = "float32"
 #: The Cinema (spec D) index written beside ``raf.json``.
 CINEMA_FILE = "data.csv"
 DTYPE = "<f4"
-MAX_BINS = 256
-#: Limits of the reader contract (docs/format.md, "Limits"): the largest image side, and the most
-#: values one array may hold (2^31 float32 values, 8 GiB; the generator's output bound).
-MAX_SIDE = 65536
-MAX_VALUES = 2 ** 31
+MAX_BINS = options.MAX_BINS  # the options table (raf/options.json)
+#: Limits of the reader contract (docs/format.md, "Limits"; values from the options table): the
+#: largest image side, and the most values one array may hold (2^31 float32 values, 8 GiB; the
+#: generator's output bound).
+MAX_SIDE = options.LIMITS["store_side"]["max"]
+MAX_VALUES = options.LIMITS["store_values"]["max"]
 #: No deflate stream expands more than 1032-fold, so a PNG whose header claims more image bytes
 #: than 1032 times its own size cannot be valid: it is refused before anything is allocated.
 PNG_MAX_RATIO = 1032

@@ -26,14 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import layout, storefiles
+from .. import layout, options, storefiles
 from ..errors import RafError
 from ..png import decode_png, encode_png
 from . import gmm as _gmm
 from . import kde as _kde
 from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, encode_planes, pool_map)
 
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
+ENCODINGS = options.ENCODINGS  # the options table (raf/options.json)
 #: Entry format version of each encoding: float32 entries are exactly format version 1.
 VERSIONS = {e: (1 if e == "float32" else 2) for e in ENCODINGS}
 BITS = {"png16": 16, "png8": 8}
