@@ -1,6 +1,13 @@
 #include "vtkRayAttenuationFunction.h"
 
 #include "vtkCellData.h"
+#include "vtkCompositeDataIterator.h"
+#include "vtkCompositeDataSet.h"
+#include "vtkDataSet.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkPResampleToImage.h"
+#include "vtkUniformGridAMR.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
@@ -259,6 +266,83 @@ MPI_Comm mpiComm(vtkMultiProcessController* c)
   return *comm->GetMPIComm()->GetHandle();
 }
 
+/// The extent of the points a piece stands for when vtkGhostType marks ghost layers (duplicate
+/// cells, else duplicate points): false when there is no ghost array. Empty when all is ghost.
+bool nonGhostExtent(vtkImageData* image, raf::Extent& own)
+{
+  const int* e = image->GetExtent();
+  const int nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1;
+  int lo[3] = { e[1] + 1, e[3] + 1, e[5] + 1 }, hi[3] = { e[0] - 1, e[2] - 1, e[4] - 1 };
+  auto take = [&](int i, int j, int k, int up)
+  {
+    const int p[3] = { i, j, k };
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a] + up);
+    }
+  };
+  vtkUnsignedCharArray* cells = image->GetCellData()->GetGhostArray();
+  vtkUnsignedCharArray* points = image->GetPointData()->GetGhostArray();
+  if (cells && image->GetNumberOfCells() > 0 && cells->GetNumberOfTuples() == image->GetNumberOfCells())
+  {
+    const int cx = std::max(1, nx - 1), cy = std::max(1, ny - 1);
+    for (vtkIdType c = 0; c < cells->GetNumberOfTuples(); ++c)
+    {
+      if (!(cells->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL))
+      {
+        const int i = static_cast<int>(c % cx), j = static_cast<int>((c / cx) % cy),
+                  k = static_cast<int>(c / (static_cast<vtkIdType>(cx) * cy));
+        take(e[0] + i, e[2] + j, e[4] + k, 1);
+      }
+    }
+  }
+  else if (points && points->GetNumberOfTuples() == image->GetNumberOfPoints())
+  {
+    for (vtkIdType p = 0; p < points->GetNumberOfTuples(); ++p)
+    {
+      if (!(points->GetValue(p) & vtkDataSetAttributes::DUPLICATEPOINT))
+      {
+        const int i = static_cast<int>(p % nx), j = static_cast<int>((p / nx) % ny),
+                  k = static_cast<int>(p / (static_cast<vtkIdType>(nx) * ny));
+        take(e[0] + i, e[2] + j, e[4] + k, 0);
+      }
+    }
+  }
+  else
+  {
+    return false;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    own[static_cast<std::size_t>(2 * a)] = lo[a];
+    own[static_cast<std::size_t>(2 * a + 1)] = std::min(hi[a], e[2 * a + 1]);
+  }
+  return true;
+}
+
+/// Sampling dimensions about as fine as the input: n points spread evenly over the bounds.
+void automaticDimensions(const double bounds[6], double n, const int given[3], int dims[3])
+{
+  double len[3], volume = 1.0;
+  int used = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    len[a] = std::max(0.0, bounds[2 * a + 1] - bounds[2 * a]);
+    if (len[a] > 0.0)
+    {
+      volume *= len[a];
+      ++used;
+    }
+  }
+  const double h = used > 0 ? std::pow(volume / std::max(1.0, n), 1.0 / used) : 1.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    dims[a] = given[a] > 0 ? given[a]
+                           : std::max(2, std::min(1024, static_cast<int>(std::lround(len[a] / h)) + 1));
+  }
+}
+
 vtkSmartPointer<vtkFloatArray> newArray(const char* name, int components, vtkIdType tuples)
 {
   auto a = vtkSmartPointer<vtkFloatArray>::New();
@@ -325,7 +409,8 @@ void vtkRayAttenuationFunction::ClearBinOpacityScales()
 
 int vtkRayAttenuationFunction::FillInputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  // Image data is used as it is; anything else is resampled to image data (CollectPieces).
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
   return 1;
 }
 
@@ -348,10 +433,11 @@ int vtkRayAttenuationFunction::RequestInformation(
 int vtkRayAttenuationFunction::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // Process `piece` of `pieces` renders its own block of the volume; compositing assembles the
-  // image. The block is asked for as an explicit extent (vtkExtentTranslator's block split) of
-  // piece 0 of 1: sources and readers then deliver exactly that extent, instead of splitting
-  // again by piece number (some do, some do not, and the two splits would intersect).
+  // Process `piece` of `pieces` asks its input for that piece, as every parallel filter does,
+  // and takes the decomposition the pipeline delivers (docs/parallel.md): upstream filters
+  // that decompose collectively (vtkPResampleToImage, readers, the Catalyst producer) must all
+  // see the same kind of request on every process. No EXACT_EXTENT: nothing is cropped; pieces
+  // that overlap are sorted out by ownership.
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   int piece = 0, pieces = 1;
@@ -360,21 +446,39 @@ int vtkRayAttenuationFunction::RequestUpdateExtent(
     piece = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
     pieces = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES());
   }
-  int whole[6];
-  inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  int extent[6];
-  std::copy(whole, whole + 6, extent);
-  if (pieces > 1)
+  if (this->Controller && this->Controller->GetNumberOfProcesses() > 1)
   {
-    vtkNew<vtkExtentTranslator> translator;
-    translator->PieceToExtentThreadSafe(
-      piece, pieces, 0, whole, extent, vtkExtentTranslator::BLOCK_MODE, 0);
+    piece = this->Controller->GetLocalProcessId();
+    pieces = this->Controller->GetNumberOfProcesses();
   }
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), extent, 6);
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), piece);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), pieces);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  inInfo->Remove(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT());
+  // The extent copied from this filter's output request is an image extent, not the input's:
+  // ask as the pipeline does by default. A producer that can cut sub-extents (image sources,
+  // readers) gets the piece's extent; one that cannot (vtkPResampleToImage, which decomposes
+  // collectively) gets the whole extent with the piece number; so does every producer when
+  // the pieces are taken as given.
+  if (inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    int extent[6];
+    inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+    if (!this->PiecesAsGiven && pieces > 1 && inInfo->Has(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT()) &&
+      inInfo->Get(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT()))
+    {
+      int whole[6];
+      std::copy(extent, extent + 6, whole);
+      vtkNew<vtkExtentTranslator> translator;
+      translator->PieceToExtentThreadSafe(
+        piece, pieces, 0, whole, extent, vtkExtentTranslator::BLOCK_MODE, 0);
+    }
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), extent, 6);
+  }
+  else
+  {
+    inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
+  }
   return 1;
 }
 
@@ -397,27 +501,47 @@ int vtkRayAttenuationFunction::Execute(
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   const Clock::time_point start = Clock::now();
-  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   if (!input)
   {
-    throw std::invalid_argument("the input is not a vtkImageData");
+    throw std::invalid_argument("the filter has no input");
   }
   const MPI_Comm comm = mpiComm(this->Controller);
 
-  // Every process must reach the collective steps, so local problems are carried as a message
-  // into computeDistributedRaf, which makes all processes fail together.
-  raf::LocalBlock block;
+  // This process's image pieces (collective when the input must be resampled). Every process
+  // must reach the collective steps, so local problems are carried as a message into
+  // computeDistributedRaf, which makes all processes fail together.
+  std::vector<vtkSmartPointer<vtkImageData>> pieces;
+  int whole[6] = { 0, -1, 0, -1, 0, -1 };
   std::string localError;
-  vtkRAFScalarField field;
   try
   {
-    this->DescribeBlock(inputVector, input, block, field);
+    this->CollectPieces(input, inputVector[0]->GetInformationObject(0), pieces, whole);
   }
   catch (const std::exception& e)
   {
     localError = e.what();
-    block.empty = true;
+    pieces.clear();
+  }
+  std::vector<raf::LocalBlock> blocks(std::max<std::size_t>(1, pieces.size()));
+  std::vector<vtkRAFScalarField> fields(blocks.size());
+  for (std::size_t p = 0; p < blocks.size(); ++p)
+  {
+    std::copy(whole, whole + 6, blocks[p].whole.begin());
+    blocks[p].empty = true;
+    if (p < pieces.size() && localError.empty())
+    {
+      try
+      {
+        this->DescribePiece(pieces[p], blocks[p], fields[p]);
+      }
+      catch (const std::exception& e)
+      {
+        localError = e.what();
+        blocks[p].empty = true;
+      }
+    }
   }
   raf::RafRequest request;
   try
@@ -478,7 +602,7 @@ int vtkRayAttenuationFunction::Execute(
     }
     return threads;
   };
-  raf::RafResult res = raf::computeDistributedRaf(comm, block, request, smp);
+  raf::RafResult res = raf::computeDistributedRaf(comm, blocks, request, smp);
 
   // --- this process's rows of the image; VTK rows run bottom to top (conventions item 7)
   const int W = request.width, H = request.height;
@@ -574,32 +698,21 @@ int vtkRayAttenuationFunction::Execute(
   return 1;
 }
 
-void vtkRayAttenuationFunction::DescribeBlock(vtkInformationVector** inputVector,
+void vtkRayAttenuationFunction::DescribePiece(
   vtkImageData* input, raf::LocalBlock& block, vtkRAFScalarField& field)
 {
-  // The whole extent is needed by every process, also one without data.
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  int whole[6];
-  if (inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-  {
-    inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  }
-  else
-  {
-    input->GetExtent(whole);
-  }
-  std::copy(whole, whole + 6, block.whole.begin());
   input->GetOrigin(block.grid.origin);
   input->GetSpacing(block.grid.spacing);
   if (input->GetNumberOfPoints() == 0)
   {
-    block.empty = true; // this process holds no piece: it composites as the identity
+    block.empty = true; // no data here: this piece composites as the identity
     return;
   }
+  block.empty = false;
 
   // --- the scalar field
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-  vtkDataArray* array = this->GetInputArrayToProcess(0, inputVector, association);
+  vtkDataArray* array = this->GetInputArrayToProcess(0, input, association);
   vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
   const std::string name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
     ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
@@ -648,16 +761,187 @@ void vtkRayAttenuationFunction::DescribeBlock(vtkInformationVector** inputVector
         << " tuples for " << input->GetNumberOfPoints() << " points";
     throw std::invalid_argument(msg.str());
   }
-  if (block.empty)
-  {
-    return;
-  }
   extractScalar(array, this->Component, field);
   block.type = field.type;
   block.values = field.values;
   block.finiteMin = field.finiteMin;
   block.finiteMax = field.finiteMax;
   input->GetExtent(block.grid.extent);
+  // Ghost layers (vtkGhostType) belong to the neighbours: the piece stands for its own points.
+  raf::Extent own;
+  if (nonGhostExtent(input, own))
+  {
+    block.piece = own;
+    if (own[0] > own[1])
+    {
+      block.empty = true; // nothing but ghosts
+    }
+  }
+}
+
+void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformation* inInfo,
+  std::vector<vtkSmartPointer<vtkImageData>>& pieces, int whole[6])
+{
+  const MPI_Comm comm = mpiComm(this->Controller);
+  // What this process holds. Nothing may throw before the collective steps below, so a
+  // problem is kept and raised after them.
+  std::string problem;
+  int resample = 0;
+  double points = 0.0;
+  if (auto* image = vtkImageData::SafeDownCast(input))
+  {
+    pieces.emplace_back(image);
+  }
+  else if (vtkUniformGridAMR::SafeDownCast(input))
+  {
+    resample = 1; // levels of different spacings: one image only after resampling
+  }
+  else if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+  {
+    vtkSmartPointer<vtkCompositeDataIterator> it;
+    it.TakeReference(composite->NewIterator());
+    for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+    {
+      vtkDataObject* leaf = it->GetCurrentDataObject();
+      if (auto* image = vtkImageData::SafeDownCast(leaf))
+      {
+        pieces.emplace_back(image);
+      }
+      else if (auto* ds = vtkDataSet::SafeDownCast(leaf))
+      {
+        resample = ds->GetNumberOfPoints() > 0 ? 1 : resample;
+      }
+    }
+  }
+  else if (vtkDataSet::SafeDownCast(input))
+  {
+    resample = 1;
+  }
+  else
+  {
+    problem = std::string("the input is a ") + input->GetClassName() +
+      ": the RAF needs image data or a dataset it can resample to image data";
+  }
+  if (auto* ds = vtkDataSet::SafeDownCast(input))
+  {
+    points = static_cast<double>(ds->GetNumberOfPoints());
+  }
+  else if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+  {
+    points = static_cast<double>(composite->GetNumberOfPoints());
+  }
+  if (comm != MPI_COMM_NULL)
+  {
+    int any = resample;
+    MPI_Allreduce(&resample, &any, 1, MPI_INT, MPI_MAX, comm);
+    resample = any;
+  }
+
+  if (resample)
+  {
+    // Every process resamples its part; vtkPResampleToImage decomposes the image collectively
+    // and hands each process a piece (any layout: the core sorts out who owns what).
+    pieces.clear();
+    double bounds[6] = { 1, -1, 1, -1, 1, -1 };
+    if (auto* ds = vtkDataSet::SafeDownCast(input))
+    {
+      if (ds->GetNumberOfPoints() > 0)
+      {
+        ds->GetBounds(bounds);
+      }
+    }
+    else if (auto* composite = vtkCompositeDataSet::SafeDownCast(input))
+    {
+      if (composite->GetNumberOfPoints() > 0)
+      {
+        composite->GetBounds(bounds);
+      }
+    }
+    double lo[4] = { bounds[0], bounds[2], bounds[4], 0.0 }, hi[4] = { bounds[1], bounds[3], bounds[5], 0.0 };
+    if (!(bounds[0] <= bounds[1]))
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::numeric_limits<double>::infinity();
+        hi[a] = -std::numeric_limits<double>::infinity();
+      }
+    }
+    hi[3] = points;
+    if (comm != MPI_COMM_NULL)
+    {
+      double glo[4], ghi[4];
+      MPI_Allreduce(lo, glo, 3, MPI_DOUBLE, MPI_MIN, comm);
+      MPI_Allreduce(hi, ghi, 4, MPI_DOUBLE, MPI_MAX, comm);
+      double total = 0.0;
+      MPI_Allreduce(&points, &total, 1, MPI_DOUBLE, MPI_SUM, comm);
+      std::copy(glo, glo + 3, lo);
+      std::copy(ghi, ghi + 3, hi);
+      points = total;
+    }
+    const double global[6] = { lo[0], hi[0], lo[1], hi[1], lo[2], hi[2] };
+    int dims[3];
+    automaticDimensions(global, points, this->SamplingDimensions, dims);
+    vtkNew<vtkPResampleToImage> resampler;
+    resampler->SetController(this->Controller);
+    resampler->SetUseInputBounds(true);
+    resampler->SetSamplingDimensions(dims);
+    vtkSmartPointer<vtkDataObject> copy;
+    copy.TakeReference(input->NewInstance());
+    copy->ShallowCopy(input);
+    resampler->SetInputDataObject(copy);
+    const int rank = this->Controller ? this->Controller->GetLocalProcessId() : 0;
+    const int size = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
+    resampler->UpdatePiece(rank, size, 0);
+    auto image = vtkSmartPointer<vtkImageData>::New();
+    image->ShallowCopy(resampler->GetOutput());
+    pieces.push_back(image);
+    resampler->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    this->LastSamplingDimensions[0] = dims[0];
+    this->LastSamplingDimensions[1] = dims[1];
+    this->LastSamplingDimensions[2] = dims[2];
+  }
+  else
+  {
+    std::fill(this->LastSamplingDimensions, this->LastSamplingDimensions + 3, 0);
+    // The whole extent: what the pipeline announces for image data, else the extent of all
+    // the pieces of all processes.
+    int lo[3] = { std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::max() };
+    int hi[3] = { std::numeric_limits<int>::min(), std::numeric_limits<int>::min(), std::numeric_limits<int>::min() };
+    for (const auto& p : pieces)
+    {
+      if (p->GetNumberOfPoints() > 0)
+      {
+        const int* e = p->GetExtent();
+        for (int a = 0; a < 3; ++a)
+        {
+          lo[a] = std::min(lo[a], e[2 * a]);
+          hi[a] = std::max(hi[a], e[2 * a + 1]);
+        }
+      }
+    }
+    if (comm != MPI_COMM_NULL)
+    {
+      int glo[3], ghi[3];
+      MPI_Allreduce(lo, glo, 3, MPI_INT, MPI_MIN, comm);
+      MPI_Allreduce(hi, ghi, 3, MPI_INT, MPI_MAX, comm);
+      std::copy(glo, glo + 3, lo);
+      std::copy(ghi, ghi + 3, hi);
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      whole[2 * a] = lo[a];
+      whole[2 * a + 1] = hi[a];
+    }
+    if (vtkImageData::SafeDownCast(input) && inInfo &&
+      inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+    {
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    }
+  }
+  if (!problem.empty())
+  {
+    throw std::invalid_argument(problem);
+  }
 }
 
 void vtkRayAttenuationFunction::DescribeRequest(raf::RafRequest& r)
@@ -739,6 +1023,9 @@ void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CompositeStrategy: " << this->CompositeStrategy << "\n";
   os << indent << "BoundaryExchange: " << this->BoundaryExchange << "\n";
   os << indent << "SynchronousSends: " << this->SynchronousSends << "\n";
+  os << indent << "PiecesAsGiven: " << this->PiecesAsGiven << "\n";
+  os << indent << "SamplingDimensions: " << this->SamplingDimensions[0] << " "
+     << this->SamplingDimensions[1] << " " << this->SamplingDimensions[2] << "\n";
   os << indent << "BinOpacityScales:";
   for (double f : this->BinOpacityScales)
   {

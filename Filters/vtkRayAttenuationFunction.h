@@ -9,7 +9,9 @@
  * and re-weight opacities later. In OutputMode DVR the same sampler renders ground-truth direct
  * volume rendering (premultiplied RGB and T) with a colour transfer function.
  *
- * Input: vtkImageData with a point scalar array chosen by SetInputArrayToProcess (component
+ * Input: vtkImageData (any decomposition over the processes, several image blocks of a
+ * composite dataset per process), or any dataset ParaView can resample (resampled to image data
+ * first; SamplingDimensions), with a point scalar array chosen by SetInputArrayToProcess (component
  * `Component`, or the magnitude when it is -1). Output: a 2D vtkImageData of W x H points with
  * point arrays `attenuation` (N components, float32), `transmittance`, optionally `depth_moment`
  * and `optical_depth` (N components), or `rgb` and `transmittance` in DVR mode. VTK rows run
@@ -24,6 +26,7 @@
 
 #include "RAFFiltersModule.h"
 #include "vtkImageAlgorithm.h"
+#include "vtkSmartPointer.h"
 
 #include <vector>
 
@@ -213,6 +216,32 @@ public:
   ///@}
 
   ///@{
+  /// Take the pieces as the upstream holds them (off by default). Off, every process asks its
+  /// input for piece rank of size, as any parallel filter does, and takes whatever
+  /// decomposition arrives (shared, disjoint or overlapping pieces, ghost layers, several image
+  /// blocks, empty processes). On, it asks for the whole extent without EXACT_EXTENT, so that a
+  /// producer holding a simulation's block (Catalyst) hands it over uncropped; only for
+  /// producers that hold their data (a source would then compute the whole volume on every
+  /// process, which is refused as an overlap).
+  vtkSetMacro(PiecesAsGiven, bool);
+  vtkGetMacro(PiecesAsGiven, bool);
+  vtkBooleanMacro(PiecesAsGiven, bool);
+  ///@}
+
+  ///@{
+  /// Inputs that are not image data (unstructured, rectilinear and structured grids, polydata,
+  /// AMR, multiblock data with such leaves) are resampled to image data first
+  /// (vtkPResampleToImage over the input's bounds). Points per axis of that image; 0 (default)
+  /// on an axis chooses it so that the image has about as many points as the input, spaced
+  /// evenly over the bounds. See docs/insitu.md for cost and accuracy.
+  vtkSetVector3Macro(SamplingDimensions, int);
+  vtkGetVector3Macro(SamplingDimensions, int);
+  ///@}
+
+  /// The sampling dimensions the last resampling of a non-image input used (0 0 0: none).
+  vtkGetVector3Macro(LastSamplingDimensions, int);
+
+  ///@{
   /// Controller of the processes that hold the pieces; defaults to the global controller.
   virtual void SetController(vtkMultiProcessController*);
   vtkGetObjectMacro(Controller, vtkMultiProcessController);
@@ -279,15 +308,22 @@ protected:
   int CompositeStrategy = 0;
   int BoundaryExchange = 0;
   bool SynchronousSends = false;
+  bool PiecesAsGiven = false;
+  int SamplingDimensions[3] = { 0, 0, 0 };
+  int LastSamplingDimensions[3] = { 0, 0, 0 };
 
 private:
   vtkRayAttenuationFunction(const vtkRayAttenuationFunction&) = delete;
   void operator=(const vtkRayAttenuationFunction&) = delete;
 
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
-  /// This process's piece as the core sees it (throws on bad input).
-  void DescribeBlock(vtkInformationVector** inputVector, vtkImageData* input,
-    raf::LocalBlock& block, vtkRAFScalarField& field);
+  /// One image piece as the core sees it (throws on bad input); ghost layers marked in
+  /// vtkGhostType are left to the pieces that own them.
+  void DescribePiece(vtkImageData* input, raf::LocalBlock& block, vtkRAFScalarField& field);
+  /// This process's image pieces of the input: the image itself, the image leaves of a
+  /// composite dataset, or (any other input) its resampling to image data. Collective.
+  void CollectPieces(vtkDataObject* input, vtkInformation* inInfo,
+    std::vector<vtkSmartPointer<vtkImageData>>& pieces, int whole[6]);
   /// The properties as a request of the core (throws on bad properties).
   void DescribeRequest(raf::RafRequest& request);
 };

@@ -17,11 +17,12 @@
           <Group name="sources"/>
           <Group name="filters"/>
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkImageData"/>
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkDataSet"/>
+          <DataType value="vtkCompositeDataSet"/>
         </DataTypeDomain>
-        <InputArrayDomain name="input_array" attribute_type="point"/>
-        <Documentation>A vtkImageData with a point scalar array.</Documentation>
+        <InputArrayDomain name="input_array" attribute_type="any"/>
+        <Documentation>Image data with a point scalar array (any decomposition, also several image blocks per process), or any dataset it can resample to image data first (unstructured, rectilinear and structured grids, polydata, AMR, multiblock: see Sampling Dimensions).</Documentation>
       </InputProperty>
 
       <StringVectorProperty name="SelectInputScalars"
@@ -222,6 +223,16 @@
       <IntVectorProperty name="SynchronousSends" command="SetSynchronousSends"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
+      </IntVectorProperty>
+      <IntVectorProperty name="PiecesAsGiven" command="SetPiecesAsGiven"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Take the image pieces as the producer holds them (Catalyst: a simulation's blocks) instead of asking for piece rank of size: nothing is cropped, any decomposition is used as given.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="SamplingDimensions" command="SetSamplingDimensions"
+                         number_of_elements="3" default_values="0 0 0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0 0 0"/>
+        <Documentation>Input that is not image data is resampled to image data first (vtkPResampleToImage over its bounds) with this many points per axis; 0 chooses about as many points as the input has.</Documentation>
       </IntVectorProperty>
 
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"

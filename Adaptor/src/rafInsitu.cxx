@@ -1,5 +1,6 @@
 // The C API of the in-situ adaptor: configuration, block checks, agreement on errors across
 // ranks, the report (Table 1), and dispatch to the native or the Catalyst path.
+#include "rafPieceLayout.h"
 #include "raf_insitu.h"
 
 #include "rafInsituInternal.h"
@@ -557,8 +558,14 @@ void checkLayout(const std::vector<double>& all, int size, const PreparedBlock& 
     {
       if (a[7 + i] != rec(0)[7 + i])
       {
-        fail(RAF_INSITU_ERROR_EXTENT, "ranks disagree on the whole extent: rank 0 gives " +
-            extentText(mine.whole) + "... rank " + std::to_string(r) + " another");
+        Extent theirs, first;
+        for (int k = 0; k < 6; ++k)
+        {
+          theirs[static_cast<std::size_t>(k)] = static_cast<int>(a[7 + k]);
+          first[static_cast<std::size_t>(k)] = static_cast<int>(rec(0)[7 + k]);
+        }
+        fail(RAF_INSITU_ERROR_EXTENT, "whole-extent disagreement: rank 0 gives the whole extent " +
+            extentText(first) + ", rank " + std::to_string(r) + " gives " + extentText(theirs));
       }
     }
     if (a[0] == 0.0 && source < 0)
@@ -597,97 +604,33 @@ void checkLayout(const std::vector<double>& all, int size, const PreparedBlock& 
       fail(RAF_INSITU_ERROR_ARRAY, m.str());
     }
   }
-  // Layout: either every point in exactly one block (disjoint: the boundary exchange fills the
-  // cells between them) or blocks that share only boundary layers (ParaView pieces). Checked
-  // on cells: the blocks' boxes must not overlap in volume, and together they must cover the
-  // whole box; with disjoint points, the point counts must add up.
-  std::vector<Extent> ext;
-  std::vector<int> ranks;
+  // Layout: any decomposition whose pieces tile the whole extent, shared boundary points,
+  // disjoint points (the boundary exchange fills the cells between them) or overlaps by cells
+  // (owned by the half-open owner-box rule); the same diagnosis as the distributed core.
+  std::vector<raf::Piece> pieces;
   for (int r = 0; r < size; ++r)
   {
     if (rec(r)[0] == 0.0)
     {
-      Extent e;
+      raf::Piece p;
+      p.rank = r;
       for (int i = 0; i < 6; ++i)
       {
-        e[static_cast<std::size_t>(i)] = static_cast<int>(rec(r)[1 + i]);
+        p.extent[static_cast<std::size_t>(i)] = static_cast<int>(rec(r)[1 + i]);
       }
-      ext.push_back(e);
-      ranks.push_back(r);
+      pieces.push_back(p);
     }
   }
-  const Extent& w = mine.whole;
-  auto points = [](const Extent& e)
+  try
   {
-    return static_cast<double>(e[1] - e[0] + 1) * (e[3] - e[2] + 1) * (e[5] - e[4] + 1);
-  };
-  bool anyShared = false;
-  double pointSum = 0.0;
-  for (std::size_t i = 0; i < ext.size(); ++i)
-  {
-    pointSum += points(ext[i]);
-    for (std::size_t j = i + 1; j < ext.size(); ++j)
-    {
-      // overlap of points per axis, and of cells (open intervals)
-      int pointOverlap = 1, cellOverlap = 1;
-      int axis = -1;
-      for (int a = 0; a < 3; ++a)
-      {
-        const int lo = std::max(ext[i][2 * a], ext[j][2 * a]);
-        const int hi = std::min(ext[i][2 * a + 1], ext[j][2 * a + 1]);
-        if (hi < lo)
-        {
-          pointOverlap = 0;
-        }
-        if (hi <= lo)
-        {
-          cellOverlap = 0;
-          if (hi == lo && axis < 0)
-          {
-            axis = a;
-          }
-        }
-      }
-      if (cellOverlap)
-      {
-        fail(RAF_INSITU_ERROR_OVERLAP, "the blocks of rank " + std::to_string(ranks[i]) + " " +
-            extentText(ext[i]) + " and rank " + std::to_string(ranks[j]) + " " +
-            extentText(ext[j]) + " overlap (more than a shared boundary layer)");
-      }
-      anyShared = anyShared || pointOverlap;
-    }
+    raf::ownPieces(pieces, mine.whole, true);
   }
-  if (ext.size() <= 1)
+  catch (const raf::LayoutError& e)
   {
-    if (points(ext[0]) != points(w))
-    {
-      fail(RAF_INSITU_ERROR_OVERLAP, "the only non-empty block, rank " + std::to_string(ranks[0]) +
-          " " + extentText(ext[0]) + ", does not cover the whole extent " + extentText(w));
-    }
-    return;
-  }
-  if (anyShared)
-  {
-    double cells = 0.0;
-    for (const auto& e : ext)
-    {
-      cells += static_cast<double>(e[1] - e[0]) * (e[3] - e[2]) * (e[5] - e[4]);
-    }
-    const double whole = static_cast<double>(w[1] - w[0]) * (w[3] - w[2]) * (w[5] - w[4]);
-    if (cells != whole)
-    {
-      std::ostringstream m;
-      m << "the blocks share boundary points but cover " << cells << " of the whole extent's "
-        << whole << " cells: they leave gaps (or mix shared and disjoint boundaries)";
-      fail(RAF_INSITU_ERROR_OVERLAP, m.str());
-    }
-  }
-  else if (pointSum != points(w))
-  {
-    std::ostringstream m;
-    m << "the blocks hold " << pointSum << " points without sharing any, but the whole extent "
-      << extentText(w) << " has " << points(w) << ": they leave gaps";
-    fail(RAF_INSITU_ERROR_OVERLAP, m.str());
+    fail(e.kind() == raf::LayoutProblem::GeometryMismatch ? RAF_INSITU_ERROR_GEOMETRY
+        : e.kind() == raf::LayoutProblem::WholeExtent     ? RAF_INSITU_ERROR_EXTENT
+                                                          : RAF_INSITU_ERROR_OVERLAP,
+      e.what());
   }
 }
 

@@ -31,7 +31,7 @@ const std::vector<std::string>& knownKeys()
     "component", "bins", "size", "range", "cameras", "views", "azimuth", "elevation", "zoom",
     "parallel", "opacity", "sample_distance", "unit_distance", "channels", "encoding",
     "encoding_params", "output", "overwrite", "frequency", "start", "threads", "compositing",
-    "boundary_exchange", "separate_phases", "report" };
+    "boundary_exchange", "separate_phases", "report", "pieces_as_given", "sampling_dimensions" };
   return keys;
 }
 
@@ -757,7 +757,7 @@ Config readConfig(const std::string& specIn)
         where + ": 'output' " + c.output + " exists and is not a RAF store");
     }
   }
-  for (const char* key : { "overwrite", "separate_phases", "report" })
+  for (const char* key : { "overwrite", "separate_phases", "report", "pieces_as_given" })
   {
     if (has(key))
     {
@@ -767,7 +767,24 @@ Config readConfig(const std::string& specIn)
       }
       const bool b = get(key).get<bool>();
       const std::string k = key;
-      (k == "overwrite" ? c.overwrite : k == "report" ? c.report : c.separatePhases) = b;
+      (k == "overwrite"       ? c.overwrite
+          : k == "report"        ? c.report
+          : k == "pieces_as_given" ? c.piecesAsGiven
+                                 : c.separatePhases) = b;
+    }
+  }
+  if (has("sampling_dimensions"))
+  {
+    // Catalyst path only (the native path's block is already image data).
+    const Json v = get("sampling_dimensions");
+    bool ok = v.is_array() && v.size() == 3;
+    for (std::size_t i = 0; ok && i < 3; ++i)
+    {
+      ok = v[i].is_number_integer() && v[i].get<long long>() >= 0 && v[i].get<long long>() <= 4096;
+    }
+    if (!ok)
+    {
+      bad(where, "sampling_dimensions", "[nx, ny, nz], each 0..4096 (0: automatic)", v);
     }
   }
   if (has("frequency"))

@@ -87,6 +87,7 @@ struct Config
   CompositeStrategy strategy = CompositeStrategy::TwoThreeSwap;
   BoundaryExchangeMode exchange = BoundaryExchangeMode::Automatic;
   bool separatePhases = false;
+  bool piecesAsGiven = true; ///< Catalyst path: the filter takes the blocks as the producer holds them
   bool report = true;
   Json doc;            ///< the effective configuration (after $RAF_CATALYST_<KEY>)
   std::string where;   ///< where it came from, for messages

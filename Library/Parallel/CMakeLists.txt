@@ -4,7 +4,8 @@ add_library(raf_parallel STATIC
   rafDistributedRaf.cxx
   rafMpiBoundaryExchange.cxx
   rafMpiCompositor.cxx
-  rafMpiErrors.cxx)
+  rafMpiErrors.cxx
+  rafPieceLayout.cxx)
 target_include_directories(raf_parallel PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(raf_parallel PUBLIC raf_core MPI::MPI_C)
 find_package(Threads REQUIRED)

@@ -2,6 +2,7 @@
 
 #include "rafFootprint.h"
 #include "rafMpiErrors.h"
+#include "rafPieceLayout.h"
 #include "rafScalarRange.h"
 #include "rafVisibilityOrder.h"
 
@@ -118,8 +119,212 @@ ParallelFor threadPool(int threads)
   };
 }
 
+namespace
+{
+/// Every piece's geometry as all ranks see it.
+struct GatheredPieces
+{
+  std::vector<Piece> pieces;                 ///< non-empty pieces of all ranks, by rank
+  std::vector<std::array<double, 6>> geometry; ///< origin, spacing of each piece
+  std::vector<int> types;                    ///< scalar type of each piece
+  std::vector<Extent> wholes;                ///< the whole extent each rank gives
+};
+
+GatheredPieces gatherPieces(MPI_Comm comm, bool parallel, int size,
+  const std::vector<const LocalBlock*>& mine, const Extent& whole)
+{
+  constexpr int PerPiece = 13; // extent 6, origin 3, spacing 3, type
+  std::vector<double> send;
+  for (const LocalBlock* b : mine)
+  {
+    const Extent claimed = b->claimed();
+    for (int i = 0; i < 6; ++i)
+    {
+      send.push_back(claimed[static_cast<std::size_t>(i)]);
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      send.push_back(b->grid.origin[a]);
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      send.push_back(b->grid.spacing[a]);
+    }
+    send.push_back(static_cast<double>(static_cast<int>(b->type)));
+  }
+  std::vector<int> header(7 * static_cast<std::size_t>(size));
+  int myHeader[7] = { static_cast<int>(mine.size()), whole[0], whole[1], whole[2], whole[3],
+    whole[4], whole[5] };
+  std::vector<double> all;
+  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+  if (parallel)
+  {
+    MPI_Allgather(myHeader, 7, MPI_INT, header.data(), 7, MPI_INT, comm);
+    int total = 0;
+    for (int r = 0; r < size; ++r)
+    {
+      counts[static_cast<std::size_t>(r)] = PerPiece * header[7 * static_cast<std::size_t>(r)];
+      offsets[static_cast<std::size_t>(r)] = total;
+      total += counts[static_cast<std::size_t>(r)];
+    }
+    all.resize(static_cast<std::size_t>(std::max(1, total)));
+    MPI_Allgatherv(send.data(), static_cast<int>(send.size()), MPI_DOUBLE, all.data(),
+      counts.data(), offsets.data(), MPI_DOUBLE, comm);
+  }
+  else
+  {
+    std::copy(myHeader, myHeader + 7, header.begin());
+    all = send;
+  }
+  GatheredPieces g;
+  std::size_t at = 0;
+  for (int r = 0; r < size; ++r)
+  {
+    const int* h = header.data() + 7 * static_cast<std::size_t>(r);
+    g.wholes.push_back({ { h[1], h[2], h[3], h[4], h[5], h[6] } });
+    for (int n = 0; n < h[0]; ++n, at += PerPiece)
+    {
+      Piece p;
+      p.rank = r;
+      for (int i = 0; i < 6; ++i)
+      {
+        p.extent[static_cast<std::size_t>(i)] = static_cast<int>(all[at + static_cast<std::size_t>(i)]);
+      }
+      std::array<double, 6> geo;
+      std::copy(all.begin() + static_cast<long>(at + 6), all.begin() + static_cast<long>(at + 12), geo.begin());
+      g.pieces.push_back(p);
+      g.geometry.push_back(geo);
+      g.types.push_back(static_cast<int>(all[at + 12]));
+    }
+  }
+  return g;
+}
+
+/// Whole-extent and geometry agreement of the gathered pieces (typed LayoutErrors naming ranks).
+void checkGeometry(const GatheredPieces& g)
+{
+  for (std::size_t r = 1; r < g.wholes.size(); ++r)
+  {
+    if (g.wholes[r] != g.wholes[0])
+    {
+      std::ostringstream m;
+      m << layoutProblemName(LayoutProblem::WholeExtent) << ": rank 0 gives the whole extent "
+        << extentText(g.wholes[0]) << ", rank " << r << " gives " << extentText(g.wholes[r]);
+      throw LayoutError(LayoutProblem::WholeExtent, m.str());
+    }
+  }
+  for (std::size_t p = 1; p < g.pieces.size(); ++p)
+  {
+    const auto& a = g.geometry[0];
+    const auto& b = g.geometry[p];
+    bool same = true;
+    for (int i = 0; i < 3; ++i)
+    {
+      const double h = std::abs(a[static_cast<std::size_t>(3 + i)]);
+      same = same && std::abs(a[static_cast<std::size_t>(i)] - b[static_cast<std::size_t>(i)]) <= 1e-6 * h &&
+        std::abs(a[static_cast<std::size_t>(3 + i)] - b[static_cast<std::size_t>(3 + i)]) <= 1e-9 * h;
+    }
+    if (!same)
+    {
+      std::ostringstream m;
+      m.precision(17);
+      m << layoutProblemName(LayoutProblem::GeometryMismatch) << ": rank " << g.pieces[0].rank
+        << " " << extentText(g.pieces[0].extent) << " has origin (" << a[0] << ", " << a[1]
+        << ", " << a[2] << ") spacing (" << a[3] << ", " << a[4] << ", " << a[5] << "), rank "
+        << g.pieces[p].rank << " " << extentText(g.pieces[p].extent) << " has origin (" << b[0]
+        << ", " << b[1] << ", " << b[2] << ") spacing (" << b[3] << ", " << b[4] << ", " << b[5]
+        << "): the pieces must be pieces of one grid (different origin or spacing)";
+      throw LayoutError(LayoutProblem::GeometryMismatch, m.str());
+    }
+  }
+}
+
+template <typename T>
+double valueAt(const void* v, std::int64_t i)
+{
+  return static_cast<double>(static_cast<const T*>(v)[i]);
+}
+
+double readValue(ScalarType t, const void* v, std::int64_t i)
+{
+  switch (t)
+  {
+    case ScalarType::Int8:
+      return valueAt<std::int8_t>(v, i);
+    case ScalarType::UInt8:
+      return valueAt<std::uint8_t>(v, i);
+    case ScalarType::Int16:
+      return valueAt<std::int16_t>(v, i);
+    case ScalarType::UInt16:
+      return valueAt<std::uint16_t>(v, i);
+    case ScalarType::Int32:
+      return valueAt<std::int32_t>(v, i);
+    case ScalarType::UInt32:
+      return valueAt<std::uint32_t>(v, i);
+    case ScalarType::Int64:
+      return valueAt<std::int64_t>(v, i);
+    case ScalarType::UInt64:
+      return valueAt<std::uint64_t>(v, i);
+    case ScalarType::Float32:
+      return valueAt<float>(v, i);
+    case ScalarType::Float64:
+      return valueAt<double>(v, i);
+  }
+  return 0.0;
+}
+
+/// Copies the points of `region` (inside the block's extent) into `dst`, an array over `into`,
+/// in type `type` (the block's own, or Float64 when the ranks' types differ).
+void copyRegion(const LocalBlock& b, const Extent& region, ScalarType type, const Extent& into,
+  std::vector<unsigned char>& dst)
+{
+  const std::size_t B = static_cast<std::size_t>(scalarSize(type));
+  const std::int64_t snx = b.grid.dim(0), sny = b.grid.dim(1);
+  const std::int64_t dnx = into[1] - into[0] + 1, dny = into[3] - into[2] + 1;
+  const bool same = type == b.type;
+  for (int k = region[4]; k <= region[5]; ++k)
+    for (int j = region[2]; j <= region[3]; ++j)
+    {
+      const std::int64_t s = (region[0] - b.grid.extent[0]) +
+        snx * ((j - b.grid.extent[2]) + sny * static_cast<std::int64_t>(k - b.grid.extent[4]));
+      const std::int64_t d = (region[0] - into[0]) + dnx * ((j - into[2]) + dny * static_cast<std::int64_t>(k - into[4]));
+      const int n = region[1] - region[0] + 1;
+      if (same)
+      {
+        std::memcpy(dst.data() + static_cast<std::size_t>(d) * B,
+          static_cast<const unsigned char*>(b.values) + static_cast<std::size_t>(s) * B, static_cast<std::size_t>(n) * B);
+      }
+      else
+      {
+        double* out = reinterpret_cast<double*>(dst.data()) + d;
+        for (int i = 0; i < n; ++i)
+        {
+          out[i] = readValue(b.type, b.values, s + i);
+        }
+      }
+    }
+}
+
+Extent intersection(const Extent& x, const Extent& y)
+{
+  Extent e;
+  for (int a = 0; a < 3; ++a)
+  {
+    e[static_cast<std::size_t>(2 * a)] = std::max(x[static_cast<std::size_t>(2 * a)], y[static_cast<std::size_t>(2 * a)]);
+    e[static_cast<std::size_t>(2 * a + 1)] = std::min(x[static_cast<std::size_t>(2 * a + 1)], y[static_cast<std::size_t>(2 * a + 1)]);
+  }
+  return e;
+}
+}
+
 RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const RafRequest& req,
   const ParallelFor& parallelFor)
+{
+  return computeDistributedRaf(comm, std::vector<LocalBlock>{ block }, req, parallelFor);
+}
+
+RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& blocks,
+  const RafRequest& req, const ParallelFor& parallelFor)
 {
   const Clock::time_point start = Clock::now();
   int rank = 0, size = 1;
@@ -131,10 +336,23 @@ RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const Ra
   const bool parallel = size > 1;
   const Agreement agree{ comm, parallel };
   RafResult result;
+  if (blocks.empty())
+  {
+    throw std::invalid_argument("computeDistributedRaf: no block (pass an empty one with the whole extent)");
+  }
+  const Extent wholeExtent = blocks.front().whole;
+  std::vector<const LocalBlock*> mine;
+  for (const LocalBlock& b : blocks)
+  {
+    if (!b.empty)
+    {
+      mine.push_back(&b);
+    }
+  }
 
   // --- 1. what can be checked locally, then agreed
   const int N = req.dvr ? 3 : req.bins;
-  double lo = block.finiteMin, hi = block.finiteMax;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   agree(attempt(
     [&]()
     {
@@ -169,76 +387,71 @@ RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const Ra
       }
       for (int a = 0; a < 3; ++a)
       {
-        if (block.whole[static_cast<std::size_t>(2 * a + 1)] - block.whole[static_cast<std::size_t>(2 * a)] < 1)
+        if (wholeExtent[static_cast<std::size_t>(2 * a + 1)] - wholeExtent[static_cast<std::size_t>(2 * a)] < 1)
         {
           throw std::invalid_argument("the volume needs at least 2 points per axis (a 3D volume)");
         }
       }
-      if (!block.empty)
+      for (const LocalBlock* b : mine)
       {
-        if (!block.values)
+        if (!b->values)
         {
           throw std::invalid_argument("the block has no scalar values");
         }
-        if (!(lo <= hi))
+        double blo = b->finiteMin, bhi = b->finiteMax;
+        if (!(blo <= bhi))
         {
-          lo = std::numeric_limits<double>::infinity();
-          hi = -lo;
-          widenFiniteRange(block.type, block.values, block.grid.pointCount(), lo, hi);
+          blo = std::numeric_limits<double>::infinity();
+          bhi = -blo;
+          widenFiniteRange(b->type, b->values, b->grid.pointCount(), blo, bhi);
         }
+        lo = std::min(lo, blo);
+        hi = std::max(hi, bhi);
       }
     }));
 
-  // --- 2. geometry of all blocks, the range
-  std::vector<Extent> extents(static_cast<std::size_t>(size));
-  std::vector<bool> empty(static_cast<std::size_t>(size));
-  double origin[3], spacing[3];
+  // --- 2. geometry of all pieces, who owns what, the range
+  const GatheredPieces gathered = gatherPieces(comm, parallel, size, mine, wholeExtent);
+  if (gathered.pieces.empty())
   {
-    std::vector<double> mine(13);
-    for (int i = 0; i < 6; ++i)
+    throw std::runtime_error("no rank holds any part of the volume");
+  }
+  checkGeometry(gathered);
+  double origin[3], spacing[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    origin[a] = gathered.geometry[0][static_cast<std::size_t>(a)];
+    spacing[a] = gathered.geometry[0][static_cast<std::size_t>(3 + a)];
+  }
+  const bool fillGaps = req.exchange != BoundaryExchangeMode::Off;
+  const PieceOwnership owned = ownPieces(gathered.pieces, wholeExtent, fillGaps);
+  // Per rank: the box its pieces own, and (for this rank) each piece's owner extent.
+  std::vector<Extent> rankOwner(static_cast<std::size_t>(size), Extent{ { 0, -1, 0, -1, 0, -1 } });
+  std::vector<Extent> myOwners;
+  {
+    std::vector<std::vector<Extent>> byRank(static_cast<std::size_t>(size));
+    for (std::size_t p = 0; p < gathered.pieces.size(); ++p)
     {
-      mine[static_cast<std::size_t>(i)] = block.grid.extent[i];
+      byRank[static_cast<std::size_t>(gathered.pieces[p].rank)].push_back(owned.owner[p]);
     }
-    for (int a = 0; a < 3; ++a)
-    {
-      mine[static_cast<std::size_t>(6 + a)] = block.grid.origin[a];
-      mine[static_cast<std::size_t>(9 + a)] = block.grid.spacing[a];
-    }
-    mine[12] = block.empty ? 1.0 : 0.0;
-    std::vector<double> all(13 * static_cast<std::size_t>(size));
-    if (parallel)
-    {
-      MPI_Allgather(mine.data(), 13, MPI_DOUBLE, all.data(), 13, MPI_DOUBLE, comm);
-    }
-    else
-    {
-      all = mine;
-    }
-    int source = -1;
     for (int r = 0; r < size; ++r)
     {
-      const double* m = all.data() + 13 * static_cast<std::size_t>(r);
-      for (int i = 0; i < 6; ++i)
-      {
-        extents[static_cast<std::size_t>(r)][static_cast<std::size_t>(i)] = static_cast<int>(m[i]);
-      }
-      empty[static_cast<std::size_t>(r)] = m[12] != 0.0;
-      if (source < 0 && !empty[static_cast<std::size_t>(r)])
-      {
-        source = r;
-      }
+      rankOwner[static_cast<std::size_t>(r)] = rankOwnerExtent(r, byRank[static_cast<std::size_t>(r)]);
     }
-    if (source < 0)
-    {
-      throw std::runtime_error("no rank holds any part of the volume");
-    }
-    const double* m = all.data() + 13 * static_cast<std::size_t>(source);
-    for (int a = 0; a < 3; ++a)
-    {
-      origin[a] = m[6 + a];
-      spacing[a] = m[9 + a];
-    }
+    myOwners = byRank[static_cast<std::size_t>(rank)];
   }
+  std::vector<bool> empty(static_cast<std::size_t>(size));
+  for (int r = 0; r < size; ++r)
+  {
+    empty[static_cast<std::size_t>(r)] = cellCount(rankOwner[static_cast<std::size_t>(r)]) <= 0.0;
+  }
+  bool oneType = true;
+  for (int t : gathered.types)
+  {
+    oneType = oneType && t == gathered.types[0];
+  }
+  const ScalarType type = oneType ? static_cast<ScalarType>(gathered.types[0]) : ScalarType::Float64;
+
   if (req.customRange)
   {
     result.range[0] = req.range[0];
@@ -268,56 +481,90 @@ RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const Ra
   }
   const BinSpec bins(req.bins, result.range[0], result.range[1]);
 
-  // --- 3. boundary exchange (simulation blocks that do not share their boundary points)
-  std::string reason;
-  const PieceLayout layout = classifyPieces(extents, empty, block.whole, &reason);
-  bool exchange = false;
-  if (req.exchange != BoundaryExchangeMode::Off)
+  // --- 3. this rank's points: its one piece as given (zero copy) when it holds every point of
+  // the cells it owns; otherwise its pieces assembled into one array, and (simulation blocks
+  // that do not share points) the layer beyond the upper faces exchanged.
+  const bool exchange = owned.needsExchange || req.exchange == BoundaryExchangeMode::On;
+  const Extent myOwner = rankOwner[static_cast<std::size_t>(rank)];
+  const bool iHold = !empty[static_cast<std::size_t>(rank)];
+  std::vector<unsigned char> assembled;
+  GridGeometry grid;
+  for (int a = 0; a < 3; ++a)
   {
-    if (layout == PieceLayout::Invalid)
+    grid.origin[a] = origin[a];
+    grid.spacing[a] = spacing[a];
+  }
+  const void* values = nullptr;
+  const LocalBlock* direct = nullptr;
+  if (!exchange && iHold)
+  {
+    for (const LocalBlock* b : mine)
     {
-      throw std::runtime_error(reason);
-    }
-    exchange = layout == PieceLayout::Disjoint;
-    if (req.exchange == BoundaryExchangeMode::On && layout == PieceLayout::Shared)
-    {
-      throw std::runtime_error("boundary exchange requested, but the pieces already share "
-                               "their boundary points");
+      Extent e;
+      std::copy(b->grid.extent, b->grid.extent + 6, e.begin());
+      if (b->type == type && contains(e, myOwner))
+      {
+        direct = b;
+        break;
+      }
     }
   }
-  std::vector<unsigned char> exchanged;
-  Extent ownExtent = extents[static_cast<std::size_t>(rank)];
-  const void* values = block.values;
+  if (direct)
+  {
+    values = direct->values;
+    std::copy(direct->grid.extent, direct->grid.extent + 6, grid.extent);
+  }
+  else if (iHold)
+  {
+    const Extent target = exchange ? withoutUpperLayer(myOwner, wholeExtent) : myOwner;
+    assembled.resize(static_cast<std::size_t>(pointCount(target)) * static_cast<std::size_t>(scalarSize(type)));
+    std::size_t p = 0;
+    for (const LocalBlock* b : mine)
+    {
+      const Extent& own = myOwners[p++];
+      if (cellCount(own) <= 0.0)
+      {
+        continue;
+      }
+      Extent e;
+      std::copy(b->grid.extent, b->grid.extent + 6, e.begin());
+      const Extent region = intersection(intersection(e, exchange ? withoutUpperLayer(own, wholeExtent) : own), target);
+      if (pointCount(region) > 0)
+      {
+        copyRegion(*b, region, type, target, assembled);
+      }
+    }
+    std::copy(target.begin(), target.end(), grid.extent);
+    values = assembled.data();
+  }
   if (parallel && req.separatePhases)
   {
     MPI_Barrier(comm);
   }
   const Clock::time_point exchangeStart = Clock::now();
-  if (exchange)
+  if (exchange && parallel)
   {
-    const int B = scalarSize(block.type);
-    if (!block.empty)
+    std::vector<Extent> before(static_cast<std::size_t>(size));
+    for (int r = 0; r < size; ++r)
     {
-      const std::size_t bytes = static_cast<std::size_t>(block.grid.pointCount()) * static_cast<std::size_t>(B);
-      exchanged.resize(bytes);
-      std::memcpy(exchanged.data(), block.values, bytes);
+      before[static_cast<std::size_t>(r)] = empty[static_cast<std::size_t>(r)]
+        ? Extent{ { 0, -1, 0, -1, 0, -1 } }
+        : withoutUpperLayer(rankOwner[static_cast<std::size_t>(r)], wholeExtent);
     }
-    result.exchange = exchangeBoundaries(comm, extents, empty, block.whole, B, exchanged,
-      ownExtent, req.synchronousSends);
-    values = exchanged.data();
-    for (std::size_t r = 0; r < extents.size(); ++r)
+    Extent grown;
+    result.exchange = exchangeBoundaries(comm, before, empty, wholeExtent, scalarSize(type),
+      assembled, grown, req.synchronousSends);
+    if (iHold)
     {
-      if (!empty[r])
-      {
-        extents[r] = extendedExtent(extents[r], block.whole);
-      }
+      std::copy(grown.begin(), grown.end(), grid.extent);
+      values = assembled.data();
     }
     result.exchanged = true;
   }
   result.timings.exchange = since(exchangeStart);
 
   // --- 4. camera, sampling, this block's interval attenuation function
-  const Box global = boxOf(block.whole, origin, spacing);
+  const Box global = boxOf(wholeExtent, origin, spacing);
   result.camera = req.explicitCamera
     ? req.camera
     : defaultCamera(global, req.azimuth, req.elevation, req.zoom, req.parallelProjection, req.viewAngle);
@@ -333,48 +580,23 @@ RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const Ra
   std::vector<Box> boxes(static_cast<std::size_t>(size));
   for (std::size_t r = 0; r < boxes.size(); ++r)
   {
-    boxes[r] = boxOf(extents[r], origin, spacing);
+    boxes[r] = boxOf(rankOwner[r], origin, spacing);
   }
 
-  if (parallel)
-  {
-    // Separable blocks (checked by the visibility order) cover the volume exactly when their
-    // volumes add up to it; anything else (a missing piece, pieces split twice) is an error,
-    // not a silently incomplete image.
-    double covered = 0.0;
-    const auto volume = [](const Box& b)
-    { return (b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1]) * (b.hi[2] - b.lo[2]); };
-    for (std::size_t r = 0; r < boxes.size(); ++r)
-    {
-      covered += empty[r] ? 0.0 : volume(boxes[r]);
-    }
-    const double all = volume(global);
-    if (std::abs(covered - all) > 1e-9 * all)
-    {
-      std::ostringstream msg;
-      msg << "the pieces of the " << size << " processes cover " << covered / all * 100.0
-          << "% of the volume's box: pieces overlap or are missing";
-      throw std::runtime_error(msg.str());
-    }
-  }
   RafImage image(req.width, req.height, N, !req.dvr && req.depthMoment, !req.dvr && req.opticalDepth);
   PixelRect rect;
   const Clock::time_point samplingStart = Clock::now();
   agree(attempt(
     [&]()
     {
-      if (block.empty)
+      if (!iHold)
       {
         return;
       }
       BlockData data;
-      data.type = block.type;
+      data.type = type;
       data.values = values;
-      data.grid = block.grid;
-      for (int i = 0; i < 6; ++i)
-      {
-        data.grid.extent[i] = ownExtent[static_cast<std::size_t>(i)];
-      }
+      data.grid = grid;
       data.owner = OwnerBox::block(boxes[static_cast<std::size_t>(rank)], global);
       Renderer renderer(camera, data, result.sampling, opacity);
       renderer.setBinOpacityScale(req.binOpacityScale);

@@ -72,6 +72,18 @@ struct LocalBlock
   GridGeometry grid;
   Extent whole{ { 0, -1, 0, -1, 0, -1 } }; ///< the whole point extent of the volume
   bool empty = false;                     ///< this rank holds no data
+  /// The points this block stands for, inside grid.extent: its extent without the ghost layers
+  /// it stores (which other blocks own). Empty (the default): all of grid.extent.
+  Extent piece{ { 0, -1, 0, -1, 0, -1 } };
+  Extent claimed() const
+  {
+    if (this->piece[0] <= this->piece[1])
+    {
+      return this->piece;
+    }
+    return { { this->grid.extent[0], this->grid.extent[1], this->grid.extent[2], this->grid.extent[3],
+      this->grid.extent[4], this->grid.extent[5] } };
+  }
   /// Finite range of `values` (conventions item 1); computed when lo > hi.
   double finiteMin = 1.0, finiteMax = 0.0;
 };
@@ -103,6 +115,13 @@ ParallelFor threadPool(int threads);
 
 RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const RafRequest& request,
   const ParallelFor& parallelFor);
+/// Several pieces on this rank (a multiblock or partitioned dataset of images): any
+/// decomposition of the whole extent into pieces that share boundary points, hold disjoint
+/// points, or overlap by cells (rafPieceLayout.h decides who owns what); ranks may hold none
+/// (pass one empty block: `whole` is read from the first block). The pieces of one rank must
+/// together own a box. Layout problems throw a LayoutError naming the ranks and extents.
+RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& blocks,
+  const RafRequest& request, const ParallelFor& parallelFor);
 }
 
 #endif

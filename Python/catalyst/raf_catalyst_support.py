@@ -54,6 +54,8 @@ DEFAULTS = {
     "boundary_exchange": "automatic",
     "separate_phases": False,    # C++ native path: barriers between phases (benchmarks)
     "report": True,              # C++ adaptor: print Table 1 at finalize
+    "pieces_as_given": True,     # the filter takes the simulation's blocks as they are
+    "sampling_dimensions": [0, 0, 0],  # non-image channels: resampled image points per axis
 }
 ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
 CHANNELS = {"depth": "depth_moment", "depth_moment": "depth_moment",
@@ -237,7 +239,11 @@ class Config:
                                "%s: 'encoding_params'" % where)
         if not isinstance(c["output"], str) or not c["output"]:
             raise bad("output", "the path of the store directory")
-        for key in ("overwrite", "separate_phases", "report"):
+        sd = c["sampling_dimensions"]
+        if (not isinstance(sd, list) or len(sd) != 3 or not all(_is_int(v) for v in sd)
+                or not all(0 <= v <= 4096 for v in sd)):
+            raise bad("sampling_dimensions", "[nx, ny, nz], each 0..4096 (0: automatic)")
+        for key in ("overwrite", "separate_phases", "report", "pieces_as_given"):
             if not isinstance(c[key], bool):
                 raise bad(key, "true or false")
         if not _is_int(c["frequency"]) or c["frequency"] < 1:
@@ -302,41 +308,6 @@ def check(script_dir=None):
     return config
 
 
-def as_given_filter():
-    """A VTK pass-through for vtkImageData that requests the whole extent upstream without
-    EXACT_EXTENT and removes EXACT_EXTENT from its own output request, so that neither it nor
-    its producer crops the data: the block arrives as the simulation gave it. Its executive
-    crops on every update, even when it does not execute, so it must be marked modified before
-    each update of the filter (:meth:`Pipeline.execute` does)."""
-    from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-    from vtkmodules.vtkCommonDataModel import vtkImageData
-    from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as sddp
-
-    class AsGiven(VTKPythonAlgorithmBase):
-        def __init__(self):
-            super().__init__(nInputPorts=1, nOutputPorts=1, outputType="vtkImageData")
-
-        def RequestUpdateExtent(self, request, in_info, out_info):
-            info = in_info[0].GetInformationObject(0)
-            if info.Has(sddp.WHOLE_EXTENT()):
-                info.Set(sddp.UPDATE_EXTENT(), info.Get(sddp.WHOLE_EXTENT()), 6)
-            info.Remove(sddp.EXACT_EXTENT())
-            out_info.GetInformationObject(0).Remove(sddp.EXACT_EXTENT())
-            return 1
-
-        def RequestData(self, request, in_info, out_info):
-            out = vtkImageData.GetData(out_info, 0)
-            out.ShallowCopy(vtkImageData.GetData(in_info[0], 0))
-            # The pipeline crops an output to its update extent when EXACT_EXTENT is set, right
-            # after this returns: make that extent the data's own.
-            info = out_info.GetInformationObject(0)
-            info.Remove(sddp.EXACT_EXTENT())
-            info.Set(sddp.UPDATE_EXTENT(), out.GetExtent(), 6)
-            return 1
-
-    return AsGiven()
-
-
 def require_channel(name):
     """In situ, refuse a channel the simulation does not provide (instead of rendering an empty
     producer of that name)."""
@@ -395,15 +366,33 @@ class Pipeline:
         # In situ, a source registered under the channel's name is the simulation's data.
         self.producer = simple.PVTrivialProducer(registrationName=self.config.channel)
         self.filter = pvsupport.new_filter(self.producer)
-        # The filter asks its input for piece `rank` of `size` as vtkExtentTranslator cuts the
-        # whole extent, and ParaView's pipeline then crops what it gets to that extent. A
-        # simulation's blocks are what they are (any decomposition), so the filter reads them
-        # through a pass-through that takes the producer's data as given.
-        self._as_given = as_given_filter()
-        self._as_given.SetInputConnection(self.producer.GetClientSideObject().GetOutputPort())
-        self.filter.GetClientSideObject().SetInputConnection(self._as_given.GetOutputPort())
+        # A simulation's blocks are what its decomposition makes: the filter takes them as the
+        # producer holds them (any layout; nothing cropped), and resamples non-image data.
+        self.filter.PiecesAsGiven = 1 if self.config.pieces_as_given else 0
+        self.filter.SamplingDimensions = list(self.config.sampling_dimensions)
         if self.config.opacity_nodes is not None:
             self.opacity = pvsupport.opacity_proxy(self.config.opacity_nodes)
+
+    def bind_v1(self, data_description):
+        """v1 loader: hand the grid of the data description to the producer (the v2 loader's
+        helper does this itself), with the whole extent of structured data."""
+        channel = data_description.GetInputDescriptionByName(self.config.channel)
+        if channel is None:
+            have = [data_description.GetInputDescriptionName(i)
+                    for i in range(data_description.GetNumberOfInputDescriptions())]
+            raise _error("the simulation provides no Catalyst channel %r (channels: %s); set "
+                         "'channel' in the configuration" % (self.config.channel,
+                                                             ", ".join(have) or "none"))
+        if self.filter is None:
+            self.setup()
+        grid = channel.GetGrid()
+        tp = self.producer.GetClientSideObject()
+        tp.SetOutput(grid, data_description.GetTime())
+        if grid is not None and (grid.IsA("vtkImageData") or grid.IsA("vtkRectilinearGrid")
+                                 or grid.IsA("vtkStructuredGrid")):
+            tp.SetWholeExtent(list(channel.GetWholeExtent()))
+        self.producer.MarkModified(self.producer)
+        self.filter.MarkModified(self.filter)
 
     def _local_description(self, time_value):
         """This process's view of the channel, without raising: (array name or None, error
@@ -414,14 +403,37 @@ class Pipeline:
         import numpy as np
         tp = self.producer.GetClientSideObject()
         tp.UpdateInformation()  # the whole extent; the data is the simulation's, as set
-        image = tp.GetOutputDataObject(0)
-        if image is None or not image.IsA("vtkImageData"):
-            return None, ("channel %r holds a %s; the RAF needs a vtkImageData (a regular grid)"
-                          % (self.config.channel,
-                             image.GetClassName() if image is not None else "nothing")), None
-        pd = image.GetPointData()
-        arrays = [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())]
-        has_points = image.GetNumberOfPoints() > 0
+        data = tp.GetOutputDataObject(0)
+        if data is None or not (data.IsA("vtkDataSet") or data.IsA("vtkCompositeDataSet")):
+            return None, ("channel %r holds %s; the RAF needs image data or a dataset it can "
+                          "resample" % (self.config.channel,
+                                        data.GetClassName() if data is not None else "nothing")), None
+        image = data if data.IsA("vtkImageData") else None
+        # A representative dataset for the array names: the data itself, or its first leaf
+        # with points. Non-image data is resampled, which turns cell arrays into point arrays.
+        leaf = data
+        if data.IsA("vtkCompositeDataSet"):
+            leaf = None
+            it = data.NewIterator()
+            it.InitTraversal()
+            while not it.IsDoneWithTraversal():
+                d = it.GetCurrentDataObject()
+                if d is not None and d.IsA("vtkDataSet") and d.GetNumberOfPoints() > 0:
+                    leaf = d
+                    break
+                it.GoToNextItem()
+        pd = leaf.GetPointData() if leaf is not None else None
+        arrays = [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())] if pd else []
+        arrays = [a for a in arrays if a not in ("vtkGhostType", "vtkValidPointMask")]
+        by_name = {a: pd.GetArray(a) for a in arrays}
+        if leaf is not None and image is None:
+            cd = leaf.GetCellData()
+            for i in range(cd.GetNumberOfArrays()):
+                a = cd.GetArrayName(i)
+                if a and a not in by_name and a != "vtkGhostType":
+                    arrays.append(a)
+                    by_name[a] = cd.GetArray(a)
+        has_points = data.GetNumberOfPoints() > 0
         name = self.array
         if name is None and arrays:
             name = arrays[0]
@@ -433,12 +445,12 @@ class Pipeline:
                 error = ("channel %r has no point array %r (point arrays: %s)"
                          % (self.config.channel, name, ", ".join(arrays) or "none"))
             else:
-                ncomp = pd.GetArray(name).GetNumberOfComponents()
+                ncomp = by_name[name].GetNumberOfComponents()
                 if self.config.component_index >= ncomp:
                     error = ("'component' %d: array %r has %d component(s)"
                              % (self.config.component_index, name, ncomp))
         source = None
-        if not error:
+        if not error and image is not None:
             # The whole extent the simulation announced, with this piece's origin and spacing.
             info = tp.GetOutputInformation(0)
             whole = list(info.Get(sddp.WHOLE_EXTENT()) if info.Has(sddp.WHOLE_EXTENT())
@@ -451,9 +463,11 @@ class Pipeline:
                            origin[a] + spacing[a] * whole[2 * a + 1]]
             source = {"input": "in situ channel '%s'" % self.config.channel, "dims": dims,
                       "bounds": bounds, "origin": origin, "spacing": spacing}
-            if name in arrays:
-                vtk_array = pd.GetArray(name)
-                source["dtype"] = np.dtype(get_numpy_array_type(vtk_array.GetDataType())).name
+        elif not error:
+            source = {"input": "in situ channel '%s' (%s)"
+                      % (self.config.channel, data.GetClassName())}
+        if source is not None and name in by_name:
+            source["dtype"] = np.dtype(get_numpy_array_type(by_name[name].GetDataType())).name
         return (name if has_points else (name if name in arrays else None)), error, source
 
     def _communicator(self):
@@ -511,7 +525,6 @@ class Pipeline:
         for view, s in enumerate(settings):
             t0 = time.perf_counter()
             pvsupport.configure(self.filter, s, opacity=self.opacity)
-            self._as_given.Modified()
             result = pvsupport.fetch_result(self.filter, time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).

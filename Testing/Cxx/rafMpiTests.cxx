@@ -5,6 +5,7 @@
 // configuration with synchronous sends. Run by CTest with 1 to 8 processes.
 #include "rafDistributedRaf.h"
 #include "rafImage.h"
+#include "rafPieceLayout.h"
 
 #include <gtest/gtest.h>
 #include <mpi.h>
@@ -109,7 +110,20 @@ struct Case
   raf::CompositeStrategy strategy;
   bool dvr = false;
   bool synchronous = false;
+  int overlap = 0;       ///< cells each piece reaches into its neighbours (ghost layers)
+  int piecesPerRank = 1; ///< each rank's part split again into this many adjacent pieces
 };
+
+/// `e` grown by `cells` on every side, inside `whole`.
+raf::Extent grow(raf::Extent e, const raf::Extent& whole, int cells)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    e[2 * a] = std::max(whole[2 * a], e[2 * a] - cells);
+    e[2 * a + 1] = std::min(whole[2 * a + 1], e[2 * a + 1] + cells);
+  }
+  return e;
+}
 
 raf::CameraSpec perspective(raf::Vec3 eye, raf::Vec3 focal, raf::Vec3 up, double angle = 35)
 {
@@ -186,26 +200,49 @@ void runCase(const Case& c, unsigned seed)
   // The distributed result.
   const int empties = Size > c.emptyRanks + 1 ? c.emptyRanks : 0;
   const std::vector<raf::Extent> parts = decompose(we, Size - empties, c.shared, seed);
-  raf::LocalBlock mine;
-  mine.type = raf::ScalarType::Float32;
-  mine.whole = we;
-  std::vector<float> values;
-  // Empty ranks are spread: the last `empties` ranks hold nothing.
-  const int index = Rank;
-  if (index < static_cast<int>(parts.size()))
+  // Empty ranks are spread: the last `empties` ranks hold nothing. A rank's part may be split
+  // again into adjacent pieces, and every piece may reach `overlap` cells into its neighbours.
+  std::vector<raf::Extent> pieces;
+  if (Rank < static_cast<int>(parts.size()))
   {
-    values = vol.sub(parts[static_cast<std::size_t>(index)]);
-    mine.values = values.data();
-    std::copy(parts[static_cast<std::size_t>(index)].begin(), parts[static_cast<std::size_t>(index)].end(), mine.grid.extent);
+    pieces = c.piecesPerRank > 1
+      ? decompose(parts[static_cast<std::size_t>(Rank)], c.piecesPerRank, c.shared, seed + 100u * static_cast<unsigned>(Rank))
+      : std::vector<raf::Extent>{ parts[static_cast<std::size_t>(Rank)] };
   }
-  else
+  // Ghost layers thinner than the pieces (as simulations and ParaView make them): with a
+  // random decomposition into very thin pieces the layers are left out for this rank count.
+  int thinnest = 1 << 20;
+  for (const raf::Extent& e : pieces)
   {
-    mine.empty = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      thinnest = std::min(thinnest, e[2 * a + 1] - e[2 * a]);
+    }
   }
-  for (int a = 0; a < 3; ++a)
+  int globalThinnest = thinnest;
+  MPI_Allreduce(&thinnest, &globalThinnest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  const int overlap = globalThinnest >= 2 * c.overlap + 2 ? c.overlap : 0;
+  std::vector<std::vector<float>> values(pieces.size());
+  std::vector<raf::LocalBlock> mine(std::max<std::size_t>(1, pieces.size()));
+  for (std::size_t p = 0; p < mine.size(); ++p)
   {
-    mine.grid.origin[a] = vol.origin[a];
-    mine.grid.spacing[a] = vol.spacing[a];
+    raf::LocalBlock& b = mine[p];
+    b.type = raf::ScalarType::Float32;
+    b.whole = we;
+    for (int a = 0; a < 3; ++a)
+    {
+      b.grid.origin[a] = vol.origin[a];
+      b.grid.spacing[a] = vol.spacing[a];
+    }
+    if (p >= pieces.size())
+    {
+      b.empty = true;
+      continue;
+    }
+    const raf::Extent e = grow(pieces[p], we, overlap);
+    values[p] = vol.sub(e);
+    b.values = values[p].data();
+    std::copy(e.begin(), e.end(), b.grid.extent);
   }
   const raf::RafResult got = raf::computeDistributedRaf(MPI_COMM_WORLD, mine, req, raf::threadPool(2));
 
@@ -228,7 +265,7 @@ void runCase(const Case& c, unsigned seed)
   EXPECT_EQ(all, req.height) << c.name;
   if (Size > 1 && Size - empties > 1)
   {
-    EXPECT_EQ(got.exchanged, !c.shared) << c.name;
+    EXPECT_EQ(got.exchanged, !c.shared && overlap == 0) << c.name;
   }
 }
 
@@ -259,6 +296,35 @@ TEST_P(Distributed, DisjointWithEmptyRanksEyeBetweenPlanes)
 TEST_P(Distributed, SharedWithEmptyRankFromTheSide)
 {
   runCase({ "shared, empty rank, side", true, 1, perspective({ -7.0, 1.2, 2.5 }, Center, { 0, 1, 0 }), GetParam() }, 14);
+}
+
+TEST_P(Distributed, OverlapByOneCellLikeParaViewsImageExample)
+{
+  Case c{ "overlap by one cell", true, 0, perspective({ 4.0, 5.0, 9.0 }, Center, { 0, 1, 0 }), GetParam() };
+  c.overlap = 1;
+  runCase(c, 16);
+}
+
+TEST_P(Distributed, DisjointOverlappingByTwoCellsWithEmptyRank)
+{
+  Case c{ "disjoint grown by two cells", false, 1, parallel({ 0.4, -6.0, 3.2 }, Center, { 0.3, 0, 1 }, 1.6), GetParam() };
+  c.overlap = 2;
+  runCase(c, 17);
+}
+
+TEST_P(Distributed, SeveralPiecesPerRankDisjoint)
+{
+  Case c{ "three disjoint pieces per rank", false, 1, perspective({ -7.0, 1.2, 2.5 }, Center, { 0, 1, 0 }), GetParam() };
+  c.piecesPerRank = 3;
+  runCase(c, 18);
+}
+
+TEST_P(Distributed, SeveralOverlappingPiecesPerRank)
+{
+  Case c{ "two overlapping pieces per rank", true, 0, perspective({ 3.0, -4.0, 8.0 }, Center, { 0, 0, 1 }), GetParam() };
+  c.piecesPerRank = 2;
+  c.overlap = 1;
+  runCase(c, 19);
 }
 
 TEST_P(Distributed, GroundTruthDvr)
@@ -328,6 +394,114 @@ TEST(DistributedErrors, OneBadRankFailsEveryRank)
     }
   }
 }
+}
+
+// The layout diagnosis, on extents alone: the kind of problem, the ranks and their extents.
+namespace
+{
+raf::LayoutProblem problemOf(const std::vector<raf::Piece>& pieces, const raf::Extent& whole, std::string& what)
+{
+  try
+  {
+    raf::ownPieces(pieces, whole);
+  }
+  catch (const raf::LayoutError& e)
+  {
+    what = e.what();
+    return e.kind();
+  }
+  ADD_FAILURE() << "expected a layout error";
+  return raf::LayoutProblem::NotABox;
+}
+}
+
+TEST(PieceLayout, OwnersTileTheWholeExtent)
+{
+  const raf::Extent whole{ 0, 70, 0, 9, 0, 9 };
+  // ParaView's legacy image example: every piece but the last holds one extra point layer.
+  const raf::PieceOwnership o = raf::ownPieces(
+    { { 0, { 0, 36, 0, 9, 0, 9 } }, { 1, { 35, 70, 0, 9, 0, 9 } } }, whole);
+  EXPECT_EQ(o.owner[0], (raf::Extent{ 0, 35, 0, 9, 0, 9 }));
+  EXPECT_EQ(o.owner[1], (raf::Extent{ 35, 70, 0, 9, 0, 9 }));
+  EXPECT_FALSE(o.needsExchange);
+  // Disjoint points: the lower block owns the cells up to its neighbour's first points.
+  const raf::PieceOwnership d = raf::ownPieces(
+    { { 0, { 0, 34, 0, 9, 0, 9 } }, { 1, { 35, 70, 0, 9, 0, 9 } } }, whole);
+  EXPECT_EQ(d.owner[0], (raf::Extent{ 0, 35, 0, 9, 0, 9 }));
+  EXPECT_TRUE(d.needsExchange);
+}
+
+TEST(PieceLayout, TypedDiagnosisNamesRanksAndExtents)
+{
+  const raf::Extent whole{ 0, 20, 0, 9, 0, 9 };
+  std::string what;
+  EXPECT_EQ(problemOf({ { 0, { 0, 10, 0, 9, 0, 9 } }, { 3, { 0, 10, 0, 9, 0, 9 } }, { 1, { 10, 20, 0, 9, 0, 9 } } }, whole, what),
+    raf::LayoutProblem::Overlap);
+  EXPECT_EQ(what.rfind("overlap: ", 0), 0u) << what;
+  EXPECT_NE(what.find("rank 0 [0..10, 0..9, 0..9]"), std::string::npos) << what;
+  EXPECT_NE(what.find("rank 3 [0..10, 0..9, 0..9]"), std::string::npos) << what;
+  EXPECT_EQ(problemOf({ { 0, { 0, 8, 0, 9, 0, 9 } }, { 2, { 10, 20, 0, 9, 0, 9 } } }, whole, what),
+    raf::LayoutProblem::Gap);
+  EXPECT_EQ(what.rfind("gap: ", 0), 0u) << what;
+  EXPECT_NE(what.find("rank 2 [10..20, 0..9, 0..9]"), std::string::npos) << what;
+  EXPECT_EQ(problemOf({ { 1, { 0, 21, 0, 9, 0, 9 } } }, whole, what), raf::LayoutProblem::WholeExtent);
+  EXPECT_NE(what.find("rank 1 [0..21"), std::string::npos) << what;
+  try
+  {
+    raf::rankOwnerExtent(4, { { 0, 5, 0, 5, 0, 5 }, { 6, 9, 6, 9, 0, 5 } });
+    ADD_FAILURE() << "expected NotABox";
+  }
+  catch (const raf::LayoutError& e)
+  {
+    EXPECT_EQ(e.kind(), raf::LayoutProblem::NotABox);
+    EXPECT_NE(std::string(e.what()).find("rank 4"), std::string::npos) << e.what();
+  }
+}
+
+// Ranks that disagree on the whole extent, or on the grid: a typed error naming both, on every rank.
+TEST(DistributedErrors, WholeExtentAndGeometryDisagreement)
+{
+  if (Size < 2)
+  {
+    GTEST_SKIP() << "needs 2 ranks";
+  }
+  const Volume vol;
+  Case c{ "disagree", true, 0, perspective({ 4.0, 5.0, 9.0 }, Center, { 0, 1, 0 }),
+    raf::CompositeStrategy::TwoThreeSwap };
+  const raf::RafRequest req = request(c);
+  const std::vector<raf::Extent> parts = decompose(vol.whole(), Size, true, 5);
+  for (int variant = 0; variant < 2; ++variant)
+  {
+    raf::LocalBlock mine;
+    std::vector<float> values = vol.sub(parts[static_cast<std::size_t>(Rank)]);
+    mine.values = values.data();
+    std::copy(parts[static_cast<std::size_t>(Rank)].begin(), parts[static_cast<std::size_t>(Rank)].end(), mine.grid.extent);
+    mine.whole = vol.whole();
+    for (int a = 0; a < 3; ++a)
+    {
+      mine.grid.origin[a] = vol.origin[a];
+      mine.grid.spacing[a] = vol.spacing[a];
+    }
+    if (Rank == 1 && variant == 0)
+    {
+      mine.whole[1] += 5;
+    }
+    if (Rank == 1 && variant == 1)
+    {
+      mine.grid.spacing[0] *= 2.0;
+    }
+    try
+    {
+      raf::computeDistributedRaf(MPI_COMM_WORLD, mine, req, raf::threadPool(1));
+      ADD_FAILURE() << "expected every rank to fail";
+    }
+    catch (const raf::LayoutError& e)
+    {
+      const std::string what = e.what();
+      EXPECT_EQ(e.kind(), variant == 0 ? raf::LayoutProblem::WholeExtent : raf::LayoutProblem::GeometryMismatch) << what;
+      EXPECT_NE(what.find("rank 1"), std::string::npos) << what;
+    }
+  }
 }
 
 int main(int argc, char** argv)
