@@ -5,3 +5,15 @@ add_test(NAME catalyst.decompositions
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_decompositions.py")
 set_tests_properties(catalyst.decompositions PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 1200)
+
+# Legacy Catalyst adaptors in the style of ParaView's examples (v1 script loader), each passing
+# a different decomposition: overlapping image slabs, unstructured grids, several image blocks.
+add_executable(raf_legacy_adaptor legacy_adaptor.cxx)
+target_link_libraries(raf_legacy_adaptor PRIVATE
+  ParaView::Catalyst ParaView::PythonCatalyst VTK::CommonCore VTK::CommonDataModel MPI::MPI_CXX)
+add_test(NAME catalyst.legacy_adaptors
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_legacy_adaptors.py")
+set_tests_properties(catalyst.legacy_adaptors PROPERTIES
+  ENVIRONMENT "${RAF_TEST_ENV};RAF_LEGACY_ADAPTOR=$<TARGET_FILE:raf_legacy_adaptor>;RAF_SOURCE=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 1800)
