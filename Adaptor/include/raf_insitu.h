@@ -48,7 +48,7 @@ enum raf_insitu_status
   RAF_INSITU_ERROR_CONFIG = 2,      /* the configuration: unreadable, not JSON, bad key or value */
   RAF_INSITU_ERROR_NULL = 3,        /* a null pointer: block, arrays, array data or name */
   RAF_INSITU_ERROR_EXTENT = 4,      /* an extent outside the whole extent, inverted, empty... */
-  RAF_INSITU_ERROR_OVERLAP = 5,     /* blocks of two ranks overlap, or leave gaps */
+  RAF_INSITU_ERROR_OVERLAP = 5,     /* blocks hold the same cells twice, or leave gaps */
   RAF_INSITU_ERROR_ARRAY = 6,       /* no such array, wrong length, bad component count */
   RAF_INSITU_ERROR_TYPE = 7,        /* unknown array type */
   RAF_INSITU_ERROR_GEOMETRY = 8,    /* origin/spacing not finite, spacing <= 0, ranks disagree */
