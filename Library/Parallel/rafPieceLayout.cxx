@@ -225,6 +225,25 @@ PieceOwnership ownByCorner(const std::vector<Piece>& pieces, const Extent& whole
           }
         }
         const Extent cellExtent{ { cell[0], cell[1], cell[2], cell[3], cell[4], cell[5] } };
+        if (best >= 0 && !holds(pieces[static_cast<std::size_t>(best)].extent, cell))
+        {
+          // Reached, not held: the exchange can only bring points some piece holds.
+          for (int c = 0; c < 8 && best >= 0; ++c)
+          {
+            const int corner[3] = { cell[(c & 1) ? 1 : 0], cell[(c & 2) ? 3 : 2], cell[(c & 4) ? 5 : 4] };
+            bool held = false;
+            for (std::size_t b = 0; b < pieces.size() && !held; ++b)
+            {
+              const Extent& e = pieces[b].extent;
+              held = corner[0] >= e[0] && corner[0] <= e[1] && corner[1] >= e[2] && corner[1] <= e[3] &&
+                corner[2] >= e[4] && corner[2] <= e[5];
+            }
+            if (!held)
+            {
+              best = -1;
+            }
+          }
+        }
         if (best < 0 || tie)
         {
           if (!fillGaps)

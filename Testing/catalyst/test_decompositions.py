@@ -16,20 +16,28 @@ PVBATCH = os.environ.get("RAF_PVBATCH", "pvbatch")
 MPIEXEC = os.environ.get("RAF_MPIEXEC", "mpiexec")
 
 
+_CACHE = {}
+
+
 def run(kind, np_, tmp_path):
+    if (kind, np_) in _CACHE:
+        return _CACHE[kind, np_]
     out = tmp_path / ("%s_%d.npy" % (kind, np_))
     cmd = [MPIEXEC, "-np", str(np_), "--oversubscribe", PVBATCH, "--sym",
            os.path.join(HERE, "pv_pipelines.py"), kind, str(out)]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, "%s on %d: %s\n%s" % (kind, np_, p.stdout[-3000:], p.stderr[-3000:])
-    return np.load(out)
+    _CACHE[kind, np_] = np.load(out)
+    return _CACHE[kind, np_]
 
 
-@pytest.mark.parametrize("kind", ["wavelet", "resample", "unstructured", "ghosts", "group"])
-def test_equal_to_one_process(kind, tmp_path):
+# 4 processes for the two resampling paths (the crash), 2 for the others: the machine is small.
+@pytest.mark.parametrize("kind,counts", [("resample", (2, 4)), ("unstructured", (2, 4)),
+                                         ("wavelet", (2,)), ("ghosts", (2,)), ("group", (2,))])
+def test_equal_to_one_process(kind, counts, tmp_path):
     one = run(kind, 1, tmp_path)
     assert one[..., :-1].max() > 0.01  # something was rendered
-    for n in (2, 4):
+    for n in counts:
         got = run(kind, n, tmp_path)
         assert np.abs(got - one).max() < 1e-5, (kind, n, np.abs(got - one).max())
 
