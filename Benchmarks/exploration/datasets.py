@@ -128,6 +128,24 @@ DATASETS = {
         opacity=[(0, 0.0), (20, 0.0), (60, 0.01), (120, 0.03), (190, 0.1), (255, 0.3)],
         recolor="Cool to Warm", view={"azimuth": 40, "elevation": 15, "zoom": 1.4},
         single_bins=(4, 12, 24), modulation=((0, 10, 0.3), (16, 32, 2.0))),
+    # Dense volumes for the store-size measurements (compact.py): a mixing layer that fills the
+    # image, and a CT head.
+    "miranda": Dataset(
+        name="miranda", title="miranda 256^3 (Rayleigh-Taylor mixing density, ZFP preview)",
+        file="lossy-zfp/miranda_256x256x256_float8.zfp", dims=(256, 256, 256), dtype="zfp",
+        clamp=(1.0, 3.0),
+        colors=[(1.0, 0.23, 0.30, 0.75), (1.6, 0.30, 0.60, 0.95), (2.0, 0.95, 0.95, 0.85),
+                (2.5, 0.95, 0.50, 0.25), (3.0, 0.70, 0.02, 0.15)],
+        opacity=[(1.0, 0.0), (1.2, 0.0), (1.6, 0.01), (2.2, 0.04), (2.7, 0.15), (3.0, 0.4)],
+        recolor="viridis", view={"azimuth": 30, "elevation": 20, "zoom": 1.3}, bins=16),
+    "headsq": Dataset(
+        name="headsq", title="headsq 64x64x93 (CT head)",
+        file="exact/headsq_64x64x93_int16.raw", dims=(64, 64, 93), dtype="int16",
+        spacing=(3.2, 3.2, 1.5),
+        colors=[(0, 0.0, 0.0, 0.0), (1000, 0.75, 0.45, 0.35), (2000, 0.95, 0.85, 0.75),
+                (3500, 1.0, 1.0, 1.0)],
+        opacity=[(0, 0.0), (500, 0.0), (1000, 0.02), (1800, 0.05), (2500, 0.3), (3500, 0.6)],
+        recolor="Cool to Warm", view={"azimuth": 60, "elevation": 10, "zoom": 1.3}, bins=16),
     # The occluded-feature case: neghip with its outer shells (values 25..90) opaque (a = 1,
     # so alpha = 1 and T = 0 behind them: F of the cores behind is exactly 0); making the shells
     # transparent (s = 0) reveals in the ground truth what F never recorded. Only the optical

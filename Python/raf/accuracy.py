@@ -15,7 +15,7 @@ import numpy as np
 
 from .compare import difference, error_figures
 from .errors import RafError
-from .modulation import check_method, is_identity, opacity_scale_from_opacity
+from .modulation import channels_of, check_method, is_identity, opacity_scale_from_opacity
 from .modulation import opacity_scale as modulation_factors
 from .reconstruction import reconstruct
 from .tf import TransferFunction
@@ -86,7 +86,7 @@ def ground_truth_error(r, colors=None, opacity_scale="truth", method="auto", bac
         opacity_scale = t_scale
     background = (t_background or (0.0, 0.0, 0.0)) if background is None else background
     opacity_scale = modulation_factors(opacity_scale, r)
-    used = None if is_identity(opacity_scale) else check_method(method, r.channels)
+    used = None if is_identity(opacity_scale) else check_method(method, channels_of(r))
     image = reconstruct(r, colors, background=background, opacity_scale=opacity_scale,
                         method=method)
     if reference is None:

@@ -29,9 +29,12 @@ import os
 
 import numpy as np
 
-from . import consistent, layers
+from . import consistent, depthlayers, layers
 from .errors import RafError
 from .tf import TransferFunction, bin_centers, bin_edges, load_transfer_function, opacity_function
+
+#: The pseudo-channel :func:`channels_of` lists for an entry with more than one depth layer.
+LAYERS = "depth_layers"
 
 #: Method name -> (function, channels it needs, channels it uses when present, one-line summary).
 METHODS = {
@@ -42,10 +45,20 @@ METHODS = {
     "consistent": (consistent.modulate, ("depth_moment", "optical_depth"), (),
                    "mean-depth layers reconciled with Tau (hidden remainders behind), "
                    "model residual carried over"),
+    # Needs an entry with depth layers (the pseudo-channel of channels_of); modulates each
+    # depth interval with the best of the methods above and composes them exactly.
+    "layered": (None, (LAYERS,), (),
+                "each depth layer modulated with the best single-layer method, layers "
+                "composed exactly (needs raf_generate.py --depth-layers L, L > 1)"),
 }
+
+#: The methods that work on one interval (a plain RAF), best-informed last.
+SINGLE = ("layers", "depth", "consistent")
 
 #: Channel name -> the raf_generate.py option value that produces it.
 _CHANNEL_OPTION = {"depth_moment": "depth", "optical_depth": "tau"}
+_OPTION = {"depth_moment": "--channels depth", "optical_depth": "--channels tau",
+           LAYERS: "--depth-layers L (L > 1)"}
 
 #: Largest opacity used when turning opacities into optical depths, so that an opacity of 1
 #: (infinite optical depth) still gives a finite ratio in :func:`opacity_scale_from_opacity`.
@@ -62,9 +75,18 @@ def method_names():
 
 
 def best_method(channels):
-    """The most informed method an entry with ``channels`` supports (``consistent`` if it has
-    both optional channels, ``depth`` with the depth moment, else ``layers``)."""
-    for name in reversed(list(METHODS)):
+    """The most informed method an entry with ``channels`` supports (``layered`` if it has depth
+    layers, else ``consistent`` if it has both optional channels, ``depth`` with the depth
+    moment, else ``layers``); ``channels`` as :func:`channels_of` gives them."""
+    if LAYERS in channels:
+        return "layered"
+    return best_single_method(channels)
+
+
+def best_single_method(channels):
+    """The most informed single-interval method (of ``SINGLE``) that ``channels`` support: the
+    one ``layered`` applies to each depth layer."""
+    for name in reversed(SINGLE):
         if all(c in channels for c in METHODS[name][1]):
             return name
     return "layers"
@@ -84,6 +106,11 @@ def check_method(method, channels=None, where="opacity modulation"):
         missing = [c for c in METHODS[method][1] if c not in channels]
         if missing:
             usable = [m for m, spec in METHODS.items() if all(c in channels for c in spec[1])]
+            if LAYERS in missing:
+                raise RafError("%s: method %r needs an entry with depth layers, which this "
+                               "entry does not have (generate it with raf_generate.py %s); "
+                               "methods that work with this entry: %s"
+                               % (where, method, _OPTION[LAYERS], ", ".join(usable)))
             raise RafError("%s: method %r needs the %s channel%s, which the entry does not hold "
                            "(generate it with raf_generate.py --channels %s); methods that work "
                            "with this entry: %s"
@@ -96,11 +123,17 @@ def check_method(method, channels=None, where="opacity modulation"):
 def channels_of(r):
     """The optional channels RAF ``r`` holds: its ``channels`` attribute (a store entry), else
     those of ``depth_moment`` / ``optical_depth`` that are attributes other than None (any
-    object with the entry's array attributes can be modulated)."""
+    object with the entry's array attributes can be modulated); plus the pseudo-channel
+    ``LAYERS`` when ``r`` has more than one depth layer (attribute ``layers``)."""
     channels = getattr(r, "channels", None)
     if channels is not None:
-        return tuple(channels)
-    return tuple(c for c in ("depth_moment", "optical_depth") if getattr(r, c, None) is not None)
+        channels = tuple(channels)
+    else:
+        channels = tuple(c for c in ("depth_moment", "optical_depth")
+                         if getattr(r, c, None) is not None)
+    if len(getattr(r, "layers", None) or ()) > 1:
+        channels += (LAYERS,)
+    return channels
 
 
 def optical_depth_of_opacity(a):
@@ -239,7 +272,11 @@ def modulate_arrays(F, T, s, method, D=None, Tau=None):
     shape = F.shape
     n = shape[-1]
     s = np.asarray(s, dtype=np.float64).reshape(n)
-    fn, needs, _, _ = METHODS[check_method(method)]
+    method = check_method(method)
+    if method == "layered":
+        raise RafError("method 'layered' needs the depth layers: use "
+                       "raf.depthlayers.modulate_blocks on the layers' arrays")
+    fn, needs, _, _ = METHODS[method]
     flat = lambda a: None if a is None else np.asarray(a, np.float64).reshape(-1, n)  # noqa: E731
     if any(x is None for x, c in ((D, "depth_moment"), (Tau, "optical_depth")) if c in needs):
         raise RafError("method %r needs %s" % (method, " and ".join(needs)))
@@ -253,6 +290,9 @@ def modulate(r, s, method="auto"):
     pixels ``start:stop`` (row-major, row 0 at the top)."""
     channels = channels_of(r)
     method = check_method(method, channels)
+    if method == "layered":
+        yield from _modulate_layered(r, s, channels)
+        return
     fn, needs, uses, _ = METHODS[method]
     bins = np.shape(r.attenuation)[-1]
     F = np.asarray(r.attenuation).reshape(-1, bins)
@@ -266,3 +306,29 @@ def modulate(r, s, method="auto"):
         cut = lambda a: None if a is None else a[sl].astype(np.float64)  # noqa: E731
         Fp, Tp = fn(cut(F), T[sl].astype(np.float64), cut(D), cut(Tau), s)
         yield start, min(start + step, F.shape[0]), Fp, Tp
+
+
+def _modulate_layered(r, s, channels):
+    """:func:`modulate` with method ``layered``: every depth layer of ``r`` (attribute
+    ``layers``, front first, each with the entry's arrays) modulated with the best
+    single-interval method, the results composed exactly (:mod:`raf.depthlayers`)."""
+    inner = best_single_method(channels)
+    fn, needs, uses, _ = METHODS[inner]
+    want = set(needs) | {c for c in uses if c in channels}
+    bins = np.shape(r.attenuation)[-1]
+    flat = []
+    for layer in r.layers:
+        flat.append((np.asarray(layer.attenuation).reshape(-1, bins),
+                     np.asarray(layer.transmittance).reshape(-1),
+                     np.asarray(layer.depth_moment).reshape(-1, bins)
+                     if "depth_moment" in want else None,
+                     np.asarray(layer.optical_depth).reshape(-1, bins)
+                     if "optical_depth" in want else None))
+    step = block_pixels(bins)
+    pixels = flat[0][0].shape[0]
+    for start in range(0, pixels, step):
+        sl = slice(start, start + step)
+        cut = lambda a: None if a is None else a[sl].astype(np.float64)  # noqa: E731
+        blocks = [(cut(F), cut(T), cut(D), cut(Tau)) for F, T, D, Tau in flat]
+        Fp, Tp = depthlayers.modulate_blocks(blocks, s, fn)
+        yield start, min(start + step, pixels), Fp, Tp

@@ -242,6 +242,13 @@ class Entry:
         gt = meta.get("ground_truth")
         self.ground_truth = (None if gt is None
                              else GroundTruth(self.path, gt, width, height, where))
+        self.layers, self.layer_boundaries = _open_layers(self, meta.get("depth_layers"),
+                                                          where, version)
+
+    @property
+    def depth_layers(self):
+        """Number of depth layers L (1 for an entry without layers: its RAF is one interval)."""
+        return max(1, len(self.layers))
 
     def payload_bytes(self):
         """Bytes on disk of each payload array (its files), name -> int: what an encoding
@@ -287,10 +294,92 @@ class Entry:
         return self._channel("optical_depth")
 
 
+class DepthLayer:
+    """One depth interval of a layered entry (``docs/format.md``, "Depth layers"): the interval
+    attenuation function of the samples whose view depth lies in ``depth`` = (z_l, z_l+1).
+
+    ``attenuation``, ``transmittance``, ``depth_moment``, ``optical_depth`` are read-only float32
+    arrays like an entry's (D and Tau when the entry has those channels), decoded on first use;
+    ``index`` is l (0 = front), and ``bins``, ``range``, ``size``, ``channels`` are the entry's.
+    Composing the layers front to back (:func:`raf.depthlayers.compose`) gives the entry's RAF.
+    """
+
+    def __init__(self, entry, index, files, depth):
+        self.index, self._files, self.depth = index, files, depth
+        self.bins, self.range, self.size = entry.bins, entry.range, entry.size
+        self.channels = entry.channels
+
+    def __repr__(self):
+        return "<raf.DepthLayer %d depth %g..%g>" % (self.index, *self.depth)
+
+    def _channel(self, name):
+        return _load(self._files[name]) if name in self._files else None
+
+    @cached_property
+    def attenuation(self):
+        return self._channel("attenuation")
+
+    @cached_property
+    def transmittance(self):
+        return self._channel("transmittance")
+
+    @cached_property
+    def depth_moment(self):
+        return self._channel("depth_moment")
+
+    @cached_property
+    def optical_depth(self):
+        return self._channel("optical_depth")
+
+    def payload_bytes(self):
+        return {name: sum(p.stat().st_size for p in payload.paths)
+                for name, payload in self._files.items()}
+
+
+def _open_layers(entry, spec, where, version):
+    """The :class:`DepthLayer` list and boundaries of ``meta["depth_layers"]`` (none: ``[]``)."""
+    from .depthlayers import MAX_LAYERS, check_boundaries
+    if spec is None:
+        return [], None
+    lwhere = "%s: depth_layers" % where
+    if not isinstance(spec, dict):
+        raise RafError("%s must be an object, got %r" % (lwhere, spec))
+    layout.require_keys(spec, ("count", "depth", "boundaries", "arrays"), lwhere)
+    count = layout.check_int(spec["count"], "count", lwhere, 2, MAX_LAYERS)
+    if spec["depth"] != "view":
+        raise RafError("%s: 'depth' must be \"view\", got %r" % (lwhere, spec["depth"]))
+    bounds = check_boundaries(spec["boundaries"], count, lwhere)
+    records = spec["arrays"]
+    if not isinstance(records, list) or len(records) != count:
+        raise RafError("%s: 'arrays' must be a list of %d objects (one per layer), got %r"
+                       % (lwhere, count, type(records).__name__))
+    width, height = entry.size
+    layers = []
+    for i, arrays in enumerate(records):
+        awhere = "%s: arrays[%d]" % (lwhere, i)
+        if not isinstance(arrays, dict):
+            raise RafError("%s must be an object, got %r" % (awhere, arrays))
+        names = layout.REQUIRED_PAYLOADS + tuple(entry.channels)
+        extra = sorted(set(arrays) - set(names))
+        if extra:
+            raise RafError("%s: unexpected arrays %s (the entry's channels are %s)"
+                           % (awhere, ", ".join(extra), list(entry.channels)))
+        files = {}
+        for name in names:
+            if name not in arrays:
+                raise RafError("%s: has no record of %r" % (awhere, name))
+            shape = layout.payload_shape(name, width, height, entry.bins)
+            files[name] = encodings.open_array(entry.path, arrays[name], shape, name, awhere,
+                                               version)
+        layers.append(DepthLayer(entry, i, files, (bounds[i], bounds[i + 1])))
+    return layers, bounds
+
+
 #: Entry attributes a one-entry :class:`Store` answers itself.
 DELEGATED = ("attenuation", "transmittance", "depth_moment", "optical_depth", "ground_truth",
              "meta", "bins", "range", "size", "bin_centers", "bin_edges", "channels",
-             "time_step", "time", "view", "encoding", "encoding_params")
+             "time_step", "time", "view", "encoding", "encoding_params", "layers",
+             "layer_boundaries", "depth_layers")
 
 
 def _delegated(name):

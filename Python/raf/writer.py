@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic, encodings, layout
+from . import atomic, depthlayers, encodings, layout
 from .errors import RafError
 from .image import to_rgb8, to_uint8
 from .jsonio import to_json, to_plain
@@ -49,7 +49,7 @@ from .version import __version__
 #: same value (so a caller can pass metadata it got from the filter unchanged).
 DERIVED_KEYS = ("format", "format_version", "time_step", "time", "view", "size", "bins",
                 "channels", "row_order", "encoding", "encoding_params", "arrays",
-                "ground_truth")
+                "ground_truth", "depth_layers")
 
 #: The values ``meta["range_mode"]`` may take (``docs/format.md``).
 RANGE_MODES = ("auto", "custom")
@@ -223,11 +223,32 @@ class EntryData:
         encoded here, so that writing has nothing left that can fail on the data.
     """
 
-    def __init__(self, *, time_step, time, view, attenuation, transmittance, depth_moment=None,
-                 optical_depth=None, meta=None, ground_truth=None, encoding="float32",
-                 encoding_params=None):
+    def __init__(self, *, time_step, time, view, attenuation=None, transmittance=None,
+                 depth_moment=None, optical_depth=None, meta=None, ground_truth=None,
+                 encoding="float32", encoding_params=None, layers=None, layer_boundaries=None):
         where = "entry (time step %r, view %r)" % (time_step, view)
         self.where = where
+        if layers is not None:
+            layers = list(layers)
+            if len(layers) == 1 and attenuation is None:
+                one = layers[0]
+                attenuation, transmittance, depth_moment, optical_depth = (
+                    _field(one, n) for n in depthlayers.ARRAYS)
+                layers = None
+            elif attenuation is None and transmittance is None:
+                first = _payload(_field(layers[0], "attenuation"), "attenuation",
+                                 "%s: layers[0]" % where, ndim=3)
+                for i, layer in enumerate(layers):
+                    for name in depthlayers.ARRAYS:
+                        value = _field(layer, name)
+                        if value is not None or name in layout.REQUIRED_PAYLOADS:
+                            lwhere = "%s: layers[%d]" % (where, i)
+                            a = _payload(value, name, lwhere, first.shape[:2]
+                                         if name == "transmittance" else first.shape)
+                            _check_values(a, name, lwhere, name == "optical_depth")
+                composed = depthlayers.compose(layers)
+                attenuation, transmittance, depth_moment, optical_depth = (
+                    composed[n] for n in depthlayers.ARRAYS)
         self.time_step = layout.check_int(time_step, "time_step", where)
         self.view = layout.check_int(view, "view", where)
         if not layout.is_number(time):
@@ -256,16 +277,68 @@ class EntryData:
         self.bins = bins
         self.ground_truth = (None if ground_truth is None
                              else GroundTruthData(ground_truth, width, height, where))
+        self.layers, self.layer_boundaries = None, None
+        if layers is not None:
+            self._check_layers(layers, layer_boundaries)
+        elif layer_boundaries is not None:
+            raise RafError("%s: layer_boundaries given without layers" % where)
         self._user_meta = meta
         self._encode()
 
-    def _encode(self, copied=None):
-        """Encode the arrays (or take ``copied`` = (records, files) verbatim) and build
-        ``meta``."""
+    def _check_layers(self, layers, boundaries):
+        """Validate the depth layers (``docs/format.md``, "Depth layers") into ``self.layers``:
+        one dict of float32 arrays per layer, with the entry's shapes and channels."""
+        where = "%s: layers" % self.where
+        count = len(layers)
+        if not 2 <= count <= depthlayers.MAX_LAYERS:
+            raise RafError("%s: %d layers given; a layered entry has 2..%d (one layer is a "
+                           "plain entry)" % (where, count, depthlayers.MAX_LAYERS))
+        if boundaries is None:
+            raise RafError("%s: layer_boundaries (the %d view depths bounding the layers) are "
+                           "required" % (where, count + 1))
+        self.layer_boundaries = depthlayers.check_boundaries(
+            [float(b) for b in to_plain(list(boundaries), where)], count, where)
+        height, width = self.size[1], self.size[0]
+        out = []
+        for i, layer in enumerate(layers):
+            lwhere = "%s[%d]" % (where, i)
+            arrays = {}
+            for name in depthlayers.ARRAYS:
+                value = _field(layer, name)
+                if name in layout.CHANNELS and name not in self.channels:
+                    if value is not None:
+                        raise RafError("%s: holds %r, which the entry's channels (%s) do not"
+                                       % (lwhere, name, ", ".join(self.channels) or "none"))
+                    continue
+                shape = (height, width) if name == "transmittance" else (height, width, self.bins)
+                arrays[name] = _payload(value, name, lwhere, shape)
+                _check_values(arrays[name], name, lwhere, allow_posinf=(name == "optical_depth"))
+            out.append(arrays)
+        self.layers = out
+
+    def _encode(self, copied=None, copied_layers=None):
+        """Encode the arrays (or take ``copied`` = (records, files) verbatim, and
+        ``copied_layers`` = one (records, files) per layer) and build ``meta``."""
         if copied is None:
             copied = encodings.encode_arrays(self.arrays, self.encoding, self.encoding_params,
                                              self.where)
         self.records, self.files = copied
+        self.files = dict(self.files)
+        self.layer_records = None
+        if self.layers is not None:
+            self.layer_records = []
+            for i, arrays in enumerate(self.layers):
+                if copied_layers is not None:
+                    records, files = copied_layers[i]
+                else:
+                    records, files = encodings.encode_arrays(
+                        arrays, self.encoding, self.encoding_params,
+                        "%s: layer %d" % (self.where, i))
+                    prefix = layer_prefix(i)
+                    records = {n: _prefixed(r, prefix) for n, r in records.items()}
+                    files = {prefix + f: b for f, b in files.items()}
+                self.layer_records.append(records)
+                self.files.update(files)
         self.meta = self._build_meta(self._user_meta)
 
     def with_encoding(self, encoding, encoding_params=None):
@@ -298,7 +371,11 @@ class EntryData:
             "ground_truth": entry.ground_truth,
             "encoding": entry.encoding, "encoding_params": params,
         }
-        payload_keys = ("attenuation", "transmittance", "depth_moment", "optical_depth")
+        if getattr(entry, "layers", None):
+            fields["layers"] = entry.layers
+            fields["layer_boundaries"] = entry.layer_boundaries
+        payload_keys = ("attenuation", "transmittance", "depth_moment", "optical_depth",
+                        "layers", "layer_boundaries")
         verbatim = not any(k in changes for k in payload_keys)
         if verbatim and ("encoding" in changes or "encoding_params" in changes):
             where = "entry (time step %d, view %d)" % (entry.time_step, entry.view)
@@ -322,15 +399,14 @@ class EntryData:
         data.encoding_params = encodings.check_params(entry.encoding, fields["encoding_params"],
                                                       data.bins, data.where)
         records = {name: entry.meta["arrays"][name] for name in data.arrays}
-        files = {}
-        for name, payload in entry._files.items():
-            for path in payload.paths:
-                rel = path.relative_to(entry.path).as_posix()
-                try:
-                    files[rel] = path.read_bytes()
-                except OSError as exc:
-                    raise RafError("%s: cannot read %s: %s" % (data.where, path, exc)) from None
-        data._encode((records, files))
+        files = _stored_files(entry, entry._files, data.where)
+        layers = None
+        if data.layers is not None:
+            layers = [({name: entry.meta["depth_layers"]["arrays"][i][name]
+                        for name in data.layers[i]},
+                       _stored_files(entry, layer._files, data.where))
+                      for i, layer in enumerate(entry.layers)]
+        data._encode((records, files), layers)
         return data
 
     @property
@@ -363,6 +439,10 @@ class EntryData:
             derived["encoding_params"] = self.encoding_params
         if self.ground_truth is not None:
             derived["ground_truth"] = self.ground_truth.record()
+        if self.layer_records is not None:
+            derived["depth_layers"] = {"count": len(self.layer_records), "depth": "view",
+                                       "boundaries": list(self.layer_boundaries),
+                                       "arrays": self.layer_records}
         for key in DERIVED_KEYS:
             if key not in user:
                 continue
@@ -379,6 +459,40 @@ class EntryData:
         out.setdefault("generator", "raf-python %s" % __version__)
         out.update((k, derived[k]) for k in DERIVED_KEYS if k in derived and k not in out)
         return out
+
+
+def layer_prefix(index):
+    """The folder of depth layer ``index`` inside an entry (``docs/format.md``)."""
+    return "layer_%02d/" % index
+
+
+def _prefixed(record, prefix):
+    """A copy of an array record with every file name in it (``file``, ``files``, ``count``, at
+    any depth) under ``prefix``."""
+    out = {}
+    for key, value in record.items():
+        if key in ("file", "count") and isinstance(value, str):
+            out[key] = prefix + value
+        elif key == "files" and isinstance(value, list):
+            out[key] = [prefix + v for v in value]
+        elif isinstance(value, dict):
+            out[key] = _prefixed(value, prefix)
+        else:
+            out[key] = value
+    return out
+
+
+def _stored_files(entry, payloads, where):
+    """{relative name: bytes} of the files of ``payloads`` (name -> payload) of ``entry``."""
+    files = {}
+    for payload in payloads.values():
+        for path in payload.paths:
+            rel = path.relative_to(entry.path).as_posix()
+            try:
+                files[rel] = path.read_bytes()
+            except OSError as exc:
+                raise RafError("%s: cannot read %s: %s" % (where, path, exc)) from None
+    return files
 
 
 def _stored_params(entry):
@@ -467,7 +581,7 @@ def _write_entry_dir(parent, data):
             target = tmp / rel
             if target.parent != tmp and target.parent not in subdirs:
                 target.parent.mkdir(parents=True, exist_ok=True)
-                subdirs.add(target.parent)
+                subdirs.update(p for p in target.parents if tmp in p.parents)
             _write_new_file(target, content)
         gt = data.ground_truth
         if gt is not None:

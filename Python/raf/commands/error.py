@@ -26,7 +26,7 @@ from ..compare import difference, error_figures, heatmap
 from ..errors import RafError
 from .. import argtypes
 from ..image import to_uint8
-from ..modulation import METHODS, best_method, check_method
+from ..modulation import METHODS, best_method, channels_of, check_method
 from ..png import read_png, write_png
 from ..tf import colormap_names
 
@@ -104,8 +104,9 @@ def run(args):
         scale = args.opacity_scale
     reference = (None if args.reference is None
                  else _reference_image(args.reference, args, background))
-    methods = ([m for m in METHODS if all(c in entry.channels for c in METHODS[m][1])]
-               if args.method == "all" else [check_method(args.method, entry.channels)])
+    held = channels_of(entry)
+    methods = ([m for m in METHODS if all(c in held for c in METHODS[m][1])]
+               if args.method == "all" else [check_method(args.method, held)])
     docs = []
     for method in methods:
         figures = ground_truth_error(entry, colors=colors, opacity_scale=scale, method=method,
@@ -122,7 +123,7 @@ def run(args):
         write_png(args.output, to_uint8(figures["image"], "reconstruction"))
     if args.json:
         out = {"source": str(entry.path), "reference": args.reference or "ground truth",
-               "best_method": best_method(entry.channels), "results": docs}
+               "best_method": best_method(channels_of(entry)), "results": docs}
         print(json.dumps(out, indent=2))
 
 

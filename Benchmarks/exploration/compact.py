@@ -1,0 +1,130 @@
+"""Which compact encoding survives opacity modulation: size, write time and error against the
+float32 store under opacity factors 0.2-2, on the real volumes (plain Python with numpy).
+
+    /usr/bin/python3 Benchmarks/exploration/compact.py [--stores DIR] [-o results/compact.json]
+
+The stores come from ``render_stores.py`` (pvbatch; 512^2, 16 bins, channels depth and tau,
+float32). For every store and candidate (an encoding with its parameters) this encodes the
+entry (``raf.encode``, written and fsynced like a generator writes), reads it back and
+reconstructs it with viridis over black and over white, unmodulated and with the opacity
+factors of ``FACTORS``, with the method ``auto`` picks (``consistent``) and with ``layers`` (what
+a store without channels gets), and compares every image with the same reconstruction of the
+float32 store (8-bit max and mean difference). Sizes are of F and T (the RAF without channels)
+and of everything. Write times are given as a ratio to writing the float32 store in the same
+process, so that a loaded machine does not distort them.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
+
+import numpy as np  # noqa: E402
+
+import raf  # noqa: E402
+
+CANDIDATES = [
+    ("png16", {"level": 9}), ("png16", {"level": 6}), ("png16", {"level": 3}),
+    ("png16", {"level": 1}), ("png8", {"level": 6}), ("gmm", {}), ("kde", {}),
+]
+
+
+def factors(bins):
+    """name -> per-bin factors: uniform 0.2, 0.5, 2; low half x0.2 with high half x2; and the
+    reverse."""
+    half = np.arange(bins) < bins // 2
+    return {"x0.2": np.full(bins, 0.2), "x0.5": np.full(bins, 0.5), "x2": np.full(bins, 2.0),
+            "low x0.2 high x2": np.where(half, 0.2, 2.0),
+            "low x2 high x0.2": np.where(half, 2.0, 0.2)}
+
+
+def images(entry, methods):
+    """Every (label -> 8-bit image) the comparison uses."""
+    out = {}
+    for bg in ((0, 0, 0), (1, 1, 1)):
+        out["plain bg%d" % bg[0]] = raf.to_uint8(raf.reconstruct(entry, "viridis", bg))
+        for name, s in factors(entry.bins).items():
+            for m in methods:
+                img = raf.reconstruct(entry, "viridis", bg, opacity_scale=s, method=m)
+                out["%s %s bg%d" % (name, m, bg[0])] = raf.to_uint8(np.clip(img, 0, 1))
+    return out
+
+
+def payload_bytes(entry, names=None):
+    sizes = entry.payload_bytes()
+    return sum(v for k, v in sizes.items() if names is None or k in names)
+
+
+def timed_encode(src, dst, encoding, params):
+    t0 = time.perf_counter()
+    raf.encode(src, dst, encoding, encoding_params=params)
+    return time.perf_counter() - t0
+
+
+def measure(store, tmp):
+    base = raf.open(store).single()
+    methods = ["consistent", "layers"]
+    ref = images(base, methods)
+    t_float = timed_encode(store, os.path.join(tmp, "f32.raf"), "float32", {})
+    f32_rt = payload_bytes(base, ("attenuation", "transmittance"))
+    f32_all = payload_bytes(base)
+    rows = []
+    for encoding, params in CANDIDATES:
+        dst = os.path.join(tmp, "c.raf")
+        t = timed_encode(store, dst, encoding, params)
+        e = raf.open(dst).single()
+        got = images(e, methods)
+        diffs = {k: np.abs(got[k].astype(int) - ref[k].astype(int)) for k in ref}
+        mod = [k for k in diffs if not k.startswith("plain")]
+        rt = payload_bytes(e, ("attenuation", "transmittance"))
+        rows.append({
+            "encoding": encoding, "params": params,
+            "bytes_raf": rt, "ratio_raf": f32_rt / rt,
+            "bytes_all": payload_bytes(e), "ratio_all": f32_all / payload_bytes(e),
+            "write_time_vs_float32": t / t_float,
+            "plain_max": int(max(diffs[k].max() for k in diffs if k.startswith("plain"))),
+            "modulated_max": int(max(diffs[k].max() for k in mod)),
+            "modulated_max_consistent": int(max(diffs[k].max() for k in mod if "consistent" in k)),
+            "modulated_max_layers": int(max(diffs[k].max() for k in mod if "layers" in k)),
+            "modulated_mean": float(max(diffs[k].mean() for k in mod)),
+            "worst_case": max(mod, key=lambda k: diffs[k].max()),
+        })
+        shutil.rmtree(dst)
+        print("  %-6s %-14s ratio F+T %6.1f  all %6.1f  write x%.2f  max plain %d  modulated %d "
+              "(consistent %d, layers %d)" % (
+                  encoding, json.dumps(params), rows[-1]["ratio_raf"], rows[-1]["ratio_all"],
+                  rows[-1]["write_time_vs_float32"], rows[-1]["plain_max"],
+                  rows[-1]["modulated_max"], rows[-1]["modulated_max_consistent"],
+                  rows[-1]["modulated_max_layers"]), flush=True)
+    shutil.rmtree(os.path.join(tmp, "f32.raf"))
+    return {"float32_bytes_raf": f32_rt, "float32_bytes_all": f32_all, "candidates": rows}
+
+
+def main():
+    from datasets import CACHE
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--stores", default=str(CACHE))
+    p.add_argument("-o", "--output", default=os.path.join(HERE, "results", "compact.json"))
+    a = p.parse_args()
+    doc = {"factors": {k: v.tolist() for k, v in factors(16).items()}, "stores": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in sorted(os.listdir(a.stores)):
+            if not name.endswith(".raf"):
+                continue
+            print(name, flush=True)
+            doc["stores"][name] = measure(os.path.join(a.stores, name), tmp)
+    os.makedirs(os.path.dirname(a.output), exist_ok=True)
+    with open(a.output + ".partial", "w") as fh:
+        json.dump(doc, fh, indent=1)
+    os.replace(a.output + ".partial", a.output)
+
+
+if __name__ == "__main__":
+    main()
