@@ -5,6 +5,8 @@ add_library(raf_core STATIC
   rafCompositeSchedule.cxx
   rafFootprint.cxx
   rafImage.cxx
+  rafClassification.cxx
+  rafMinMaxGrid.cxx
   rafRenderer.cxx
   rafScalarRange.cxx
   rafTransferFunction.cxx

@@ -1,8 +1,12 @@
 #include "rafRenderer.h"
 
+#include "rafClassification.h"
+#include "rafMinMaxGrid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -38,120 +42,236 @@ bool clipToBox(const Ray& ray, const Box& box, double& t0, double& t1)
   return t0 <= t1 && t1 >= 0.0;
 }
 
-/// Calls visit(v, t) for every sample m >= 0 of the ray that the owner box holds, front to back.
-/// The interval from clipToBox only narrows the candidates (with one sample of slack each side
-/// for rounding); ownership itself is decided from the sample's coordinates.
-template <typename T, typename Visit>
-std::uint64_t marchRay(const GridView<T>& grid, const OwnerBox& owner, const Ray& ray, double dt,
-  Visit& visit)
+/// The exact index range [first, last] of the samples m >= 0 of the ray that the owner box holds,
+/// computed once per ray: clipToBox narrows the candidates (with one sample of slack each side for
+/// rounding), then the two ends are moved inwards until the sample's point, computed as
+/// origin + (m dt) direction, passes the owner box's test. That test is monotone along the ray
+/// (each coordinate is a monotone function of m in floating point too), so the samples it accepts
+/// are exactly the ones between the two ends: no per-sample ownership test is needed.
+bool sampleRange(const Ray& ray, const OwnerBox& owner, double dt, std::int64_t& first,
+  std::int64_t& last)
 {
   double t0, t1;
   if (!clipToBox(ray, owner.box, t0, t1))
   {
-    return 0;
+    return false;
   }
-  const double mFirst = std::max(0.0, std::ceil(t0 / dt) - 1.0);
-  const double mLast = std::floor(t1 / dt) + 1.0;
-  std::uint64_t taken = 0;
-  for (double m = mFirst; m <= mLast; m += 1.0)
+  const auto owned = [&](double m)
   {
     const double t = m * dt;
-    const Vec3 p(ray.origin.x + t * ray.direction.x, ray.origin.y + t * ray.direction.y,
-      ray.origin.z + t * ray.direction.z);
-    if (!owner.contains(p))
+    return owner.contains(Vec3(ray.origin.x + t * ray.direction.x,
+      ray.origin.y + t * ray.direction.y, ray.origin.z + t * ray.direction.z));
+  };
+  double mFirst = std::max(0.0, std::ceil(t0 / dt) - 1.0);
+  double mLast = std::floor(t1 / dt) + 1.0;
+  while (mFirst <= mLast && !owned(mFirst))
+  {
+    mFirst += 1.0;
+  }
+  while (mLast >= mFirst && !owned(mLast))
+  {
+    mLast -= 1.0;
+  }
+  if (mFirst > mLast)
+  {
+    return false;
+  }
+  first = static_cast<std::int64_t>(mFirst);
+  last = static_cast<std::int64_t>(mLast);
+  return true;
+}
+
+/// What the marcher needs of the block, in grid-index units.
+struct MarchContext
+{
+  const RayCamera& camera;
+  const OwnerBox& owner;
+  const ClassificationTable& table;
+  const MinMaxGrid& minmax;
+  double dt;
+  double lo[3];
+  double inv[3];
+  int maxCell[3]; ///< dim - 2 per axis
+  std::int64_t sy, sz;
+
+  MarchContext(const RayCamera& c, const BlockData& b, double sampleDistance,
+    const ClassificationTable& t, const MinMaxGrid& g)
+    : camera(c)
+    , owner(b.owner)
+    , table(t)
+    , minmax(g)
+    , dt(sampleDistance)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      this->inv[a] = 1.0 / b.grid.spacing[a];
+      this->lo[a] = b.grid.origin[a] + b.grid.spacing[a] * b.grid.extent[2 * a];
+      this->maxCell[a] = b.grid.dim(a) - 2;
+    }
+    this->sy = b.grid.dim(0);
+    this->sz = static_cast<std::int64_t>(b.grid.dim(0)) * b.grid.dim(1);
+  }
+};
+
+inline int cellOf(double u, int maxCell)
+{
+  // u >= -tiny inside the owner box: truncation is floor there, and the clamps are GridView's
+  const int i = static_cast<int>(u);
+  return i < 0 ? 0 : (i > maxCell ? maxCell : i);
+}
+
+/// Number of samples after the current one (at index position u, in cell i) that surely stay in
+/// the same macro-cell, with a margin of 1e-9 cells for the rounding of their positions.
+inline std::int64_t samplesLeftInMacroCell(const double u[3], const double du[3], const int cell[3])
+{
+  double steps = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a)
+  {
+    const int macro = cell[a] >> MinMaxGrid::Shift;
+    double dist;
+    if (du[a] > 0.0)
+    {
+      dist = (macro + 1) * MinMaxGrid::Size - u[a];
+    }
+    else if (du[a] < 0.0)
+    {
+      dist = u[a] - macro * MinMaxGrid::Size;
+    }
+    else
     {
       continue;
     }
-    ++taken;
-    visit.sample(grid.sample(p), t);
+    steps = std::min(steps, (dist - 1e-9) / std::abs(du[a]));
   }
-  return taken;
+  if (!(steps >= 1.0))
+  {
+    return 0;
+  }
+  return steps > 1e15 ? std::int64_t(1e15) : static_cast<std::int64_t>(steps);
 }
 
-/// What the integrators need of a sample value: its bin and its corrected, possibly
-/// bin-modulated opacity. One place, so RAF and DVR see exactly the same samples.
-class SampleClassifier
+constexpr double PrefetchAhead = 6.0;
+
+/// Marches one ray over its owned samples, front to back, calling visit.sample(v, t) for every
+/// sample that may contribute; returns the number of owned samples (skipped ones included).
+/// Positions are taken in grid-index units as u0 + (m dt) du, so they do not drift; consecutive
+/// samples in the same cell reuse its 8 corner values; macro-cells on which the classification is
+/// 0 for their whole value range are stepped over (the sample index still advances, so t_m is
+/// unchanged for the samples after them).
+template <typename T, typename Visit>
+std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray, Visit& visit)
 {
-public:
-  SampleClassifier(const BinSpec& bins, const OpacityFunction& opacity,
-    const OpacityCorrection& correction, const std::vector<double>& binScale)
-    : Bins(bins)
-    , Opacity(opacity)
-    , Correction(correction)
-    , Scale(binScale.empty() ? nullptr : binScale.data())
+  std::int64_t first, last;
+  if (!sampleRange(ray, ctx.owner, ctx.dt, first, last))
   {
+    return 0;
   }
-
-  struct Sample
+  double u0[3], di[3], du[3];
+  for (int a = 0; a < 3; ++a)
   {
-    SampleOpacity opacity;
-    int bin;
-  };
-
-  Sample operator()(double v) const
+    u0[a] = (ray.origin[a] - ctx.lo[a]) * ctx.inv[a];
+    di[a] = ray.direction[a] * ctx.inv[a];
+    du[a] = di[a] * ctx.dt;
+  }
+  int macro[3] = { -1, -1, -1 }; // the last macro-cell found not empty
+  for (std::int64_t m = first; m <= last; ++m)
   {
-    const int k = this->Bins(v);
-    SampleOpacity s = this->Correction(this->Opacity(v));
-    if (this->Scale)
+    const double t = static_cast<double>(m) * ctx.dt;
+    const double u[3] = { u0[0] + t * di[0], u0[1] + t * di[1], u0[2] + t * di[2] };
+    const int i = cellOf(u[0], ctx.maxCell[0]), j = cellOf(u[1], ctx.maxCell[1]),
+              k = cellOf(u[2], ctx.maxCell[2]);
+    const int mi = i >> MinMaxGrid::Shift, mj = j >> MinMaxGrid::Shift, mk = k >> MinMaxGrid::Shift;
+    if (mi != macro[0] || mj != macro[1] || mk != macro[2])
     {
-      s = scaleOpticalDepth(s, this->Scale[k]);
+      double lo, hi;
+      if (ctx.minmax.range(i, j, k, lo, hi) && ctx.table.zeroOn(lo, hi))
+      {
+        const int here[3] = { i, j, k };
+        m += samplesLeftInMacroCell(u, du, here);
+        macro[0] = -1;
+        continue;
+      }
+      macro[0] = mi;
+      macro[1] = mj;
+      macro[2] = mk;
     }
-    return { s, k };
+    // The corners are reloaded at every sample (from L1): cheaper than a data-dependent branch
+    // on "same cell as before", which mispredicts about every other sample at dt = h / 2.
+    {
+      // the cell PrefetchAhead samples on: its four x-pairs of corners are on their way to the
+      // cache when the marcher gets there (a ray through a large volume misses at every new cell)
+      const double tp = t + PrefetchAhead * ctx.dt;
+      const T* pq = data + cellOf(u0[0] + tp * di[0], ctx.maxCell[0]) +
+        ctx.sy * cellOf(u0[1] + tp * di[1], ctx.maxCell[1]) +
+        ctx.sz * cellOf(u0[2] + tp * di[2], ctx.maxCell[2]);
+      __builtin_prefetch(pq);
+      __builtin_prefetch(pq + ctx.sy);
+      __builtin_prefetch(pq + ctx.sz);
+      __builtin_prefetch(pq + ctx.sz + ctx.sy);
+    }
+    const T* q = data + i + ctx.sy * j + ctx.sz * k;
+    const double c000 = q[0], c100 = q[1], c010 = q[ctx.sy], c110 = q[ctx.sy + 1];
+    const double c001 = q[ctx.sz], c101 = q[ctx.sz + 1], c011 = q[ctx.sz + ctx.sy],
+                 c111 = q[ctx.sz + ctx.sy + 1];
+    // GridView::sample's arithmetic
+    const double fx = u[0] - i, fy = u[1] - j, fz = u[2] - k;
+    const double c00 = c000 + fx * (c100 - c000);
+    const double c10 = c010 + fx * (c110 - c010);
+    const double c01 = c001 + fx * (c101 - c001);
+    const double c11 = c011 + fx * (c111 - c011);
+    const double c0 = c00 + fy * (c10 - c00);
+    const double c1 = c01 + fy * (c11 - c01);
+    visit.sample(c0 + fz * (c1 - c0), t);
   }
-
-private:
-  const BinSpec& Bins;
-  const OpacityFunction& Opacity;
-  const OpacityCorrection& Correction;
-  const double* Scale;
-};
+  return static_cast<std::uint64_t>(last - first + 1);
+}
 
 /// Accumulates F, T, D, Tau of one pixel in double, then stores them as float.
 class RafIntegrator
 {
 public:
-  RafIntegrator(const BinSpec& bins, const SampleClassifier& classify, const RafTarget& target)
-    : Classify(classify)
+  RafIntegrator(const BinSpec& bins, const ClassificationTable& table, const RafTarget& target)
+    : Table(table)
     , Target(target)
     , N(bins.bins())
-    , F(static_cast<std::size_t>(N), 0.0)
-    , D(target.depthMoment ? static_cast<std::size_t>(N) : 0, 0.0)
-    , Tau(target.opticalDepth ? static_cast<std::size_t>(N) : 0, 0.0)
+    , WantD(target.depthMoment != nullptr)
+    , WantTau(target.opticalDepth != nullptr)
   {
   }
 
   void begin()
   {
-    std::fill(this->F.begin(), this->F.end(), 0.0);
-    std::fill(this->D.begin(), this->D.end(), 0.0);
-    std::fill(this->Tau.begin(), this->Tau.end(), 0.0);
+    std::fill(this->F, this->F + this->N, 0.0);
+    if (this->WantD)
+    {
+      std::fill(this->D, this->D + this->N, 0.0);
+    }
+    if (this->WantTau)
+    {
+      std::fill(this->Tau, this->Tau + this->N, 0.0);
+    }
     this->T = 1.0;
   }
 
   void sample(double v, double t)
   {
-    if (std::isnan(v))
-    {
-      return; // conventions section 4: a NaN value contributes alpha = 0
-    }
-    const SampleClassifier::Sample c = this->Classify(v);
-    const SampleOpacity& s = c.opacity;
-    if (s.alpha == 0.0)
+    double alpha, tau = 0.0;
+    int k;
+    if (!this->Table.classify(v, this->WantTau, alpha, tau, k))
     {
       return;
     }
-    const int k = c.bin;
-    const double w = s.alpha * this->T;
+    const double w = alpha * this->T;
     this->F[k] += w;
-    if (!this->D.empty())
+    if (this->WantD)
     {
       this->D[k] += w * t;
     }
-    if (!this->Tau.empty())
+    if (this->WantTau)
     {
-      this->Tau[k] += s.tau;
+      this->Tau[k] += tau;
     }
-    this->T *= 1.0 - s.alpha;
+    this->T *= 1.0 - alpha;
   }
 
   void end(std::int64_t pixel)
@@ -162,14 +282,14 @@ public:
       this->Target.attenuation[base + k] = static_cast<float>(this->F[k]);
     }
     this->Target.transmittance[pixel] = static_cast<float>(this->T);
-    if (!this->D.empty())
+    if (this->WantD)
     {
       for (int k = 0; k < this->N; ++k)
       {
         this->Target.depthMoment[base + k] = static_cast<float>(this->D[k]);
       }
     }
-    if (!this->Tau.empty())
+    if (this->WantTau)
     {
       for (int k = 0; k < this->N; ++k)
       {
@@ -179,10 +299,11 @@ public:
   }
 
 private:
-  const SampleClassifier& Classify;
+  const ClassificationTable& Table;
   const RafTarget& Target;
   const int N;
-  std::vector<double> F, D, Tau;
+  const bool WantD, WantTau;
+  double F[MaxBins], D[MaxBins], Tau[MaxBins];
   double T = 1.0;
 };
 
@@ -190,9 +311,11 @@ private:
 class DvrIntegrator
 {
 public:
-  DvrIntegrator(const ColorFunction& color, const SampleClassifier& classify, const DvrTarget& target)
+  DvrIntegrator(const ColorFunction& color, const ColorTable* colorTable,
+    const ClassificationTable& table, const DvrTarget& target)
     : Color(color)
-    , Classify(classify)
+    , Colors(colorTable)
+    , Table(table)
     , Target(target)
   {
   }
@@ -205,24 +328,30 @@ public:
 
   void sample(double v, double)
   {
-    if (std::isnan(v))
+    double alpha, tau = 0.0;
+    int k;
+    if (!this->Table.classify(v, false, alpha, tau, k))
     {
       return;
     }
-    const SampleClassifier::Sample cls = this->Classify(v);
-    const SampleOpacity& s = cls.opacity;
-    if (s.alpha == 0.0)
+    double c[3];
+    if (this->Colors)
     {
-      return;
+      (*this->Colors)(v, c);
     }
-    const ColorFunction::RGB c =
-      this->Color.isPerBin() ? this->Color.ofBin(cls.bin) : this->Color.ofValue(v);
-    const double w = s.alpha * this->T;
+    else
+    {
+      const ColorFunction::RGB& b = this->Color.ofBin(k);
+      c[0] = b[0];
+      c[1] = b[1];
+      c[2] = b[2];
+    }
+    const double w = alpha * this->T;
     for (int i = 0; i < 3; ++i)
     {
       this->C[i] += w * c[i];
     }
-    this->T *= 1.0 - s.alpha;
+    this->T *= 1.0 - alpha;
   }
 
   void end(std::int64_t pixel)
@@ -236,27 +365,35 @@ public:
 
 private:
   const ColorFunction& Color;
-  const SampleClassifier& Classify;
+  const ColorTable* Colors;
+  const ClassificationTable& Table;
   const DvrTarget& Target;
   double C[3] = { 0, 0, 0 };
   double T = 1.0;
 };
 
+/// Rays in tiles of TileWidth columns by the caller's rows: neighbouring rays sample
+/// neighbouring voxels, so a tile's voxels stay in cache between its rays.
+constexpr int TileWidth = 16;
+
 template <typename T, typename Integrator>
-std::uint64_t marchRows(const RayCamera& camera, const BlockData& block, double dt,
-  bool bottomUp, int rowBegin, int rowEnd, int colBegin, int colEnd, Integrator& integrator)
+std::uint64_t marchRows(const MarchContext& ctx, const T* data, bool bottomUp, int rowBegin,
+  int rowEnd, int colBegin, int colEnd, Integrator& integrator)
 {
-  const GridView<T> grid(static_cast<const T*>(block.values), block.grid);
-  const int W = camera.width(), H = camera.height();
+  const int W = ctx.camera.width(), H = ctx.camera.height();
   std::uint64_t taken = 0;
-  for (int y = rowBegin; y < rowEnd; ++y)
+  for (int x0 = colBegin; x0 < colEnd; x0 += TileWidth)
   {
-    const std::int64_t row = bottomUp ? (H - 1 - y) : y;
-    for (int x = colBegin; x < colEnd; ++x)
+    const int x1 = std::min(colEnd, x0 + TileWidth);
+    for (int y = rowBegin; y < rowEnd; ++y)
     {
-      integrator.begin();
-      taken += marchRay(grid, block.owner, camera.ray(x, y), dt, integrator);
-      integrator.end(row * W + x);
+      const std::int64_t row = bottomUp ? (H - 1 - y) : y;
+      for (int x = x0; x < x1; ++x)
+      {
+        integrator.begin();
+        taken += marchRay(ctx, data, ctx.camera.ray(x, y), integrator);
+        integrator.end(row * W + x);
+      }
     }
   }
   return taken;
@@ -283,6 +420,54 @@ void checkRows(const RayCamera& camera, int rowBegin, int rowEnd, int colBegin, 
     throw std::out_of_range(msg.str());
   }
 }
+}
+
+struct Renderer::Shared
+{
+  std::unique_ptr<MinMaxGrid> minmax;
+  std::mutex lock;
+  int bins = 0;
+  double s0 = 0.0, s1 = 0.0;
+  std::vector<double> scale;
+  std::shared_ptr<const ClassificationTable> table;
+  // the colour table of the last piecewise colour function (DVR), keyed by its points
+  std::vector<double> colorX;
+  std::vector<ColorFunction::RGB> colorY;
+  double colorS0 = 0.0, colorS1 = 0.0;
+  std::shared_ptr<const ColorTable> colors;
+};
+
+std::shared_ptr<const ClassificationTable> Renderer::table(const BinSpec& bins) const
+{
+  std::lock_guard<std::mutex> guard(this->Cache->lock);
+  Shared& c = *this->Cache;
+  if (!c.table || c.bins != bins.bins() || c.s0 != bins.s0() || c.s1 != bins.s1() ||
+    c.scale != this->BinScale)
+  {
+    const OpacityCorrection correction(this->Sampling.sampleDistance, this->Sampling.unitDistance);
+    c.table = std::make_shared<const ClassificationTable>(this->Opacity, correction, bins, this->BinScale);
+    c.bins = bins.bins();
+    c.s0 = bins.s0();
+    c.s1 = bins.s1();
+    c.scale = this->BinScale;
+  }
+  return c.table;
+}
+
+std::shared_ptr<const ColorTable> Renderer::colorTable(const ColorFunction& color, const BinSpec& bins) const
+{
+  std::lock_guard<std::mutex> guard(this->Cache->lock);
+  Shared& c = *this->Cache;
+  if (!c.colors || c.colorS0 != bins.s0() || c.colorS1 != bins.s1() ||
+    c.colorX != color.function().xs() || c.colorY != color.function().values())
+  {
+    c.colors = std::make_shared<const ColorTable>(color.function(), bins);
+    c.colorX = color.function().xs();
+    c.colorY = color.function().values();
+    c.colorS0 = bins.s0();
+    c.colorS1 = bins.s1();
+  }
+  return c.colors;
 }
 
 int scalarSize(ScalarType t)
@@ -354,6 +539,8 @@ Renderer::Renderer(const RayCamera& camera, const BlockData& block,
         "the owner box reaches outside the block's points: exchange boundary points first");
     }
   }
+  this->Cache = std::make_shared<Shared>();
+  this->Cache->minmax.reset(new MinMaxGrid(block.type, block.values, block.grid));
 }
 
 std::uint64_t Renderer::renderRaf(const BinSpec& bins, const RafTarget& target, int rowBegin,
@@ -364,16 +551,16 @@ std::uint64_t Renderer::renderRaf(const BinSpec& bins, const RafTarget& target, 
   {
     throw std::invalid_argument("the RAF target needs attenuation and transmittance arrays");
   }
-  const OpacityCorrection correction(this->Sampling.sampleDistance, this->Sampling.unitDistance);
   this->checkBinScale(bins);
-  const SampleClassifier classify(bins, this->Opacity, correction, this->BinScale);
-  RafIntegrator integrator(bins, classify, target);
+  const std::shared_ptr<const ClassificationTable> table = this->table(bins);
+  const MarchContext ctx(this->Camera, this->Block, this->Sampling.sampleDistance, *table, *this->Cache->minmax);
+  RafIntegrator integrator(bins, *table, target);
   return this->dispatch(rowBegin, rowEnd,
     [&](auto tag, int r0, int r1) -> std::uint64_t
     {
       using T = decltype(tag);
-      return marchRows<T>(this->Camera, this->Block, this->Sampling.sampleDistance,
-        target.bottomUp, r0, r1, colBegin, colEnd, integrator);
+      return marchRows(ctx, static_cast<const T*>(this->Block.values), target.bottomUp, r0, r1,
+        colBegin, colEnd, integrator);
     });
 }
 
@@ -391,16 +578,21 @@ std::uint64_t Renderer::renderDvr(const ColorFunction& color, const BinSpec& bin
     msg << "per-bin colours: " << color.binCount() << " colours for " << bins.bins() << " bins";
     throw std::invalid_argument(msg.str());
   }
-  const OpacityCorrection correction(this->Sampling.sampleDistance, this->Sampling.unitDistance);
   this->checkBinScale(bins);
-  const SampleClassifier classify(bins, this->Opacity, correction, this->BinScale);
-  DvrIntegrator integrator(color, classify, target);
+  const std::shared_ptr<const ClassificationTable> table = this->table(bins);
+  const MarchContext ctx(this->Camera, this->Block, this->Sampling.sampleDistance, *table, *this->Cache->minmax);
+  std::shared_ptr<const ColorTable> colors;
+  if (!color.isPerBin())
+  {
+    colors = this->colorTable(color, bins);
+  }
+  DvrIntegrator integrator(color, colors.get(), *table, target);
   return this->dispatch(rowBegin, rowEnd,
     [&](auto tag, int r0, int r1) -> std::uint64_t
     {
       using T = decltype(tag);
-      return marchRows<T>(this->Camera, this->Block, this->Sampling.sampleDistance,
-        target.bottomUp, r0, r1, colBegin, colEnd, integrator);
+      return marchRows(ctx, static_cast<const T*>(this->Block.values), target.bottomUp, r0, r1,
+        colBegin, colEnd, integrator);
     });
 }
 

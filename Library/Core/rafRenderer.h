@@ -11,10 +11,14 @@
 #include "rafTransferFunction.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace raf
 {
+class ClassificationTable;
+class ColorTable;
+
 enum class ScalarType
 {
   Int8,
@@ -94,15 +98,21 @@ public:
   const std::vector<double>& binOpacityScale() const { return this->BinScale; }
 
 private:
+  struct Shared;
   template <typename Visit>
   std::uint64_t dispatch(int rowBegin, int rowEnd, Visit&& visit) const;
   void checkBinScale(const BinSpec& bins) const;
+  std::shared_ptr<const ClassificationTable> table(const BinSpec& bins) const;
+  std::shared_ptr<const ColorTable> colorTable(const ColorFunction& color, const BinSpec& bins) const;
 
   RayCamera Camera;
   BlockData Block;
   SamplingSettings Sampling;
   OpacityFunction Opacity;
   std::vector<double> BinScale;
+  /// The block's min-max grid and the classification table of the last BinSpec and opacity
+  /// scale, shared by all calls (and copies): built once, not once per chunk of rows.
+  std::shared_ptr<Shared> Cache;
 };
 
 /// Number of bytes of one value of a scalar type.

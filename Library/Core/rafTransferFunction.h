@@ -141,6 +141,7 @@ public:
   RGB ofValue(double v) const { return this->F(v); }
   const RGB& ofBin(int k) const { return this->BinColors[static_cast<std::size_t>(k)]; }
   std::size_t binCount() const { return this->BinColors.size(); }
+  const PiecewiseLinear<3>& function() const { return this->F; }
 
 private:
   PiecewiseLinear<3> F;
