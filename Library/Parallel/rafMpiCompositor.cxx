@@ -73,98 +73,276 @@ MpiCompositor::MpiCompositor(MPI_Comm comm)
 
 std::size_t MpiCompositor::packedBytes(const PixelRect& r) const
 {
+  // the worst case: every pixel active, runs cut by gaps of MinGap pixels
   const std::size_t px = static_cast<std::size_t>(r.pixels());
+  const std::size_t rows = r.empty() ? 0 : static_cast<std::size_t>(r.y1 - r.y0);
+  const std::size_t width = r.empty() ? 0 : static_cast<std::size_t>(r.x1 - r.x0);
+  const std::size_t runs = rows * (width / (MinGap + 1) + 1);
   const std::size_t perPixel =
     static_cast<std::size_t>(this->Bins) * (1 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0)) + 1;
-  return sizeof(Header) + px * perPixel * sizeof(float);
+  return sizeof(Header) + runs * sizeof(Run) + px * perPixel * sizeof(float);
 }
 
-// Layout: Header, then F of the rectangle (row by row, N per pixel), T, D, Tau.
+namespace
+{
+/// Whether pixel p of an image holds the identity (F = D = Tau = 0, T = 1).
+inline bool isIdentity(const RafImage& img, std::size_t p, int N)
+{
+  if (img.transmittance[p] != 1.0f)
+  {
+    return false;
+  }
+  const float* F = img.attenuation.data() + p * N;
+  for (int k = 0; k < N; ++k)
+  {
+    if (F[k] != 0.0f)
+    {
+      return false;
+    }
+  }
+  for (const std::vector<float>* c : { &img.depthMoment, &img.opticalDepth })
+  {
+    if (!c->empty())
+    {
+      const float* v = c->data() + p * N;
+      for (int k = 0; k < N; ++k)
+      {
+        if (v[k] != 0.0f)
+        {
+          return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+/// front := back (+) front, the operator with the incoming pixels in front:
+/// F = F_b + T_b F, D = D_b + T_b D, T = T_b T, Tau = Tau_b + Tau.
+void compositeInFront(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* bF, const float* bT, const float* bD, const float* bTau)
+{
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    const float tb = bT[p];
+    const std::int64_t base = p * bins;
+    for (int k = 0; k < bins; ++k)
+    {
+      F[base + k] = bF[base + k] + tb * F[base + k];
+    }
+    if (D)
+    {
+      for (int k = 0; k < bins; ++k)
+      {
+        D[base + k] = bD[base + k] + tb * D[base + k];
+      }
+    }
+    if (Tau)
+    {
+      for (int k = 0; k < bins; ++k)
+      {
+        Tau[base + k] += bTau[base + k];
+      }
+    }
+    T[p] = tb * T[p];
+  }
+}
+}
+
+// Runs of non-identity pixels per row of r (gaps shorter than MinGap kept), then the channels of
+// the runs' pixels.
 void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, std::vector<char>& out) const
 {
   out.resize(this->packedBytes(r));
-  Header h{ r.x0, r.x1, r.y0, r.y1 };
-  std::memcpy(out.data(), &h, sizeof h);
-  char* p = out.data() + sizeof h;
+  Header h{ r.x0, r.x1, r.y0, r.y1, 0 };
   if (r.empty())
   {
+    h = Header{ 0, 0, 0, 0, 0 };
+    std::memcpy(out.data(), &h, sizeof h);
+    out.resize(sizeof h);
     return;
   }
-  const int W = this->Width, N = this->Bins, w = r.x1 - r.x0;
-  auto copyRows = [&](const std::vector<float>& v, int per)
+  const int W = this->Width, N = this->Bins;
+  const RafImage& img = from.image;
+  std::vector<Run>& runs = this->RunScratch;
+  runs.clear();
+  std::size_t active = 0;
+  for (int y = r.y0; y < r.y1; ++y)
   {
-    for (int y = r.y0; y < r.y1; ++y)
+    const std::size_t row = static_cast<std::size_t>(y - from.rows.begin) * W;
+    int x = r.x0;
+    while (x < r.x1)
     {
-      const std::size_t at = (static_cast<std::size_t>(y - from.rows.begin) * W + r.x0) * per;
-      const std::size_t n = static_cast<std::size_t>(w) * per * sizeof(float);
+      while (x < r.x1 && isIdentity(img, row + x, N))
+      {
+        ++x;
+      }
+      if (x >= r.x1)
+      {
+        break;
+      }
+      // a run: extend over active pixels and identity gaps shorter than MinGap
+      const int begin = x;
+      int end = x + 1;
+      int gap = 0;
+      for (x = end; x < r.x1 && gap < MinGap; ++x)
+      {
+        if (isIdentity(img, row + x, N))
+        {
+          ++gap;
+        }
+        else
+        {
+          gap = 0;
+          end = x + 1;
+        }
+      }
+      x = end;
+      runs.push_back(Run{ y, begin, end - begin });
+      active += static_cast<std::size_t>(end - begin);
+    }
+  }
+  h.runs = static_cast<std::int32_t>(runs.size());
+  char* p = out.data();
+  std::memcpy(p, &h, sizeof h);
+  p += sizeof h;
+  if (!runs.empty())
+  {
+    std::memcpy(p, runs.data(), runs.size() * sizeof(Run));
+  }
+  p += runs.size() * sizeof(Run);
+  auto copyRuns = [&](const std::vector<float>& v, int per)
+  {
+    for (const Run& run : runs)
+    {
+      const std::size_t at = (static_cast<std::size_t>(run.y - from.rows.begin) * W + run.x) * per;
+      const std::size_t n = static_cast<std::size_t>(run.n) * per * sizeof(float);
       std::memcpy(p, v.data() + at, n);
       p += n;
     }
   };
-  copyRows(from.image.attenuation, N);
-  copyRows(from.image.transmittance, 1);
+  copyRuns(img.attenuation, N);
+  copyRuns(img.transmittance, 1);
   if (this->Depth)
   {
-    copyRows(from.image.depthMoment, N);
+    copyRuns(img.depthMoment, N);
   }
   if (this->Tau)
   {
-    copyRows(from.image.opticalDepth, N);
+    copyRuns(img.opticalDepth, N);
   }
+  out.resize(static_cast<std::size_t>(p - out.data()));
+  (void)active;
 }
 
-void MpiCompositor::compositeUnder(RafPiece& into, const char* msg) const
+void MpiCompositor::compositeMessage(RafPiece& into, const char* msg, bool inFront) const
 {
   Header h;
   std::memcpy(&h, msg, sizeof h);
   const PixelRect r{ h.x0, h.x1, h.y0, h.y1 };
-  if (r.empty())
+  if (r.empty() || h.runs == 0)
   {
     return;
   }
-  if (r.x0 < 0 || r.x1 > this->Width || r.y0 < into.rows.begin || r.y1 > into.rows.end)
+  if (r.x0 < 0 || r.x1 > this->Width || r.y0 < into.rows.begin || r.y1 > into.rows.end || h.runs < 0)
   {
     throw std::runtime_error("compositing: a message's rectangle lies outside the rows it is for");
   }
-  const int W = this->Width, N = this->Bins, w = r.x1 - r.x0;
-  const std::size_t rowPixels = static_cast<std::size_t>(w);
-  const float* F = reinterpret_cast<const float*>(msg + sizeof h);
-  const std::size_t px = static_cast<std::size_t>(r.pixels());
-  const float* T = F + px * N;
-  const float* D = this->Depth ? T + px : nullptr;
-  const float* Tau = this->Tau ? (D ? D + px * N : T + px) : nullptr;
-  for (int y = r.y0; y < r.y1; ++y)
+  const int W = this->Width, N = this->Bins;
+  const Run* runs = reinterpret_cast<const Run*>(msg + sizeof h);
+  std::size_t active = 0;
+  for (int i = 0; i < h.runs; ++i)
   {
-    const std::size_t local = static_cast<std::size_t>(y - into.rows.begin) * W + r.x0;
-    const std::size_t remote = static_cast<std::size_t>(y - r.y0) * rowPixels;
-    compositeOver(N, w, into.image.attenuation.data() + local * N,
-      into.image.transmittance.data() + local,
-      this->Depth ? into.image.depthMoment.data() + local * N : nullptr,
-      this->Tau ? into.image.opticalDepth.data() + local * N : nullptr, F + remote * N,
-      T + remote, D ? D + remote * N : nullptr, Tau ? Tau + remote * N : nullptr);
+    active += static_cast<std::size_t>(runs[i].n);
+  }
+  const float* F = reinterpret_cast<const float*>(msg + sizeof h + h.runs * sizeof(Run));
+  const float* T = F + active * N;
+  const float* D = this->Depth ? T + active : nullptr;
+  const float* Tau = this->Tau ? (D ? D + active * N : T + active) : nullptr;
+  std::size_t at = 0;
+  for (int i = 0; i < h.runs; ++i)
+  {
+    const Run& run = runs[i];
+    if (run.y < r.y0 || run.y >= r.y1 || run.x < r.x0 || run.n < 0 || run.x + run.n > r.x1)
+    {
+      throw std::runtime_error("compositing: a message's run lies outside its rectangle");
+    }
+    const std::size_t local = static_cast<std::size_t>(run.y - into.rows.begin) * W + run.x;
+    float* aF = into.image.attenuation.data() + local * N;
+    float* aT = into.image.transmittance.data() + local;
+    float* aD = this->Depth ? into.image.depthMoment.data() + local * N : nullptr;
+    float* aTau = this->Tau ? into.image.opticalDepth.data() + local * N : nullptr;
+    const float* mF = F + at * N;
+    const float* mT = T + at;
+    const float* mD = D ? D + at * N : nullptr;
+    const float* mTau = Tau ? Tau + at * N : nullptr;
+    if (inFront)
+    {
+      compositeInFront(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
+    }
+    else
+    {
+      compositeOver(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
+    }
+    at += static_cast<std::size_t>(run.n);
   }
   into.valid = unite(into.valid, r);
 }
 
-void MpiCompositor::compositeUnder(RafPiece& into, const RafPiece& back, const PixelRect& r) const
+void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, const PixelRect& r)
 {
-  if (r.empty())
+  const int W = this->Width, N = this->Bins;
+  RafImage& img = next.image;
+  const std::size_t px = static_cast<std::size_t>(W) * static_cast<std::size_t>(rows.size());
+  img.width = W;
+  img.height = rows.size();
+  img.bins = N;
+  // storage reused from an earlier stage only shrinks here: no value is written twice
+  img.attenuation.resize(px * N);
+  img.transmittance.resize(px);
+  img.depthMoment.resize(this->Depth ? px * N : 0);
+  img.opticalDepth.resize(this->Tau ? px * N : 0);
+  next.rows = rows;
+  next.valid = r;
+  auto identity = [&](std::size_t first, std::size_t count)
   {
-    return;
-  }
-  const int W = this->Width, N = this->Bins, w = r.x1 - r.x0;
-  for (int y = r.y0; y < r.y1; ++y)
+    std::fill_n(img.attenuation.data() + first * N, count * N, 0.0f);
+    std::fill_n(img.transmittance.data() + first, count, 1.0f);
+    if (this->Depth)
+    {
+      std::fill_n(img.depthMoment.data() + first * N, count * N, 0.0f);
+    }
+    if (this->Tau)
+    {
+      std::fill_n(img.opticalDepth.data() + first * N, count * N, 0.0f);
+    }
+  };
+  auto copy = [&](std::size_t to, std::size_t fromPixel, std::size_t count)
   {
-    const std::size_t a = static_cast<std::size_t>(y - into.rows.begin) * W + r.x0;
-    const std::size_t b = static_cast<std::size_t>(y - back.rows.begin) * W + r.x0;
-    compositeOver(N, w, into.image.attenuation.data() + a * N, into.image.transmittance.data() + a,
-      this->Depth ? into.image.depthMoment.data() + a * N : nullptr,
-      this->Tau ? into.image.opticalDepth.data() + a * N : nullptr,
-      back.image.attenuation.data() + b * N, back.image.transmittance.data() + b,
-      this->Depth ? back.image.depthMoment.data() + b * N : nullptr,
-      this->Tau ? back.image.opticalDepth.data() + b * N : nullptr);
+    std::copy_n(from.image.attenuation.data() + fromPixel * N, count * N, img.attenuation.data() + to * N);
+    std::copy_n(from.image.transmittance.data() + fromPixel, count, img.transmittance.data() + to);
+    if (this->Depth)
+    {
+      std::copy_n(from.image.depthMoment.data() + fromPixel * N, count * N, img.depthMoment.data() + to * N);
+    }
+    if (this->Tau)
+    {
+      std::copy_n(from.image.opticalDepth.data() + fromPixel * N, count * N, img.opticalDepth.data() + to * N);
+    }
+  };
+  for (int y = rows.begin; y < rows.end; ++y)
+  {
+    const std::size_t row = static_cast<std::size_t>(y - rows.begin) * W;
+    if (r.empty() || y < r.y0 || y >= r.y1)
+    {
+      identity(row, static_cast<std::size_t>(W));
+      continue;
+    }
+    identity(row, static_cast<std::size_t>(r.x0));
+    copy(row + r.x0, static_cast<std::size_t>(y - from.rows.begin) * W + r.x0,
+      static_cast<std::size_t>(r.x1 - r.x0));
+    identity(row + r.x1, static_cast<std::size_t>(W - r.x1));
   }
-  into.valid = unite(into.valid, r);
 }
 
 RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::vector<int>& order,
@@ -208,41 +386,36 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
   for (int s = 0; s < schedule.stages(); ++s)
   {
     const StagePlan plan = schedule.plan(s, me);
-    const int tag = TagBase + s;
+    const int tag = stageTag(s);
     this->Requests.clear();
 
     // 1. Receives first, each into a buffer large enough for its whole row span.
-    std::size_t nr = 0;
-    for (const Transfer& t : plan.receives)
-    {
-      if (t.peer != me)
-      {
-        ++nr;
-      }
-    }
-    if (this->RecvBuffers.size() < nr)
-    {
-      this->RecvBuffers.resize(nr);
-    }
-    std::vector<const Transfer*> remote;
+    std::vector<Piece> pieces;
+    const Transfer* own = nullptr;
     for (const Transfer& t : plan.receives)
     {
       if (t.peer == me)
       {
+        own = &t;
         continue;
       }
-      std::vector<char>& buf = this->RecvBuffers[remote.size()];
+      const std::size_t k = pieces.size();
+      if (this->RecvBuffers.size() <= k)
+      {
+        this->RecvBuffers.resize(k + 1);
+      }
+      std::vector<char>& buf = this->RecvBuffers[k];
       buf.resize(this->packedBytes({ 0, this->Width, t.rows.begin, t.rows.end }));
       MPI_Request req;
       check(MPI_Irecv(buf.data(), static_cast<int>(buf.size()), MPI_BYTE,
               order[static_cast<std::size_t>(t.peer)], tag, this->Comm, &req),
         "MPI_Irecv");
       this->Requests.push_back(req);
-      remote.push_back(&t);
+      pieces.push_back(Piece{ buf.data(), t.child });
     }
     const std::size_t receives = this->Requests.size();
 
-    // 2. Sends: only the part of the valid rectangle in the peer's rows.
+    // 2. Sends: only the runs of the valid rectangle in the peer's rows.
     if (this->SendBuffers.size() < plan.sends.size())
     {
       this->SendBuffers.resize(plan.sends.size());
@@ -263,33 +436,96 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       this->Stats.bytesSent += buf.size();
     }
 
-    // 3. Composite children front to back into a fresh piece of the new rows.
-    check(MPI_Waitall(static_cast<int>(receives), this->Requests.data(), MPI_STATUSES_IGNORE),
-      "MPI_Waitall (receives)");
-    // The new piece reuses the storage of an earlier stage's piece: spans only shrink, so after
-    // the first stage no memory is allocated (and no fresh pages are touched).
-    RafPiece next;
-    next.rows = plan.after;
-    next.image = std::move(this->Spare);
-    resetToIdentity(next.image, this->Width, plan.after.size(), this->Bins, this->Depth, this->Tau);
-    for (int c = 0; c < plan.children; ++c)
+    // 3. The new piece: own rows copied in (the identity elsewhere), then the received pieces
+    // composited as they arrive. Children [lo, hi] are complete; a piece of child hi + 1 goes
+    // behind, one of lo - 1 in front; others wait in their buffers. Storage is reused from an
+    // earlier stage's piece (spans only shrink).
+    std::vector<int> remaining(static_cast<std::size_t>(std::max(plan.children, 1)), 0);
+    for (const Transfer& t : plan.receives)
     {
-      for (const Transfer& t : plan.receives)
+      ++remaining[static_cast<std::size_t>(t.child)];
+    }
+    RafPiece next;
+    next.image = std::move(this->Spare);
+    int lo = -1, hi = -1, seed = -1;
+    const auto absorb = [&]()
+    {
+      while (hi + 1 < plan.children && remaining[static_cast<std::size_t>(hi + 1)] == 0)
       {
-        if (t.child != c)
+        ++hi;
+      }
+      while (lo - 1 >= 0 && remaining[static_cast<std::size_t>(lo - 1)] == 0)
+      {
+        --lo;
+      }
+    };
+    const auto done = [&](int c)
+    {
+      if (--remaining[static_cast<std::size_t>(c)] > 0)
+      {
+        return;
+      }
+      if (lo < 0)
+      {
+        lo = hi = c;
+        seed = -1;
+      }
+      else if (c == hi + 1)
+      {
+        hi = c;
+      }
+      else
+      {
+        lo = c;
+      }
+      absorb();
+    };
+    if (own)
+    {
+      this->startFrom(next, plan.after, current, clipRows(current.valid, own->rows));
+      seed = own->child;
+      done(own->child);
+    }
+    else
+    {
+      this->startFrom(next, plan.after, current, PixelRect{});
+    }
+    std::vector<int> held;
+    std::vector<MPI_Request> pending(this->Requests.begin(), this->Requests.begin() + receives);
+    for (std::size_t left = receives; left > 0; --left)
+    {
+      int index = MPI_UNDEFINED;
+      check(MPI_Waitany(static_cast<int>(receives), pending.data(), &index, MPI_STATUS_IGNORE),
+        "MPI_Waitany (receives)");
+      held.push_back(index);
+      for (bool progress = true; progress;)
+      {
+        progress = false;
+        for (std::size_t i = 0; i < held.size(); ++i)
         {
-          continue;
-        }
-        if (t.peer == me)
-        {
-          this->compositeUnder(next, current, clipRows(current.valid, t.rows));
-        }
-        else
-        {
-          const auto k = static_cast<std::size_t>(std::find(remote.begin(), remote.end(), &t) - remote.begin());
-          this->compositeUnder(next, this->RecvBuffers[k].data());
+          const Piece& piece = pieces[static_cast<std::size_t>(held[i])];
+          const int c = piece.child;
+          const bool behind = lo < 0 ? (seed < 0 || seed == c) : c == hi + 1;
+          const bool inFront = lo >= 0 && c == lo - 1;
+          if (!behind && !inFront)
+          {
+            continue;
+          }
+          if (lo < 0)
+          {
+            seed = c;
+          }
+          this->compositeMessage(next, piece.msg, inFront);
+          held.erase(held.begin() + static_cast<std::ptrdiff_t>(i));
+          done(c);
+          progress = true;
+          break;
         }
       }
+    }
+    if (!held.empty())
+    {
+      throw std::logic_error("compositing: received pieces left over (schedule inconsistent)");
     }
     check(MPI_Waitall(static_cast<int>(this->Requests.size() - receives),
             this->Requests.data() + receives, MPI_STATUSES_IGNORE),

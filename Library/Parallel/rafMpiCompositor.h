@@ -9,7 +9,14 @@
 //
 // Every receive of a stage is posted before its sends, all non-blocking, so no pairing can
 // deadlock, also with synchronous sends (SetSynchronousSends, used by a test to prove it).
-// Buffers are kept between stages and calls.
+// Buffers are kept between stages and calls: keep one MpiCompositor per filter or adaptor.
+//
+// Messages are run-length encoded: only the runs of non-identity pixels of the rectangle travel
+// (identity gaps shorter than MinGap pixels are sent as they are, which is harmless: the identity
+// changes nothing it is composited with). Received pieces are composited as they arrive
+// (MPI_Waitany): a piece is composited as soon as its child is next to the children already
+// composited, behind them or in front of them (the operator is associative); the process's own
+// rows are copied in first, and only the rest of the new rows is set to the identity.
 #ifndef rafMpiCompositor_h
 #define rafMpiCompositor_h
 
@@ -43,8 +50,11 @@ struct CompositeStats
 class MpiCompositor
 {
 public:
-  /// Message tags: stage s of a composite uses TagBase + s.
+  /// Message tags: stage s of a composite uses stageTag(s) = TagBase + s.
   static constexpr int TagBase = 0x5AF0;
+  static int stageTag(int stage) { return TagBase + stage; }
+  /// Identity gaps shorter than this (pixels) inside a row are sent rather than cut out.
+  static constexpr int MinGap = 8;
 
   explicit MpiCompositor(MPI_Comm comm);
 
@@ -54,22 +64,42 @@ public:
 
   /// Composites `local` (this process's IAF, full image) by `schedule`; returns this process's
   /// part of the result. `local` is consumed (its storage is reused).
+  /// Preconditions (collective): every rank of the communicator calls it with the same schedule
+  /// and order, images of the same width, bins and channels; `local` is the identity outside
+  /// `valid`.
   RafPiece composite(const CompositeSchedule& schedule, const std::vector<int>& order,
     RafImage&& local, const PixelRect& valid);
 
   const CompositeStats& stats() const { return this->Stats; }
 
 private:
+  /// Message layout: Header, `runs` Run records, then F of the runs' pixels (N per pixel, in run
+  /// order), their T, D and Tau.
   struct Header
   {
     std::int32_t x0, x1, y0, y1;
+    std::int32_t runs;
+  };
+  struct Run
+  {
+    std::int32_t y, x, n;
+  };
+  /// One piece of a child for this process's new rows: a received message, or the process's own
+  /// rows (`msg` null).
+  struct Piece
+  {
+    const char* msg;
+    int child;
   };
 
   std::size_t packedBytes(const PixelRect& r) const;
   void pack(const RafPiece& from, const PixelRect& r, std::vector<char>& out) const;
-  /// `into` (front, rows `into.rows`) composited over the rectangle packed in `msg`.
-  void compositeUnder(RafPiece& into, const char* msg) const;
-  void compositeUnder(RafPiece& into, const RafPiece& back, const PixelRect& r) const;
+  /// The new piece of `rows`: the process's own rectangle `r` of `from` copied in, the identity
+  /// everywhere else (each value written once).
+  void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, const PixelRect& r);
+  /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
+  /// everything `into` holds.
+  void compositeMessage(RafPiece& into, const char* msg, bool inFront) const;
 
   MPI_Comm Comm;
   int Rank = 0;
@@ -80,6 +110,7 @@ private:
   std::vector<std::vector<char>> SendBuffers, RecvBuffers;
   RafImage Spare; ///< storage of an earlier stage's piece, reused by the next one
   std::vector<MPI_Request> Requests;
+  mutable std::vector<Run> RunScratch;
 };
 
 /// Identity IAF (F = 0, T = 1, D = Tau = 0) of `rows` rows.

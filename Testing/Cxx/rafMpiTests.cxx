@@ -5,11 +5,13 @@
 // configuration with synchronous sends. Run by CTest with 1 to 8 processes.
 #include "rafDistributedRaf.h"
 #include "rafImage.h"
+#include "rafMpiCompositor.h"
 #include "rafPieceLayout.h"
 
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -343,6 +345,103 @@ INSTANTIATE_TEST_SUITE_P(AllStrategies, Distributed,
         : i.param == raf::CompositeStrategy::DirectSend                ? "DirectSend"
                                                                        : "Gather");
   });
+
+// The compositor on its own, one object reused for several calls (buffers kept), against the
+// serial composition of every rank's image: synthetic IAFs with scattered identity pixels and
+// runs (the run-length encoding), identity outside a per-rank valid rectangle, a shuffled
+// visibility order, all strategies, with and without the optional channels.
+raf::RafImage syntheticIaf(int W, int H, int N, bool channels, int rank, unsigned seed, raf::PixelRect& valid)
+{
+  std::mt19937 rng(seed * 131 + static_cast<unsigned>(rank));
+  std::uniform_int_distribution<int> xs(0, W - 1), ys(0, H - 1);
+  int x0 = xs(rng), x1 = xs(rng), y0 = ys(rng), y1 = ys(rng);
+  valid = { std::min(x0, x1), std::max(x0, x1) + 1, std::min(y0, y1), std::max(y0, y1) + 1 };
+  raf::RafImage img(W, H, N, channels, channels);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int y = valid.y0; y < valid.y1; ++y)
+  {
+    for (int x = valid.x0; x < valid.x1; ++x)
+    {
+      // identity in stripes and at random: gaps of every length around MinGap
+      if ((x / 5 + y) % 7 == 0 || u(rng) < 0.3)
+      {
+        continue;
+      }
+      const std::size_t p = static_cast<std::size_t>(y) * W + x;
+      double T = 1.0;
+      for (int k = 0; k < N; ++k)
+      {
+        const double a = u(rng) < 0.5 ? 0.0 : 0.2 * u(rng);
+        img.attenuation[p * N + k] = static_cast<float>(a * T);
+        if (channels)
+        {
+          img.depthMoment[p * N + k] = static_cast<float>(a * T * (1 + 3 * u(rng)));
+          img.opticalDepth[p * N + k] = static_cast<float>(-std::log(1.0 - a));
+        }
+        T *= 1.0 - a;
+      }
+      img.transmittance[p] = static_cast<float>(T);
+    }
+  }
+  return img;
+}
+
+TEST(Compositor, ReusedObjectEqualsSerialComposition)
+{
+  raf::MpiCompositor compositor(MPI_COMM_WORLD);
+  int call = 0;
+  for (raf::CompositeStrategy strategy : { raf::CompositeStrategy::TwoThreeSwap,
+         raf::CompositeStrategy::DirectSend, raf::CompositeStrategy::Gather })
+  {
+    for (int variant = 0; variant < 3; ++variant, ++call)
+    {
+      const int W = 37 + 13 * variant, H = 29 + 5 * variant, N = variant == 1 ? 1 : 5 + variant;
+      const bool channels = variant != 0;
+      std::vector<int> order(static_cast<std::size_t>(Size));
+      for (int q = 0; q < Size; ++q)
+      {
+        order[static_cast<std::size_t>(q)] = q;
+      }
+      std::shuffle(order.begin(), order.end(), std::mt19937(static_cast<unsigned>(call)));
+      // the serial answer, from every rank's image
+      raf::RafImage serial(W, H, N, channels, channels);
+      for (int q = 0; q < Size; ++q)
+      {
+        raf::PixelRect v;
+        raf::compositeOver(serial,
+          syntheticIaf(W, H, N, channels, order[static_cast<std::size_t>(q)], static_cast<unsigned>(call), v));
+      }
+      raf::PixelRect valid;
+      raf::RafImage mine = syntheticIaf(W, H, N, channels, Rank, static_cast<unsigned>(call), valid);
+      const raf::CompositeSchedule schedule(strategy, Size, H);
+      const raf::RafPiece piece = compositor.composite(schedule, order, std::move(mine), valid);
+      ASSERT_EQ(piece.image.height, piece.rows.size());
+      double worst = 0;
+      for (int y = piece.rows.begin; y < piece.rows.end; ++y)
+      {
+        for (int x = 0; x < W; ++x)
+        {
+          const std::size_t p = static_cast<std::size_t>(y) * W + x;
+          const std::size_t l = static_cast<std::size_t>(y - piece.rows.begin) * W + x;
+          worst = std::max(worst, double(std::abs(serial.transmittance[p] - piece.image.transmittance[l])));
+          for (int k = 0; k < N; ++k)
+          {
+            worst = std::max(worst, double(std::abs(serial.attenuation[p * N + k] - piece.image.attenuation[l * N + k])));
+            if (channels)
+            {
+              worst = std::max(worst, double(std::abs(serial.depthMoment[p * N + k] - piece.image.depthMoment[l * N + k])));
+              worst = std::max(worst, double(std::abs(serial.opticalDepth[p * N + k] - piece.image.opticalDepth[l * N + k])));
+            }
+          }
+        }
+      }
+      EXPECT_LT(worst, 1e-5) << raf::strategyName(strategy) << " call " << call;
+      int rows = piece.rows.size(), total = 0;
+      MPI_Allreduce(&rows, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+      EXPECT_EQ(total, H);
+    }
+  }
+}
 
 // Every exchange with synchronous sends: a schedule that relied on buffering would hang here
 // (CTest's timeout turns that into a failure).
