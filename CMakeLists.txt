@@ -51,6 +51,7 @@ paraview_plugin_build(
 add_subdirectory(Adaptor)
 
 if (RAF_BUILD_BENCHMARKS)
+  add_subdirectory(Benchmarks/common)
   add_subdirectory(Benchmarks/compositing)
   add_subdirectory(Benchmarks/peers)
 endif ()

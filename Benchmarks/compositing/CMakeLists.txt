@@ -1,2 +1,2 @@
 add_executable(rafCompositeBench rafCompositeBench.cxx)
-target_link_libraries(rafCompositeBench PRIVATE raf_parallel)
+target_link_libraries(rafCompositeBench PRIVATE raf_parallel raf_bench_common)

@@ -7,6 +7,7 @@
 // Each rank makes its own block of an analytic volume (Marschner-Lobb on [-1,1]^3, N^3 points)
 // in a 3D block decomposition (MPI_Dims_create) with disjoint points, as a simulation has them,
 // so the boundary exchange runs. Rank 0 prints one JSON object.
+#include "rafBenchCommon.h"
 #include "rafDistributedRaf.h"
 #include "rafMpiCompositor.h"
 #include "rafVisibilityOrder.h"
@@ -23,17 +24,12 @@
 
 namespace
 {
-double now()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double marschnerLobb(double x, double y, double z)
-{
-  const double r = std::sqrt(x * x + y * y);
-  const double rho = std::cos(2 * M_PI * 6.0 * std::cos(M_PI * r / 2));
-  return (1 - std::sin(M_PI * z / 2) + 0.25 * (1 + rho)) / (2 * 1.25);
-}
+using rafbench::marschnerLobb;
+using rafbench::maxOver;
+using rafbench::now;
+using rafbench::parseList;
+using rafbench::parseNames;
+using rafbench::sumOver;
 
 /// Point-to-point bandwidth (bytes/s) and latency (s) between ranks 0 and 1, by ping-pong.
 void pingPong(double& bandwidth, double& latency)
@@ -51,22 +47,7 @@ void pingPong(double& bandwidth, double& latency)
   {
     const int bytes = pass == 0 ? 8 : static_cast<int>(buf.size());
     const int reps = pass == 0 ? 200 : 5;
-    MPI_Barrier(MPI_COMM_WORLD);
-    const double t0 = now();
-    for (int i = 0; i < reps; ++i)
-    {
-      if (rank == 0)
-      {
-        MPI_Send(buf.data(), bytes, MPI_BYTE, 1, 1, MPI_COMM_WORLD);
-        MPI_Recv(buf.data(), bytes, MPI_BYTE, 1, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      }
-      else if (rank == 1)
-      {
-        MPI_Recv(buf.data(), bytes, MPI_BYTE, 0, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        MPI_Send(buf.data(), bytes, MPI_BYTE, 0, 1, MPI_COMM_WORLD);
-      }
-    }
-    const double t = (now() - t0) / (2.0 * reps);
+    const double t = rafbench::pingPongOneWay(buf, bytes, reps);
     if (pass == 0)
     {
       latency = t;
@@ -80,19 +61,6 @@ void pingPong(double& bandwidth, double& latency)
   MPI_Bcast(&latency, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 }
 
-double maxOver(double v)
-{
-  double m = 0;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  return m;
-}
-
-double sumOver(double v)
-{
-  double m = 0;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-  return m;
-}
 }
 
 int main(int argc, char** argv)

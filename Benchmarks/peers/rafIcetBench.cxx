@@ -29,6 +29,7 @@
 // Memory: VmHWM is reset (/proc/self/clear_refs, "5") before each phase and read after; rank 0
 // prints the largest increase over the resident size at the reset, with the image bytes.
 // Rank 0 prints one JSON object per line.
+#include "rafBenchCommon.h"
 #include "rafCompositeSchedule.h"
 #include "rafDistributedRaf.h"
 #include "rafFootprint.h"
@@ -54,44 +55,12 @@
 
 namespace
 {
-double now()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double marschnerLobb(double x, double y, double z)
-{
-  const double r = std::sqrt(x * x + y * y);
-  const double rho = std::cos(2 * M_PI * 6.0 * std::cos(M_PI * r / 2));
-  return (1 - std::sin(M_PI * z / 2) + 0.25 * (1 + rho)) / (2 * 1.25);
-}
-
-std::vector<int> parseList(const std::string& s)
-{
-  std::vector<int> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    v.push_back(std::atoi(item.c_str()));
-  }
-  return v;
-}
-
-std::vector<std::string> parseNames(const std::string& s)
-{
-  std::vector<std::string> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    if (!item.empty())
-    {
-      v.push_back(item);
-    }
-  }
-  return v;
-}
+using rafbench::marschnerLobb;
+using rafbench::maxOver;
+using rafbench::now;
+using rafbench::parseList;
+using rafbench::parseNames;
+using rafbench::sumOver;
 
 /// kB value of a "Name:   123 kB" line of /proc/self/status.
 double statusKb(const char* name)
@@ -123,19 +92,6 @@ double peakBytes()
   return statusKb("VmHWM") * 1024.0;
 }
 
-double maxOver(double v)
-{
-  double m = 0;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  return m;
-}
-
-double sumOver(double v)
-{
-  double m = 0;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-  return m;
-}
 
 /// One rank's block: values with shared boundary points, its box, owner box.
 struct Block

@@ -11,6 +11,7 @@
 //   rafLimits over                         raf::compositeOver throughput (pixels x (N + 1) floats)
 //
 // Each mode prints one JSON object.
+#include "rafBenchCommon.h"
 #include "rafBins.h"
 #include "rafCamera.h"
 #include "rafDistributedRaf.h"
@@ -35,22 +36,12 @@
 
 namespace
 {
-double now()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::vector<int> parseList(const std::string& s)
-{
-  std::vector<int> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    v.push_back(std::atoi(item.c_str()));
-  }
-  return v;
-}
+using rafbench::marschnerLobb;
+using rafbench::maxOver;
+using rafbench::now;
+using rafbench::parseList;
+using rafbench::parseNames;
+using rafbench::sumOver;
 
 template <typename F>
 void parallel(int threads, std::size_t n, F&& body)
@@ -88,22 +79,7 @@ int pingpong()
     double best = 1e30;
     for (int pass = 0; pass < 3; ++pass)
     {
-      MPI_Barrier(MPI_COMM_WORLD);
-      const double t0 = now();
-      for (int i = 0; i < reps; ++i)
-      {
-        if (rank == 0)
-        {
-          MPI_Send(buf.data(), bytes, MPI_BYTE, 1, 1, MPI_COMM_WORLD);
-          MPI_Recv(buf.data(), bytes, MPI_BYTE, 1, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        }
-        else if (rank == 1)
-        {
-          MPI_Recv(buf.data(), bytes, MPI_BYTE, 0, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          MPI_Send(buf.data(), bytes, MPI_BYTE, 0, 1, MPI_COMM_WORLD);
-        }
-      }
-      best = std::min(best, (now() - t0) / (2.0 * reps));
+      best = std::min(best, rafbench::pingPongOneWay(buf, bytes, reps));
     }
     if (bytes == 8)
     {
@@ -167,13 +143,6 @@ int stream(const std::vector<int>& threadsList)
   json += "]}";
   std::printf("%s\n", json.c_str());
   return 0;
-}
-
-double marschnerLobb(double x, double y, double z)
-{
-  const double r = std::sqrt(x * x + y * y);
-  const double rho = std::cos(2 * M_PI * 6.0 * std::cos(M_PI * r / 2));
-  return (1 - std::sin(M_PI * z / 2) + 0.25 * (1 + rho)) / (2 * 1.25);
 }
 
 int sampling(const std::vector<int>& threadsList)

@@ -19,6 +19,7 @@
 // a stage lasts as long as its slowest rank, and stages add. Contention in the network is not
 // modelled (a lower bound for patterns such as direct send and gather that load one link).
 // Prints one JSON object.
+#include "rafBenchCommon.h"
 #include "rafCamera.h"
 #include "rafCompositeSchedule.h"
 #include "rafFootprint.h"
@@ -34,17 +35,12 @@
 
 namespace
 {
-std::vector<int> parseList(const std::string& s)
-{
-  std::vector<int> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    v.push_back(std::atoi(item.c_str()));
-  }
-  return v;
-}
+using rafbench::marschnerLobb;
+using rafbench::maxOver;
+using rafbench::now;
+using rafbench::parseList;
+using rafbench::parseNames;
+using rafbench::sumOver;
 
 struct Scenario
 {
