@@ -20,7 +20,8 @@
 // Checked, per case: IceT's composited F and T (collected on rank 0) equal the project's 2-3
 // swap result gathered on rank 0, max |difference| reported; direct send and gather against
 // 2-3 swap likewise. Timed: the slowest rank, best of --repeat, each run starting from a copy of
-// the local IAF after a barrier. The project's time is MpiCompositor::composite (pack, send,
+// the local IAF after a barrier, after one untimed first call (both sides keep their buffers
+// between calls: one raf::MpiCompositor per strategy, one IceT context). The project's time is MpiCompositor::composite (pack, send,
 // composite, leaving every rank its rows). IceT's time "icet_s" is the ceil(N/3)
 // icetCompositeImage calls with ICET_COLLECT_IMAGES off (the result left distributed, as the
 // project leaves it); "icet_total_s" adds packing each RGBA image from the IAF and copying the
@@ -420,17 +421,24 @@ int main(int argc, char** argv)
           const raf::CompositeSchedule schedule(static_cast<raf::CompositeStrategy>(s), size, S);
           double best = 1e30, peak = 0, bytesMax = 0, bytesSum = 0, messages = 0;
           raf::RafPiece keep;
-          for (int r = 0; r < repeat; ++r)
+          // One compositor per strategy, kept across calls as the filter and the adaptor keep
+          // theirs (IceT keeps its buffers in its context the same way); r = -1 is the first
+          // call, which allocates the buffers: its memory counts, its time does not (IceT's
+          // first call is its check call below).
+          raf::MpiCompositor compositor(MPI_COMM_WORLD);
+          for (int r = -1; r < repeat; ++r)
           {
             raf::RafImage copy = local;
             MPI_Barrier(MPI_COMM_WORLD);
             const double rss = resetPeak();
             const double t0 = now();
-            raf::MpiCompositor compositor(MPI_COMM_WORLD);
             raf::RafPiece piece = compositor.composite(schedule, order, std::move(copy), rect);
             const double t = maxOver(now() - t0);
             peak = std::max(peak, maxOver(peakBytes() - rss));
-            best = std::min(best, t);
+            if (r >= 0)
+            {
+              best = std::min(best, t);
+            }
             bytesMax = maxOver(static_cast<double>(compositor.stats().bytesSent));
             bytesSum = sumOver(static_cast<double>(compositor.stats().bytesSent));
             messages = sumOver(static_cast<double>(compositor.stats().messagesSent));

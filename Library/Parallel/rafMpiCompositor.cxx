@@ -151,7 +151,7 @@ void compositeInFront(int bins, std::int64_t count, float* F, float* T, float* D
 
 // Runs of non-identity pixels per row of r (gaps shorter than MinGap kept), then the channels of
 // the runs' pixels.
-void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, std::vector<char>& out) const
+void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, Buffer& out) const
 {
   out.resize(this->packedBytes(r));
   Header h{ r.x0, r.x1, r.y0, r.y1, 0 };
@@ -404,10 +404,10 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       {
         this->RecvBuffers.resize(k + 1);
       }
-      std::vector<char>& buf = this->RecvBuffers[k];
+      Buffer& buf = this->RecvBuffers[k];
       buf.resize(this->packedBytes({ 0, this->Width, t.rows.begin, t.rows.end }));
       MPI_Request req;
-      check(MPI_Irecv(buf.data(), static_cast<int>(buf.size()), MPI_BYTE,
+      check(MPI_Irecv(buf.data(), static_cast<int>(buf.size), MPI_BYTE,
               order[static_cast<std::size_t>(t.peer)], tag, this->Comm, &req),
         "MPI_Irecv");
       this->Requests.push_back(req);
@@ -426,14 +426,14 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       this->pack(current, clipRows(current.valid, t.rows), this->SendBuffers[i]);
       MPI_Request req;
       const int dest = order[static_cast<std::size_t>(t.peer)];
-      std::vector<char>& buf = this->SendBuffers[i];
+      Buffer& buf = this->SendBuffers[i];
       check(this->Synchronous
-          ? MPI_Issend(buf.data(), static_cast<int>(buf.size()), MPI_BYTE, dest, tag, this->Comm, &req)
-          : MPI_Isend(buf.data(), static_cast<int>(buf.size()), MPI_BYTE, dest, tag, this->Comm, &req),
+          ? MPI_Issend(buf.data(), static_cast<int>(buf.size), MPI_BYTE, dest, tag, this->Comm, &req)
+          : MPI_Isend(buf.data(), static_cast<int>(buf.size), MPI_BYTE, dest, tag, this->Comm, &req),
         "MPI_Isend");
       this->Requests.push_back(req);
       this->Stats.messagesSent += 1;
-      this->Stats.bytesSent += buf.size();
+      this->Stats.bytesSent += buf.size;
     }
 
     // 3. The new piece: own rows copied in (the identity elsewhere), then the received pieces

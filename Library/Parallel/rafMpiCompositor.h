@@ -27,6 +27,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace raf
@@ -73,6 +74,24 @@ public:
   const CompositeStats& stats() const { return this->Stats; }
 
 private:
+  /// Message storage that is not zero-filled when it grows: a receive buffer is sized for the
+  /// worst case, and only the pages a message actually fills are ever touched.
+  struct Buffer
+  {
+    std::unique_ptr<char[]> bytes;
+    std::size_t size = 0, capacity = 0;
+    char* data() { return this->bytes.get(); }
+    const char* data() const { return this->bytes.get(); }
+    void resize(std::size_t n)
+    {
+      if (n > this->capacity)
+      {
+        this->bytes.reset(new char[n]);
+        this->capacity = n;
+      }
+      this->size = n;
+    }
+  };
   /// Message layout: Header, `runs` Run records, then F of the runs' pixels (N per pixel, in run
   /// order), their T, D and Tau.
   struct Header
@@ -93,7 +112,7 @@ private:
   };
 
   std::size_t packedBytes(const PixelRect& r) const;
-  void pack(const RafPiece& from, const PixelRect& r, std::vector<char>& out) const;
+  void pack(const RafPiece& from, const PixelRect& r, Buffer& out) const;
   /// The new piece of `rows`: the process's own rectangle `r` of `from` copied in, the identity
   /// everywhere else (each value written once).
   void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, const PixelRect& r);
@@ -107,7 +126,7 @@ private:
   int Width = 0, Bins = 0;
   bool Depth = false, Tau = false;
   CompositeStats Stats;
-  std::vector<std::vector<char>> SendBuffers, RecvBuffers;
+  std::vector<Buffer> SendBuffers, RecvBuffers;
   RafImage Spare; ///< storage of an earlier stage's piece, reused by the next one
   std::vector<MPI_Request> Requests;
   mutable std::vector<Run> RunScratch;
