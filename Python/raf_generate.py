@@ -10,6 +10,7 @@ a bad option or a failure leaves nothing behind. Errors go to stderr and exit wi
 """
 
 import argparse
+import decimal
 import json
 import math
 import os
@@ -39,14 +40,23 @@ MAX_BYTES = 8 * 1024 ** 3  # the filter's default MaximumOutputBytes
 
 #: A negative number as pvbatch passes it: its command line turns "-20" into "--20" (it takes any
 #: "-word" for an old single-dash option), so "--range -20 -10" arrives as "--range --20 --10".
-_MANGLED_NUMBER = re.compile(r"^--((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)$")
+_MANGLED_NUMBER = re.compile(r"^--?((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)$")
 
 
 def restore_negative_numbers(argv):
-    """Undo pvbatch's rewriting of negative numbers: "--20" -> "-20". No option of this script
-    starts with a digit, so a "--" followed by a number can only be a mangled value."""
-    return [("-" + m.group(1)) if m else item
-            for item, m in ((item, _MANGLED_NUMBER.match(item)) for item in argv)]
+    """Undo pvbatch's rewriting of negative numbers ("--20" -> "-20"; no option of this script
+    starts with a digit, so "--" and a number can only be a mangled value), and write a negative
+    number in exponent form ("-2e1", which argparse takes for an option) as the same number in
+    plain decimals ("-20")."""
+    out = []
+    for item in argv:
+        m = _MANGLED_NUMBER.match(item)
+        if m is None or (not item.startswith("--") and not m.group(3)):
+            out.append(item)
+            continue
+        number = "-" + m.group(1)
+        out.append(format(decimal.Decimal(number), "f") if m.group(3) else number)
+    return out
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -279,6 +289,10 @@ def check_options(a):
         raf.open(a.output)  # must be a readable store
     elif os.path.exists(a.output) and not a.overwrite:
         fail("output %s exists (use --overwrite to replace a store, or --append)" % a.output)
+    here, out = os.path.realpath(os.getcwd()), os.path.realpath(a.output)
+    if not a.append and (here == out or here.startswith(out + os.sep)):
+        fail("output %s is the current directory or holds it: a store is replaced by renaming, "
+             "so run from outside it (e.g. -o ../%s)" % (a.output, os.path.basename(out)))
     parent = os.path.dirname(os.path.abspath(a.output))
     if not os.path.isdir(parent):
         fail("output %s: directory %s does not exist" % (a.output, parent))
@@ -288,6 +302,21 @@ def check_options(a):
 
 def open_input(a):
     """The reader proxy, its array's point data check, and the time steps to process."""
+    from raf.pvsupport import captured_vtk_output
+
+    with captured_vtk_output() as output:
+        try:
+            result = _open_input(a)
+        except RafError as exc:
+            if output.errors:
+                fail("input %s: ParaView cannot read it: %s" % (a.input, output.errors[-1]))
+            raise exc from None
+    if output.errors:
+        fail("input %s: ParaView cannot read it: %s" % (a.input, output.errors[-1]))
+    return result
+
+
+def _open_input(a):
     from paraview import simple
 
     if a.dims:
@@ -309,10 +338,13 @@ def open_input(a):
             fail("input %s: ParaView has no source named %r" % (a.input, name))
         try:
             reader = factory(**props)
-        except (AttributeError, TypeError, ValueError) as exc:
+        except (AttributeError, TypeError, ValueError, RuntimeError) as exc:
             fail("input %s: %s" % (a.input, exc))
     else:
-        reader = simple.OpenDataFile(a.input)
+        try:
+            reader = simple.OpenDataFile(a.input)
+        except RuntimeError:
+            reader = None
         if reader is None:
             fail("input %s: ParaView has no reader for this file" % a.input)
     times = list(getattr(reader, "TimestepValues", None) or [])
@@ -393,6 +425,7 @@ def generate(a):
     from paraview import simple  # noqa: F401  (starts the ParaView session)
     from raf import pvsupport
 
+    check_not_symmetric()
     check_options(a)
     start = time.perf_counter()
     pvsupport.load_plugin()
@@ -474,10 +507,28 @@ def main(argv=None):
     a = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         generate(a)
-    except RafError as exc:
-        print("raf_generate: error: %s" % exc, file=sys.stderr, flush=True)
+    except (RafError, OSError) as exc:
+        if rank() == 0:
+            print("raf_generate: error: %s" % exc, file=sys.stderr, flush=True)
         return 2
     return 0
+
+
+def rank():
+    """This process's MPI rank (0 without MPI)."""
+    from vtkmodules.vtkParallelCore import vtkMultiProcessController
+    c = vtkMultiProcessController.GetGlobalController()
+    return c.GetLocalProcessId() if c is not None else 0
+
+
+def check_not_symmetric():
+    """``pvbatch --sym`` runs this script on every process separately, each with its own
+    client: each would render its own piece and publish it as the whole image. Refuse it."""
+    from paraview import servermanager
+    pm = servermanager.vtkProcessModule.GetProcessModule()
+    if pm.GetSymmetricMPIMode() and pm.GetNumberOfLocalPartitions() > 1:
+        fail("pvbatch --sym is not supported: run 'mpiexec -np N pvbatch raf_generate.py ...' "
+             "without --sym (the processes then render one image together)")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ of a store entry (rows flipped to the store's top-to-bottom order, ``docs/conven
 item 7).
 """
 
+import contextlib
 import math
 import os
 from dataclasses import dataclass, field
@@ -177,6 +178,51 @@ class VtkErrors:
 
     def close(self):
         self._object.RemoveObserver(self._tag)
+
+
+class CapturedVtkOutput:
+    """What VTK printed while a :func:`captured_vtk_output` block ran."""
+
+    def __init__(self, window=None):
+        self.window = window
+        self._text = ""
+
+    @property
+    def text(self):
+        """Everything captured so far."""
+        return self.window.GetOutput() if self.window is not None else self._text
+
+    @property
+    def errors(self):
+        """The messages of VTK's ERROR reports, without their "In file, line" headers."""
+        out = []
+        for block in self.text.split("ERROR: ")[1:]:
+            lines = [ln for ln in block.splitlines()[1:] if ln.strip()]
+            if lines:
+                out.append(lines[0].split("): ", 1)[-1].strip())
+        return list(dict.fromkeys(out))
+
+
+@contextlib.contextmanager
+def captured_vtk_output():
+    """Collect VTK's error and warning text instead of printing it while the block runs, so
+    that a failure becomes one line of the caller's instead of log lines before it."""
+    from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
+
+    previous = vtkOutputWindow.GetInstance()
+    previous.Register(None)
+    cutoff = vtkLogger.GetCurrentVerbosityCutoff()
+    window = vtkStringOutputWindow()
+    captured = CapturedVtkOutput(window)
+    vtkOutputWindow.SetInstance(window)
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+    try:
+        yield captured
+    finally:
+        captured._text, captured.window = window.GetOutput(), None
+        vtkOutputWindow.SetInstance(previous)
+        previous.UnRegister(None)
+        vtkLogger.SetStderrVerbosity(cutoff)
 
 
 def _field(fd, name, required=True):

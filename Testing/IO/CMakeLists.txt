@@ -47,3 +47,10 @@ add_test(NAME io.hostile
 set_tests_properties(io.hostile PROPERTIES
   ENVIRONMENT "${RAF_TEST_ENV};RAF_STORE_TOOL=$<TARGET_FILE:rafStoreTool>;RAF_PVPYTHON=${RAF_PVPYTHON}"
   TIMEOUT 900)
+
+# The generator on awkward inputs through real pvbatch: negative option values, --bins 1,
+# pvbatch --sym refused, one-line errors.
+add_test(NAME io.generator_inputs
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_generator_inputs.py")
+set_tests_properties(io.generator_inputs PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
