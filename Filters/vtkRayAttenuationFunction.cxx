@@ -989,6 +989,7 @@ void vtkRayAttenuationFunction::DescribeRequest(raf::RafRequest& r)
   r.exchange = static_cast<raf::BoundaryExchangeMode>(this->BoundaryExchange);
   r.synchronousSends = this->SynchronousSends;
   r.maximumOutputBytes = this->MaximumOutputBytes;
+  r.maximumSamplesPerRay = this->MaximumSamplesPerRay;
 }
 
 void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
@@ -1020,6 +1021,7 @@ void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ComputeOpticalDepth: " << this->ComputeOpticalDepth << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "MaximumOutputBytes: " << this->MaximumOutputBytes << "\n";
+  os << indent << "MaximumSamplesPerRay: " << this->MaximumSamplesPerRay << "\n";
   os << indent << "CompositeStrategy: " << this->CompositeStrategy << "\n";
   os << indent << "BoundaryExchange: " << this->BoundaryExchange << "\n";
   os << indent << "SynchronousSends: " << this->SynchronousSends << "\n";

@@ -182,6 +182,13 @@ public:
   ///@}
 
   ///@{
+  /// Requests whose rays could take more samples than this (the volume's diagonal over the
+  /// sample distance) fail before any sampling (default 1e6; docs/conventions.md).
+  vtkSetMacro(MaximumSamplesPerRay, double);
+  vtkGetMacro(MaximumSamplesPerRay, double);
+  ///@}
+
+  ///@{
   /// How the processes' interval attenuation functions are composited (each process renders
   /// only its piece of the volume): TWO_THREE_SWAP (default; Yu, Wang, Ma SC08), DIRECT_SEND,
   /// or GATHER to process 0 (the naive baseline). All give the same image.
@@ -293,6 +300,7 @@ protected:
   bool ComputeOpticalDepth = false;
   int NumberOfThreads = 0;
   double MaximumOutputBytes = 8.0 * 1024.0 * 1024.0 * 1024.0;
+  double MaximumSamplesPerRay = 1.0e6;
   std::vector<double> BinOpacityScales;
   vtkPiecewiseFunction* OpacityFunction = nullptr;
   vtkColorTransferFunction* ColorFunction = nullptr;

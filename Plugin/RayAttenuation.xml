@@ -159,6 +159,12 @@
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Unit distance u of the opacity correction alpha = 1 - (1 - a)^(dt/u).</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaximumSamplesPerRay" command="SetMaximumSamplesPerRay"
+                            number_of_elements="1" default_values="1e6"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1"/>
+        <Documentation>Requests whose rays could take more samples than this (the volume's diagonal over the sample distance) fail before any sampling, instead of running for hours.</Documentation>
+      </DoubleVectorProperty>
 
       <ProxyProperty name="OpacityFunction" command="SetOpacityFunction">
         <ProxyGroupDomain name="groups">

@@ -131,6 +131,15 @@ def parse_args(argv):
     g = p.add_argument_group("MPI runs (mpiexec -np P pvbatch ...)")
     g.add_argument("--compositing", choices=["2-3 swap", "direct send", "gather"],
                    default="2-3 swap", help="how the processes' partial RAFs are composited")
+    g = p.add_argument_group("limits on work (docs/conventions.md; refused before rendering)")
+    g.add_argument("--max-samples-per-ray", type=float, default=1e6, metavar="N",
+                   help="most samples a ray may take: the volume's diagonal over the sample "
+                        "distance (default 1e6)")
+    g.add_argument("--max-store-bytes", type=float, default=64 * 1024 ** 3, metavar="B",
+                   help="largest store the run may write, estimated as float32 before "
+                        "rendering: entries x pixels x (bins x arrays + 1) x 4 bytes "
+                        "(default 64 GiB)")
+    g = p.add_argument_group("MPI runs, continued")
     g.add_argument("--boundary-exchange", choices=["automatic", "off", "on"], default="automatic",
                    help="exchange boundary points between pieces that do not share them")
     return p.parse_args(restore_negative_numbers(argv))
@@ -189,6 +198,10 @@ def check_options(a):
         fail("--zoom must be a positive number")
     if a.views < 1:
         fail("--views must be at least 1")
+    if not (a.max_samples_per_ray >= 1 and math.isfinite(a.max_samples_per_ray)):
+        fail("--max-samples-per-ray must be a finite number >= 1")
+    if not (a.max_store_bytes > 0 and math.isfinite(a.max_store_bytes)):
+        fail("--max-store-bytes must be a positive number")
     if a.threads < 0:
         fail("--threads must be 0 (all) or more")
     if not all(0.0 <= c <= 1.0 for c in a.background):
@@ -300,6 +313,19 @@ def check_options(a):
         fail("output %s: directory %s is not writable" % (a.output, parent))
 
 
+def check_store_size(a, entries):
+    """Refuse, before rendering, a run whose store (estimated as float32, ground truth included)
+    would exceed --max-store-bytes."""
+    w, h = a.size
+    per_pixel = 4 * (a.bins * (1 + len(a.channel_list)) + 1 + (4 if a.gt_tf else 0))
+    need = float(entries) * w * h * per_pixel
+    if need > a.max_store_bytes:
+        fail("%d entr%s of %dx%d pixels with %d bins would make a store of about %.3g GiB, more "
+             "than --max-store-bytes %.3g GiB allows" % (
+                 entries, "y" if entries == 1 else "ies", w, h, a.bins, need / 1024 ** 3,
+                 a.max_store_bytes / 1024 ** 3))
+
+
 def open_input(a):
     """The reader proxy, its array's point data check, and the time steps to process."""
     from raf.pvsupport import captured_vtk_output
@@ -408,7 +434,7 @@ def view_settings(a):
                 unit_distance=a.unit_distance,
                 opacity_nodes=a.opacity_tf.opacity_nodes if a.opacity_tf else None,
                 channels=a.channel_list, threads=a.threads, compositing=a.compositing,
-                boundary_exchange=a.boundary_exchange)
+                boundary_exchange=a.boundary_exchange, max_samples_per_ray=a.max_samples_per_ray)
     if a.cameras:
         return [FilterSettings(camera=c, **base) for c in a.cameras]
     return [FilterSettings(azimuth=a.azimuth + 360.0 * v / a.views, **base) for v in range(a.views)]
@@ -431,6 +457,7 @@ def generate(a):
     pvsupport.load_plugin()
     source, steps, source_meta = open_input(a)
     settings = view_settings(a)
+    check_store_size(a, len(steps) * len(settings))
 
     f = pvsupport.new_filter(source)
     g = None

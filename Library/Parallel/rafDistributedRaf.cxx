@@ -571,6 +571,26 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   result.sampling.sampleDistance = req.sampleDistance > 0.0
     ? req.sampleDistance
     : 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
+  {
+    // Bounded work (docs/conventions.md, "Limits on work"): no ray is longer than the volume's
+    // diagonal, so this bounds the samples of every ray before any is taken. Every rank has
+    // the same geometry here, so every rank refuses alike.
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      d2 += (global.hi[a] - global.lo[a]) * (global.hi[a] - global.lo[a]);
+    }
+    const double perRay = std::sqrt(d2) / result.sampling.sampleDistance;
+    if (!(perRay <= req.maximumSamplesPerRay))
+    {
+      std::ostringstream msg;
+      msg << "sample distance " << result.sampling.sampleDistance << " gives up to " << perRay
+          << " samples per ray over the volume's diagonal " << std::sqrt(d2)
+          << ", more than the limit of " << req.maximumSamplesPerRay
+          << " (raise MaximumSamplesPerRay, or --max-samples-per-ray, to allow it)";
+      throw std::invalid_argument(msg.str());
+    }
+  }
   result.sampling.unitDistance = req.unitDistance;
   const OpacityFunction opacity = req.opacity.empty()
     ? OpacityFunction({ { result.range[0], 0.0 }, { result.range[1], 1.0 } })

@@ -62,6 +62,9 @@ struct RafRequest
   /// time is its own and not the wait for slower ranks of the previous phase.
   bool separatePhases = false;
   double maximumOutputBytes = options::MaxOutputBytes;
+  /// Requests whose rays could take more samples than this (the volume's diagonal over the
+  /// sample distance) are refused before any sampling (docs/conventions.md, "Limits on work").
+  double maximumSamplesPerRay = 1.0e6;
 };
 
 /// This rank's part of the volume.

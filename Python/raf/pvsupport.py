@@ -102,6 +102,7 @@ class FilterSettings:
     bin_opacity_scale: list = None  # one factor >= 0 per bin (contract section 9), or None
     compositing: str = "2-3 swap"   # or "direct send", "gather" (MPI runs)
     boundary_exchange: str = "automatic"  # or "off", "on"
+    max_samples_per_ray: float = 1e6  # refuse rays that could take more samples (bounded work)
     extra: dict = field(default_factory=dict)
 
 
@@ -146,6 +147,7 @@ def configure(f, s, opacity=None):
     f.BinOpacityScales = [float(x) for x in (s.bin_opacity_scale or [])]
     f.CompositeStrategy = COMPOSITING.index(s.compositing)
     f.BoundaryExchange = EXCHANGE.index(s.boundary_exchange)
+    f.MaximumSamplesPerRay = float(s.max_samples_per_ray)
     return opacity
 
 

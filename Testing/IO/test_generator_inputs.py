@@ -120,3 +120,25 @@ def test_far_origin_is_accepted(tmp_path):
                  "--size", 6, 5, "-o", tmp_path / "far.raf")
     assert p.returncode == 0, p.stderr
     assert raf.open(tmp_path / "far.raf").meta["source"]["origin"][0] == 1e20
+
+
+def test_work_is_bounded_before_rendering(tmp_path):
+    import time
+    start = time.monotonic()
+    p = generate("source:Wavelet", "--size", 8, 8, "--sample-distance", "1e-300",
+                 "-o", tmp_path / "slow.raf")
+    assert p.returncode == 2 and "samples per ray" in one_error(p)
+    assert time.monotonic() - start < 120  # it ran 240 s before it was killed, once
+    # The limit is the diagonal (34.6 for the default Wavelet) over the sample distance.
+    p = generate("source:Wavelet", "--size", 4, 4, "--sample-distance", 0.001,
+                 "--max-samples-per-ray", 3.4e4, "-o", tmp_path / "a.raf")
+    assert p.returncode == 2 and "34641 samples per ray" in one_error(p)
+    p = generate("source:Wavelet", "--size", 4, 4, "--sample-distance", 0.001,
+                 "--max-samples-per-ray", 3.5e4, "-o", tmp_path / "b.raf")
+    assert p.returncode == 0, p.stderr
+    assert raf.open(tmp_path / "b.raf").meta["sample_distance"] == 0.001
+    # 3 views x 100 x 100 pixels x (16 bins + T) x 4 bytes = 2,040,000 bytes.
+    p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-bytes",
+                 2039999, "-o", tmp_path / "c.raf")
+    assert p.returncode == 2 and "--max-store-bytes" in one_error(p)
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["b.raf"]
