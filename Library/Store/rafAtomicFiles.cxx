@@ -1,9 +1,13 @@
 #include "rafAtomicFiles.h"
 
+#include "rafJson.h"
 #include "rafStoreError.h"
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -12,6 +16,8 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <csignal>
+#include <ctime>
 #include <unistd.h>
 
 namespace raf
@@ -56,6 +62,133 @@ void writeAll(const std::string& path, const std::uint8_t* data, std::size_t siz
     storeFail(path + ": cannot flush it to disk: " + errorText(error));
   }
 }
+}
+
+namespace
+{
+std::string startTime(long pid)
+{
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = stat.rfind(')');
+  if (!in.good() && stat.empty())
+  {
+    return "";
+  }
+  if (close == std::string::npos)
+  {
+    return "";
+  }
+  std::istringstream fields(stat.substr(close + 2));
+  std::string f;
+  for (int i = 0; i < 20 && (fields >> f); ++i)
+  {
+  }
+  return fields ? f : std::string();
+}
+
+std::string hostName()
+{
+  char buf[256] = { 0 };
+  ::gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+bool running(long pid, const std::string& start)
+{
+  if (pid <= 0)
+  {
+    return false;
+  }
+  const std::string now = startTime(pid);
+  if (!now.empty())
+  {
+    return start.empty() || start == now;
+  }
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+bool stale(const std::filesystem::path& partial)
+{
+  std::ifstream in(partial / ".writer");
+  if (!in)
+  {
+    struct stat st;
+    if (::lstat(partial.c_str(), &st) != 0)
+    {
+      return true;
+    }
+    return std::difftime(std::time(nullptr), st.st_mtime) > 3600.0;
+  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Json doc;
+  try
+  {
+    doc = Json::parse(text);
+  }
+  catch (const std::exception&)
+  {
+    return false; // being written this very moment, most likely: leave it
+  }
+  if (!doc.is_object() || !doc.contains("host") || !doc["host"].is_string() ||
+    doc["host"].get<std::string>() != hostName())
+  {
+    return false;
+  }
+  const long pid = doc.contains("pid") && doc["pid"].is_number_integer() ? doc["pid"].get<long>() : 0;
+  const std::string start =
+    doc.contains("start") && doc["start"].is_string() ? doc["start"].get<std::string>() : "";
+  return !running(pid, start);
+}
+}
+
+void markWriter(const std::string& partialDirectory)
+{
+  const long pid = static_cast<long>(::getpid());
+  Json doc = Json::object();
+  doc["pid"] = pid;
+  doc["host"] = hostName();
+  const std::string start = startTime(pid);
+  doc["start"] = start.empty() ? Json() : Json(start);
+  writeNewFile((std::filesystem::path(partialDirectory) / ".writer").string(), doc.dump());
+}
+
+void unmarkWriter(const std::string& partialDirectory) noexcept
+{
+  ::unlink((std::filesystem::path(partialDirectory) / ".writer").c_str());
+}
+
+int removeStalePartials(const std::string& directory, const std::string& name) noexcept
+{
+  int removed = 0;
+  try
+  {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(directory, ec))
+    {
+      const std::string item = e.path().filename().string();
+      const auto mark = item.rfind(".partial-");
+      if (item.size() < 2 || item[0] != '.' || mark == std::string::npos || mark < 2 ||
+        (!name.empty() && item.substr(1, mark - 1) != name))
+      {
+        continue;
+      }
+      std::error_code sec;
+      if (!std::filesystem::is_directory(std::filesystem::symlink_status(e.path(), sec)))
+      {
+        continue;
+      }
+      if (stale(e.path()))
+      {
+        removeTree(e.path().string());
+        removed += std::filesystem::exists(e.path(), sec) ? 0 : 1;
+      }
+    }
+  }
+  catch (...)
+  {
+  }
+  return removed;
 }
 
 std::string randomToken()

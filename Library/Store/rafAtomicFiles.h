@@ -39,6 +39,18 @@ void renamePath(const std::string& from, const std::string& to, const std::strin
 /// Removes `path` and everything below it; never throws (a cleanup step).
 void removeTree(const std::string& path) noexcept;
 
+/// Partial writes of dead writers (docs/format.md, "Writing atomically"; the twin of
+/// Python/raf/partials.py): a writer records itself in each `.NAME.partial-<random>` directory
+/// it creates (file `.writer`: {"pid", "host", "start"}), removes the record just before the
+/// rename, and removes the partial directories whose writer is dead: same host and no process
+/// of that pid and start time, or no record and unchanged for an hour. Another host's or a live
+/// writer's directory is never touched.
+void markWriter(const std::string& partialDirectory);
+void unmarkWriter(const std::string& partialDirectory) noexcept;
+/// Removes the stale partial directories in `directory` (of `name` only, when not empty);
+/// returns how many. Never throws: a later run tries again.
+int removeStalePartials(const std::string& directory, const std::string& name = "") noexcept;
+
 /// An exclusive flock(2) on a directory for as long as the object lives (POSIX; the same lock
 /// Python's fcntl.flock takes), so that two processes appending to one store do not lose each
 /// other's index update.

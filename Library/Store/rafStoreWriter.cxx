@@ -399,6 +399,7 @@ std::string writeEntryDirectory(const std::string& parent, const PreparedEntry& 
   files::makeDirectory(tmp, final);
   try
   {
+    files::markWriter(tmp);
     std::set<std::string> subdirs;
     for (const auto& [rel, bytes] : e.files)
     {
@@ -420,6 +421,7 @@ std::string writeEntryDirectory(const std::string& parent, const PreparedEntry& 
     {
       files::syncDirectory(sub);
     }
+    files::unmarkWriter(tmp);
     files::syncDirectory(tmp);
     files::renamePath(tmp, final, final);
   }
@@ -514,10 +516,20 @@ StoreWriter::StoreWriter(const std::string& path, bool overwrite, Encoding encod
     storeFail(this->Path + ": cannot create the store, directory " + parent.string() +
       " does not exist");
   }
+  files::removeStalePartials(parent.string(), p.filename().string()); // of killed writers
   this->Temporary =
     (parent / ("." + p.filename().string() + ".partial-" + files::randomToken())).string();
   files::makeDirectory(this->Temporary, this->Path);
   this->Open = true;
+  try
+  {
+    files::markWriter(this->Temporary);
+  }
+  catch (...)
+  {
+    this->abort();
+    throw;
+  }
 }
 
 StoreWriter::~StoreWriter()
@@ -563,6 +575,7 @@ void StoreWriter::commit()
     files::replaceFile((fs::path(this->Temporary) / layout::IndexFile).string(), indexText(records, Json()));
     files::replaceFile((fs::path(this->Temporary) / layout::CinemaFile).string(),
       cinemaCsv(list, this->Temporary));
+    files::unmarkWriter(this->Temporary);
     files::syncDirectory(this->Temporary);
     // Publish: the old store (if replaced) aside, the new one in, the old one removed.
     std::string old;
@@ -651,6 +664,7 @@ std::string appendEntry(const std::string& storePath, const EntryData& entry, co
     storeFail(p + ": not a RAF store (no raf.json); refusing to add an entry to it");
   }
   files::DirectoryLock lock(p);
+  files::removeStalePartials(p); // entries of killed appenders
   const Json doc = readStoreIndex(p);
   std::vector<Json> records(doc["entries"].begin(), doc["entries"].end());
   for (const auto& r : records)

@@ -49,8 +49,23 @@ def _info(args):
     else:
         doc = {"path": str(r.path), "index": None, "entries": [r.meta]}
     if args.check:
-        doc["check"] = {"arrays_decoded": _check_arrays(r)}
+        doc["check"] = {"arrays_decoded": _check_arrays(r), **_partials(r, args.remove_stale)}
     print(json.dumps(doc, indent=2))
+
+
+def _partials(r, remove):
+    """The partial directories of unfinished writes beside the store and inside it."""
+    from . import partials
+    places = [(r.path.parent, r.path.name)] + ([(r.path, None)]
+                                               if isinstance(r, _store.Store) else [])
+    found = [(str(p), st) for d, n in places for p, st in partials.find(d, n)]
+    removed = [str(p) for d, n in places for p in partials.remove_stale(d, n)] if remove else []
+    for path, st in found:
+        print("raf info: %s: partial write of a %s writer%s" % (
+            path, {"stale": "dead", "live": "running", "foreign": "another host's"}[st],
+            " (removed)" if path in removed else
+            " (remove it with --remove-stale)" if st == "stale" else ""), file=sys.stderr)
+    return {"partials": [{"path": p, "state": st} for p, st in found], "removed": removed}
 
 
 def _recolor(args):
@@ -103,7 +118,10 @@ def parser():
     info.add_argument("store", metavar="STORE", help=_STORE_HELP)
     info.add_argument("--check", action="store_true",
                       help="also decode every array of every entry (a full validation; "
-                           "the exit status says whether the store reads cleanly)")
+                           "the exit status says whether the store reads cleanly), and "
+                           "report partial writes left beside or inside it")
+    info.add_argument("--remove-stale", action="store_true",
+                      help="with --check: remove the partial writes of dead writers")
     info.set_defaults(run=_info)
 
     rec = sub.add_parser("recolor", help="reconstruct an image with new colours",

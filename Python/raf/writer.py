@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic, depthlayers, encodings, layout
+from . import atomic, depthlayers, encodings, layout, partials
 from .errors import RafError
 from .image import to_rgb8, to_uint8
 from .jsonio import to_json, to_plain
@@ -576,6 +576,7 @@ def _write_entry_dir(parent, data):
         raise RafError("%s: cannot create a directory in %s: %s"
                        % (final, parent, exc.strerror)) from None
     try:
+        partials.mark(tmp)  # so that a later writer can tell a dead writer's leftover
         subdirs = set()
         for rel, content in data.files.items():
             target = tmp / rel
@@ -592,6 +593,7 @@ def _write_entry_dir(parent, data):
         _write_new_file(tmp / layout.META_FILE, to_json(data.meta, data.where).encode("utf-8"))
         for sub in subdirs:
             atomic.fsync_dir(sub)
+        partials.unmark(tmp)
         atomic.fsync_dir(tmp)
         os.rename(tmp, final)
     except BaseException as exc:
@@ -684,9 +686,11 @@ class StoreWriter:
         if not parent.is_dir():
             raise RafError("%s: cannot create the store, directory %s does not exist"
                            % (self.path, parent))
+        partials.remove_stale(parent, self.path.name)  # leftovers of killed writers
         self._tmp = parent / (".%s.partial-%s" % (self.path.name, _token()))
         try:
             os.mkdir(self._tmp)
+            partials.mark(self._tmp)
         except OSError as exc:
             raise RafError("%s: cannot create a directory in %s: %s"
                            % (self.path, parent, exc.strerror)) from None
@@ -730,6 +734,7 @@ class StoreWriter:
                               lambda f: f.write(_index_json(self._records.values())))
             csv_text = cinema_csv(self._records.values(), self._tmp)
             atomic.write_file(self._tmp / layout.CINEMA_FILE, lambda f: f.write(csv_text))
+            partials.unmark(self._tmp)
             atomic.fsync_dir(self._tmp)
             self._publish()
         except BaseException:
@@ -834,6 +839,7 @@ def append_entry(store_path, entry=None, /, **fields):
         raise RafError("%s: not a RAF store (no %s); refusing to add an entry to it"
                        % (path, layout.INDEX_FILE))
     with _locked(path):
+        partials.remove_stale(path)  # entries of killed appenders
         doc, records = read_index(path)
         key = (data.time_step, data.view)
         if any((r["time_step"], r["view"]) == key for r in records):

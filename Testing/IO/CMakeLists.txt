@@ -54,3 +54,11 @@ add_test(NAME io.generator_inputs
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_generator_inputs.py")
 set_tests_properties(io.generator_inputs PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
+
+# Partial writes of dead writers removed by later writers (Python and C++) and by
+# `raf info --check --remove-stale`; live writers' and other hosts' left alone.
+add_test(NAME io.partials
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/test_partials.py")
+set_tests_properties(io.partials PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/Python;RAF_STORE_TOOL=$<TARGET_FILE:rafStoreTool>"
+  TIMEOUT 300)
