@@ -36,6 +36,14 @@ add_subdirectory(Library/Core)
 add_subdirectory(Library/Parallel)
 add_subdirectory(Library/Store)
 
+# The sanitizer build of CI: only the libraries above and their GoogleTest programs.
+option(RAF_LIBRARIES_ONLY
+  "Build only the VTK-free libraries and their GoogleTest programs (CI's sanitizer build)" OFF)
+if (RAF_LIBRARIES_ONLY)
+  include(Testing/libraries-only.cmake)
+  return()
+endif ()
+
 # The plugin builds the RAF::Filters VTK module (Filters/vtk.module) and its proxies.
 paraview_plugin_scan(
   PLUGIN_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"

@@ -62,3 +62,23 @@ add_test(NAME io.partials
 set_tests_properties(io.partials PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/Python;RAF_STORE_TOOL=$<TARGET_FILE:rafStoreTool>"
   TIMEOUT 300)
+
+# The mutation fuzzer of the C++ store reader over the hostile corpus: a fixed number of seeded
+# mutations (deterministic), refusals only, no other exception, crash or hang.
+add_executable(rafStoreFuzz rafStoreFuzz.cxx)
+target_link_libraries(rafStoreFuzz PRIVATE raf_io PNG::PNG)
+add_test(NAME io.hostile_corpus
+  COMMAND "${RAF_PYTHON}" "${PROJECT_SOURCE_DIR}/Testing/data/hostile/make_hostile.py"
+          "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus")
+set_tests_properties(io.hostile_corpus PROPERTIES FIXTURES_SETUP io_hostile_corpus TIMEOUT 120)
+add_test(NAME io.fuzz_store_reader
+  COMMAND rafStoreFuzz "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus"
+          "${CMAKE_CURRENT_BINARY_DIR}/fuzz-scratch" --iterations 4000 --seed 20261215)
+set_tests_properties(io.fuzz_store_reader PROPERTIES FIXTURES_REQUIRED io_hostile_corpus
+  TIMEOUT 600)
+
+# raf serve under hostile clients: bounded worker pool, timeouts, quiet disconnects.
+add_test(NAME io.serve_limits
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/test_serve_limits.py")
+set_tests_properties(io.serve_limits PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/Python"
+  TIMEOUT 300)

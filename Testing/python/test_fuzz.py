@@ -140,3 +140,53 @@ def test_fuzz_json_is_strict(tmp_path):
         meta.write_text(json.dumps(dict(doc, **bad)))
         with pytest.raises(raf.RafError):
             _read_everything(path)
+
+
+def test_fuzz_hostile_corpus(tmp_path):
+    """The hostile corpus (Testing/data/hostile) mutated with a fixed seed and count, as the C++
+    fuzzer (rafStoreFuzz) does: only RafError, never another exception or a slow read."""
+    import shutil
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "data" / "hostile"))
+    import make_hostile
+    cases = make_hostile.make(tmp_path / "corpus")
+    stores = []
+    for c in cases:
+        root = tmp_path / "corpus" / c["name"]
+        items = list(root.rglob("*"))
+        if any(p.is_symlink() or not (p.is_file() or p.is_dir()) for p in items):
+            continue
+        if sum(p.stat().st_size for p in items if p.is_file()) > 1 << 20:
+            continue
+        stores.append((root, sorted(p for p in items if p.is_file()), c["decision"]))
+    valid = [s for s in stores if s[2] == "accept"]
+    rng = np.random.default_rng(20261215)
+    tried = refused = 0
+    for _ in range(600):
+        pool = valid if rng.integers(4) else stores
+        root, files, _ = pool[rng.integers(len(pool))]
+        target = files[rng.integers(len(files))]
+        original = target.read_bytes()
+        target.write_bytes(_mutate(original, target.name, rng))
+        start = time.monotonic()
+        try:
+            store = raf.open(root)
+            for e in store:
+                for name in SHAPES:
+                    getattr(e, name)
+                if e.ground_truth is not None:
+                    e.ground_truth.rgb, e.ground_truth.transmittance  # noqa: B018
+        except raf.RafError as exc:
+            assert str(exc) and "\n" not in str(exc)
+            refused += 1
+        except Exception as exc:  # noqa: BLE001 - the point of the test
+            pytest.fail("mutating %s raised %s: %s" % (target, type(exc).__name__, exc))
+        finally:
+            target.write_bytes(original)
+        assert time.monotonic() - start < 10, "reading a damaged store took too long"
+        tried += 1
+    shutil.rmtree(tmp_path / "corpus", ignore_errors=True)
+    print("python hostile-corpus fuzz: %d cases tried, %d refusals, %d read cleanly"
+          % (tried, refused, tried - refused))
+    assert refused > tried // 4
