@@ -140,7 +140,7 @@ CONSISTENT_BEST = {"real": ("half", "double", "per_bin_factors", "new_opacity"),
 def test_consistent_is_the_best_method_on_every_modulated_store(stores):
     for store in CONSISTENT_BEST[stores["set"]]:
         e = raf.open(stores[store]).single()
-        err = {m: ground_truth_error(e, method=m)["mean_abs"] for m in raf.modulation.METHODS}
+        err = {m: ground_truth_error(e, method=m)["mean_abs"] for m in raf.modulation.SINGLE}
         assert err["consistent"] <= min(err.values()) + 1e-9, (store, err)
 
 
@@ -155,7 +155,7 @@ def test_method_all_lists_every_method_and_auto_picks_consistent(stores):
 def test_factors_of_one_and_zero_on_a_rendered_store(stores):
     e = raf.open(stores["per_bin_factors"]).single()
     plain = raf.reconstruct(e, "viridis", background=(1, 1, 1))
-    for m in raf.modulation.METHODS:
+    for m in raf.modulation.SINGLE:  # the methods of a store without depth layers
         np.testing.assert_array_equal(
             raf.reconstruct(e, "viridis", background=(1, 1, 1), opacity_scale=1.0, method=m),
             plain)
