@@ -1,6 +1,7 @@
 # In situ: the library a simulation links (RAF::insitu, a C API), its Catalyst path (a module
 # loaded at run time, so that the library itself needs neither Python nor VTK), the example
-# simulation, and the CMake package (find_package(RAF) from the build tree or an installation).
+# simulation, the CMake package (find_package(RAF) from the build tree or an installation) and
+# the pkg-config file raf-insitu.pc beside it (Makefile builds).
 
 # --- libraf_insitu: C API, configuration, block checks, the native (Python-free) path
 add_library(raf_insitu SHARED
@@ -76,3 +77,43 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/RAFConfigVersion.cmake"
   VERSION "${PROJECT_VERSION}" COMPATIBILITY SameMajorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/RAFConfig.cmake" "${PROJECT_BINARY_DIR}/RAFConfigVersion.cmake"
   DESTINATION "${RAF_CMAKE_INSTALL_DIR}")
+
+# --- the pkg-config file: raf-insitu.pc, installed beside the CMake package (lib/pkgconfig).
+# Paths are relative to ${prefix} where the install directories are, so that a moved
+# installation still works with PKG_CONFIG_PATH; MPI's flags are the ones FindMPI found.
+foreach (kind IN ITEMS LIBDIR INCLUDEDIR)
+  if (IS_ABSOLUTE "${CMAKE_INSTALL_${kind}}")
+    set(RAF_PC_${kind} "${CMAKE_INSTALL_${kind}}")
+  else ()
+    set(RAF_PC_${kind} "\${prefix}/${CMAKE_INSTALL_${kind}}")
+  endif ()
+endforeach ()
+if (IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(RAF_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+else ()
+  # pkgconfig sits in <prefix>/<libdir>/pkgconfig: climb back as many levels as libdir has.
+  string(REGEX REPLACE "[^/]+" ".." RAF_PC_UP "${CMAKE_INSTALL_LIBDIR}")
+  set(RAF_PC_PREFIX "\${pcfiledir}/../${RAF_PC_UP}")
+endif ()
+set(RAF_PC_MPI_CFLAGS "")
+foreach (dir IN LISTS MPI_C_INCLUDE_DIRS)
+  string(APPEND RAF_PC_MPI_CFLAGS " -I${dir}")
+endforeach ()
+foreach (opt IN LISTS MPI_C_COMPILE_OPTIONS)
+  string(APPEND RAF_PC_MPI_CFLAGS " ${opt}")
+endforeach ()
+foreach (def IN LISTS MPI_C_COMPILE_DEFINITIONS)
+  string(APPEND RAF_PC_MPI_CFLAGS " -D${def}")
+endforeach ()
+set(RAF_PC_MPI_LIBS "")
+foreach (lib IN LISTS MPI_C_LIBRARIES)
+  # /path/libmpi.so as -L/path -lmpi; anything else (flags, plain names) as it is
+  if (lib MATCHES "^(.*)/lib([^/]+)\\.(so|a|dylib)(\\.[0-9.]+)?$")
+    string(APPEND RAF_PC_MPI_LIBS " -L${CMAKE_MATCH_1} -l${CMAKE_MATCH_2}")
+  else ()
+    string(APPEND RAF_PC_MPI_LIBS " ${lib}")
+  endif ()
+endforeach ()
+configure_file(raf-insitu.pc.in "${PROJECT_BINARY_DIR}/raf-insitu.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/raf-insitu.pc"
+  DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")

@@ -94,19 +94,20 @@ vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p)
   const vtkIdType points = img->GetNumberOfPoints();
   if (p.contiguous)
   {
-    // Zero copy: VTK reads the simulation's memory and never frees it (save = 1).
-    array->SetVoidArray(const_cast<void*>(a.data), points * a.components, 1);
+    // Zero copy: VTK reads the simulation's memory (or the adaptor's x-fastest copy of a
+    // z-fastest block, alive until the step ends) and never frees it (save = 1).
+    array->SetVoidArray(const_cast<void*>(p.arrayData), points * a.components, 1);
   }
   else
   {
     // Ghost layers around the block: copy the block's own points, row by row.
     array->SetNumberOfTuples(points);
-    const int* g = p.block->ghost_layers;
+    const int* g = p.ghosts;
     const int* e = p.block->extent;
     const std::int64_t nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1, nz = e[5] - e[4] + 1;
     const std::int64_t mx = nx + g[0] + g[1], my = ny + g[2] + g[3];
     const std::size_t tuple = static_cast<std::size_t>(array->GetDataTypeSize()) * a.components;
-    const auto* src = static_cast<const unsigned char*>(a.data);
+    const auto* src = static_cast<const unsigned char*>(p.arrayData);
     auto* dst = static_cast<unsigned char*>(array->GetVoidPointer(0));
     for (std::int64_t k = 0; k < nz; ++k)
     {

@@ -11,7 +11,7 @@
  * stencil fixes: the result is bitwise independent of the decomposition).
  *
  *     mpiexec -np 8 gray_scott --size 64 --steps 100 --every 10 --config raf.json \
- *         [--raw DIR] [--no-raf] [--float] [--contiguous]
+ *         [--raw DIR] [--no-raf] [--float] [--contiguous | --z-fastest]
  *         [--F 0.035 --k 0.060 --Du 0.16 --Dv 0.08 --dt 1]
  *
  * Every step calls raf_insitu_execute (the configuration renders every --every'th step: the
@@ -20,7 +20,8 @@
  * endian), the baseline the in-situ store is compared with ("I/O time"). The block handed to
  * the adaptor is the simulation's own memory, with its ghost layer (the adaptor skips it); with
  * --contiguous, v is first copied without ghosts (then the adaptor reads it without a copy,
- * its zero-copy case). The times of the
+ * its zero-copy case); with --z-fastest, v is handed over as a C code stores it, z fastest with
+ * its ghost layer (memory_layout RAF_INSITU_Z_FASTEST: the same store). The times of the
  * simulation step and of the raw write are handed to the adaptor (raf_insitu_record), which
  * prints and stores the report (Table 1) at the end.
  */
@@ -40,7 +41,7 @@ typedef struct
   int steps, every;
   const char* config;
   const char* raw;
-  int raf, single, contiguous;
+  int raf, single, contiguous, zfastest;
   double F, k, Du, Dv, dt;
 } Options;
 
@@ -52,7 +53,7 @@ typedef struct
   int nbr[3][2];     /* neighbour ranks: -, + per axis */
   double *u, *v, *u2, *v2; /* (n + 2)^3 with one ghost layer */
   float* vf;         /* --float: v as float32 for the adaptor and the raw file */
-  void* vc;          /* --contiguous: v without ghosts */
+  void* vc;          /* --contiguous: v without ghosts; --z-fastest: v with ghosts, z fastest */
   MPI_Datatype face[3];
 } Sim;
 
@@ -60,7 +61,8 @@ static void usage(void)
 {
   fprintf(stderr,
     "usage: gray_scott [--size N | --size X Y Z] [--steps S] [--every K] [--config FILE]\n"
-    "                  [--raw DIR] [--no-raf] [--float] [--F f] [--k k] [--Du d] [--Dv d] [--dt t]\n");
+    "                  [--raw DIR] [--no-raf] [--float] [--contiguous | --z-fastest]\n"
+    "                  [--F f] [--k k] [--Du d] [--Dv d] [--dt t]\n");
 }
 
 static int parse(int argc, char** argv, Options* o)
@@ -74,6 +76,7 @@ static int parse(int argc, char** argv, Options* o)
   o->raf = 1;
   o->single = 0;
   o->contiguous = 0;
+  o->zfastest = 0;
   o->F = 0.035;
   o->k = 0.060;
   o->Du = 0.16;
@@ -106,6 +109,8 @@ static int parse(int argc, char** argv, Options* o)
       o->single = 1;
     else if (!strcmp(a, "--contiguous"))
       o->contiguous = 1;
+    else if (!strcmp(a, "--z-fastest"))
+      o->zfastest = 1;
     else if (!strcmp(a, "--F") && more)
       o->F = atof(argv[++i]);
     else if (!strcmp(a, "--k") && more)
@@ -126,6 +131,11 @@ static int parse(int argc, char** argv, Options* o)
   if (o->n[0] < 4 || o->n[1] < 4 || o->n[2] < 4 || o->steps < 0 || o->every < 1)
   {
     fprintf(stderr, "gray_scott: --size needs >= 4 points per axis, --steps >= 0, --every >= 1\n");
+    return 0;
+  }
+  if (o->contiguous && o->zfastest)
+  {
+    fprintf(stderr, "gray_scott: --contiguous and --z-fastest exclude each other\n");
     return 0;
   }
   return 1;
@@ -171,7 +181,9 @@ static void setup(Sim* s, const Options* o)
   s->u2 = calloc(total, sizeof(double));
   s->v2 = calloc(total, sizeof(double));
   s->vf = o->single ? calloc(total, sizeof(float)) : NULL;
-  s->vc = o->contiguous ? calloc((size_t)s->n[0] * s->n[1] * s->n[2], o->single ? 4 : 8) : NULL;
+  s->vc = o->contiguous ? calloc((size_t)s->n[0] * s->n[1] * s->n[2], o->single ? 4 : 8)
+    : o->zfastest        ? calloc(total, o->single ? 4 : 8)
+                         : NULL;
   for (k = 0; k < s->n[2]; ++k)
     for (j = 0; j < s->n[1]; ++j)
       for (i = 0; i < s->n[0]; ++i)
@@ -346,6 +358,8 @@ int main(int argc, char** argv)
       block.ghost_layers[a] = 0;
     n = s.n[0] * s.n[1] * s.n[2];
   }
+  if (o.zfastest)
+    block.memory_layout = RAF_INSITU_Z_FASTEST; /* v alone, as for --contiguous */
   arrays[0].name = "v";
   arrays[0].type = o.single ? RAF_INSITU_FLOAT32 : RAF_INSITU_FLOAT64;
   arrays[0].components = 1;
@@ -354,7 +368,7 @@ int main(int argc, char** argv)
   arrays[1].type = RAF_INSITU_FLOAT64;
   arrays[1].components = 1;
   arrays[1].num_tuples = n;
-  block.num_arrays = o.contiguous ? 1 : 2;
+  block.num_arrays = o.contiguous || o.zfastest ? 1 : 2;
   block.arrays = arrays;
 
   if (s.rank == 0)
@@ -409,6 +423,22 @@ int main(int argc, char** argv)
                 ((float*)s.vc)[q] = s.vf[IDX(&s, i, j, k)];
               else
                 ((double*)s.vc)[q] = s.v[IDX(&s, i, j, k)];
+            }
+        arrays[0].data = s.vc;
+      }
+      if (o.zfastest && raf_insitu_is_triggered(it))
+      {
+        /* v[i][j][k] over the ghosted box: what a C code with z as its last index holds */
+        const size_t mx = (size_t)s.n[0] + 2, my = (size_t)s.n[1] + 2, mz = (size_t)s.n[2] + 2;
+        for (size_t i = 0; i < mx; ++i)
+          for (size_t j = 0; j < my; ++j)
+            for (size_t k = 0; k < mz; ++k)
+            {
+              const size_t from = i + mx * (j + my * k), to = k + mz * (j + my * i);
+              if (o.single)
+                ((float*)s.vc)[to] = s.vf[from];
+              else
+                ((double*)s.vc)[to] = s.v[from];
             }
         arrays[0].data = s.vc;
       }

@@ -19,7 +19,9 @@
 !   ierr = raf_insitu_finalize()
 !
 ! Fortran arrays are column-major, so v(i, j, k) with i the x index is exactly the C layout
-! "x fastest". Compile this file with the simulation (it is a module source, not a library).
+! "x fastest" (the default). An array declared v(k, j, i) (z fastest) is passed as it is with
+! block%memory_layout = RAF_INSITU_Z_FASTEST; extents, ghost layers and cameras stay in x, y, z.
+! Compile this file with the simulation (it is a module source, not a library).
 module raf_insitu
   use, intrinsic :: iso_c_binding
   implicit none
@@ -50,6 +52,11 @@ module raf_insitu
   integer(c_int), parameter, public :: RAF_INSITU_FLOAT32 = 9
   integer(c_int), parameter, public :: RAF_INSITU_FLOAT64 = 10
 
+  ! block%memory_layout: v(i, j, k) (x fastest, Fortran's own order for an (x, y, z) array) or
+  ! v(k, j, i) (z fastest, an array declared with the axes reversed, as C codes store them)
+  integer(c_int), parameter, public :: RAF_INSITU_X_FASTEST = 0
+  integer(c_int), parameter, public :: RAF_INSITU_Z_FASTEST = 1
+
   ! struct raf_insitu_array
   type, bind(C), public :: raf_insitu_array
     type(c_ptr) :: name = c_null_ptr
@@ -68,6 +75,7 @@ module raf_insitu
     integer(c_int) :: ghost_layers(6) = 0
     integer(c_int) :: num_arrays = 0
     type(c_ptr) :: arrays = c_null_ptr
+    integer(c_int) :: memory_layout = RAF_INSITU_X_FASTEST
   end type
 
   ! struct raf_insitu_stats

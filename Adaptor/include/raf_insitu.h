@@ -73,9 +73,20 @@ enum raf_insitu_type
   RAF_INSITU_FLOAT64 = 10
 };
 
-/* One named point array of a block. Values are stored x fastest, then y, then z, over the
- * block's memory box (its point extent grown by the ghost layers), `components` values per
- * point, interleaved. */
+/* How a block's arrays are laid out in memory over its memory box (the point extent grown by
+ * the ghost layers). Only the order of the values changes: extents, ghost layers, origin,
+ * spacing and the configuration's cameras stay in the simulation's own x, y, z. */
+enum raf_insitu_layout
+{
+  RAF_INSITU_X_FASTEST = 0, /* x fastest, then y, then z: v[i + nx * (j + ny * k)]; Fortran's
+                               v(i, j, k); the default (0, so a zeroed block means it) */
+  RAF_INSITU_Z_FASTEST = 1  /* z fastest, then y, then x: v[k + nz * (j + ny * i)]; C's
+                               v[i][j][k], numpy's C order of an (x, y, z) array */
+};
+
+/* One named point array of a block. Values are stored in the block's memory_layout (x fastest
+ * unless the block says otherwise) over the block's memory box (its point extent grown by the
+ * ghost layers), `components` values per point, interleaved. */
 typedef struct raf_insitu_array
 {
   const char* name;       /* NUL-terminated */
@@ -99,10 +110,14 @@ typedef struct raf_insitu_block
                              their values are ignored (ghosts may be stale after a step) */
   int num_arrays;         /* >= 0; 0 (with extent empty: i1 < i0) means this rank holds nothing */
   const raf_insitu_array* arrays;
+  int memory_layout;      /* enum raf_insitu_layout of every array of the block; a z-fastest
+                             block is reordered once per rendered step (one copy of the array
+                             without its ghosts), an x-fastest one without ghosts is read in
+                             place */
 } raf_insitu_block;
 
 /* Fills `block` with a neutral description (origin 0, spacing 1, empty extents, no ghosts, no
- * arrays) to start from. */
+ * arrays, x fastest) to start from. */
 RAF_INSITU_API void raf_insitu_block_init(raf_insitu_block* block);
 
 /* Starts the adaptor on `comm` (duplicated; the adaptor's messages never mix with the

@@ -229,6 +229,45 @@ double readValue(int type, const void* data, std::int64_t i)
   }
 }
 
+/// A z-fastest array (all its components) without its ghosts, reordered x fastest into
+/// `p.reordered`: the rest of the adaptor, both paths, then reads one layout. Reads run along z
+/// (the source's contiguous direction) within tiles of x so that the writes stay in cache.
+void reorderZFastest(const raf_insitu_block* block, const raf_insitu_array& a,
+  const std::int64_t memDims[3], std::size_t tuple, PreparedBlock& p)
+{
+  const int* e = block->extent;
+  const int* g = block->ghost_layers;
+  const std::int64_t nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1, nz = e[5] - e[4] + 1;
+  const std::int64_t my = memDims[1], mz = memDims[2];
+  p.reordered.resize(static_cast<std::size_t>(nx * ny * nz) * tuple);
+  const auto* src = static_cast<const unsigned char*>(a.data);
+  unsigned char* dst = p.reordered.data();
+  constexpr std::int64_t Tile = 16;
+  for (std::int64_t i0 = 0; i0 < nx; i0 += Tile)
+  {
+    const std::int64_t i1 = std::min(nx, i0 + Tile);
+    for (std::int64_t j = 0; j < ny; ++j)
+    {
+      for (std::int64_t i = i0; i < i1; ++i)
+      {
+        const unsigned char* from = src + ((g[4]) + mz * ((j + g[2]) + my * (i + g[0]))) *
+            static_cast<std::int64_t>(tuple);
+        unsigned char* to = dst + (i + nx * j) * static_cast<std::int64_t>(tuple);
+        const std::int64_t zstride = nx * ny * static_cast<std::int64_t>(tuple);
+        for (std::int64_t k = 0; k < nz; ++k)
+        {
+          std::memcpy(to + k * zstride, from + k * static_cast<std::int64_t>(tuple), tuple);
+        }
+      }
+    }
+  }
+  p.arrayData = p.reordered.data();
+  for (int i = 0; i < 6; ++i)
+  {
+    p.ghosts[i] = 0;
+  }
+}
+
 /// Local checks of this rank's block and the scalar the RAF bins, as the core reads it.
 void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock& p)
 {
@@ -301,6 +340,11 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
   {
     fail(RAF_INSITU_ERROR_NULL, "num_arrays is " + std::to_string(block->num_arrays) +
         " but arrays is a null pointer");
+  }
+  if (block->memory_layout != RAF_INSITU_X_FASTEST && block->memory_layout != RAF_INSITU_Z_FASTEST)
+  {
+    fail(RAF_INSITU_ERROR_ARRAY, "memory_layout is " + std::to_string(block->memory_layout) +
+        "; use RAF_INSITU_X_FASTEST (0) or RAF_INSITU_Z_FASTEST (1)");
   }
   std::int64_t memory = 1;
   std::int64_t memDims[3] = { 0, 0, 0 };
@@ -396,7 +440,20 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
     fail(RAF_INSITU_ERROR_ARRAY, "'component' " + std::to_string(c.component) + ": array '" +
         p.arrayName + "' has " + std::to_string(a.components) + " component(s)");
   }
-  const int* g = block->ghost_layers;
+  const int B = typeSize(a.type);
+  p.arrayData = a.data;
+  for (int i = 0; i < 6; ++i)
+  {
+    p.ghosts[i] = block->ghost_layers[i];
+  }
+  if (block->memory_layout == RAF_INSITU_Z_FASTEST)
+  {
+    reorderZFastest(block, a, memDims, static_cast<std::size_t>(B) * a.components, p);
+    memDims[0] = e[1] - e[0] + 1;
+    memDims[1] = e[3] - e[2] + 1;
+    memDims[2] = e[5] - e[4] + 1;
+  }
+  const int* g = p.ghosts;
   p.contiguous = g[0] == 0 && g[1] == 0 && g[2] == 0 && g[3] == 0 && g[4] == 0 && g[5] == 0;
 
   // The scalar over the block's own extent: the array itself when it is one contiguous
@@ -407,10 +464,9 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
   if (a.components == 1 && p.contiguous)
   {
     p.scalarType = coreType(a.type);
-    p.values = a.data;
+    p.values = p.arrayData;
     return;
   }
-  const int B = typeSize(a.type);
   const std::int64_t mx = memDims[0], my = memDims[1];
   auto memIndex = [&](std::int64_t i, std::int64_t j, std::int64_t k)
   {
@@ -421,7 +477,7 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
   {
     p.scalarType = coreType(a.type);
     p.copy.resize(static_cast<std::size_t>(points * B));
-    const auto* src = static_cast<const unsigned char*>(a.data);
+    const auto* src = static_cast<const unsigned char*>(p.arrayData);
     unsigned char* dst = p.copy.data();
     for (std::int64_t k = 0; k < nz; ++k)
     {
@@ -447,14 +503,14 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
           const std::int64_t t = memIndex(i, j, k) * nc;
           if (c.component >= 0)
           {
-            *dst++ = readValue(a.type, a.data, t + c.component);
+            *dst++ = readValue(a.type, p.arrayData, t + c.component);
           }
           else
           {
             double s = 0.0;
             for (int q = 0; q < nc; ++q)
             {
-              const double v = readValue(a.type, a.data, t + q);
+              const double v = readValue(a.type, p.arrayData, t + q);
               s += v * v;
             }
             *dst++ = std::sqrt(s);
@@ -466,11 +522,13 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
   p.values = p.copy.data();
 }
 
-/// The agreed failure of a collective step: every rank passes its own (code, message); every
-/// rank gets the same result, code of the lowest failing rank, messages naming the ranks (one
-/// message when all ranks failed alike). Returns false when no rank failed.
+/// The agreed failure of a collective step: every rank passes its own (code, message) and,
+/// optionally, what its part is (its extent); every rank gets the same result, code of the
+/// lowest failing rank, and one line per distinct message naming the ranks that gave it (with
+/// their parts): "ranks 1 (extent [..]), 3 (extent [..]): message". A message every rank gave
+/// alike stands alone. Returns false when no rank failed.
 bool agree(MPI_Comm comm, int size, int code, const std::string& message, int& outCode,
-  std::string& outMessage)
+  std::string& outMessage, const std::string& part = std::string())
 {
   std::vector<int> codes(static_cast<std::size_t>(size));
   if (size > 1)
@@ -494,7 +552,8 @@ bool agree(MPI_Comm comm, int size, int code, const std::string& message, int& o
     return false;
   }
   outCode = codes[static_cast<std::size_t>(first)];
-  std::string mine = code ? message.substr(0, 2000) : std::string();
+  // Message and part travel together, split at a unit separator.
+  std::string mine = code ? message.substr(0, 2000) + '\x1f' + part.substr(0, 200) : std::string();
   std::vector<std::string> messages(static_cast<std::size_t>(size));
   if (size > 1)
   {
@@ -519,25 +578,55 @@ bool agree(MPI_Comm comm, int size, int code, const std::string& message, int& o
   {
     messages[0] = mine;
   }
+  std::vector<std::string> texts(static_cast<std::size_t>(size)), parts(texts.size());
+  for (std::size_t r = 0; r < texts.size(); ++r)
+  {
+    const auto cut = messages[r].find('\x1f');
+    texts[r] = messages[r].substr(0, cut);
+    parts[r] = cut == std::string::npos ? std::string() : messages[r].substr(cut + 1);
+  }
   bool alike = true;
   for (int r = 0; r < size; ++r)
   {
     alike = alike && codes[static_cast<std::size_t>(r)] != 0 &&
-      messages[static_cast<std::size_t>(r)] == messages[0];
+      texts[static_cast<std::size_t>(r)] == texts[0];
   }
   if (alike)
   {
-    outMessage = messages[0];
+    outMessage = texts[0];
     return true;
   }
-  outMessage.clear();
+  // One line per distinct message, in the order of the first rank giving it.
+  std::vector<std::string> distinct;
+  std::vector<std::vector<int>> who;
   for (int r = 0; r < size; ++r)
   {
-    if (codes[static_cast<std::size_t>(r)] != 0)
+    if (codes[static_cast<std::size_t>(r)] == 0)
     {
-      outMessage += (outMessage.empty() ? "" : "; ") + std::string("rank ") + std::to_string(r) +
-        ": " + messages[static_cast<std::size_t>(r)];
+      continue;
     }
+    const auto at = std::find(distinct.begin(), distinct.end(), texts[static_cast<std::size_t>(r)]);
+    if (at == distinct.end())
+    {
+      distinct.push_back(texts[static_cast<std::size_t>(r)]);
+      who.push_back({ r });
+    }
+    else
+    {
+      who[static_cast<std::size_t>(at - distinct.begin())].push_back(r);
+    }
+  }
+  outMessage.clear();
+  for (std::size_t d = 0; d < distinct.size(); ++d)
+  {
+    std::string line = who[d].size() == 1 ? "rank " : "ranks ";
+    for (std::size_t i = 0; i < who[d].size(); ++i)
+    {
+      const auto r = static_cast<std::size_t>(who[d][i]);
+      line += (i ? ", " : "") + std::to_string(who[d][i]) +
+        (parts[r].empty() ? std::string() : " (" + parts[r] + ")");
+    }
+    outMessage += (d ? "\n" : "") + line + ": " + distinct[d];
   }
   return true;
 }
@@ -632,6 +721,22 @@ void checkLayout(const std::vector<double>& all, int size, const PreparedBlock& 
                                                           : RAF_INSITU_ERROR_OVERLAP,
       e.what());
   }
+}
+
+/// "step N: message", and for several distinct messages (one per line) "step N: ..." on each.
+std::string stepMessage(std::int64_t step, const std::string& messages)
+{
+  const std::string prefix = "step " + std::to_string(step) + ": ";
+  std::string out = prefix;
+  for (char ch : messages)
+  {
+    out += ch;
+    if (ch == '\n')
+    {
+      out += prefix;
+    }
+  }
+  return out;
 }
 
 int setError(int code, const std::string& message)
@@ -744,24 +849,44 @@ Json buildReport(State& s, const std::map<std::string, ReportValue>& v, double e
   r["calls"] = calls;
   r["triggered_steps"] = triggered;
   r["entries"] = entries;
+  // Only what was measured: a figure no rank recorded (no raw write in this run, no step that
+  // rendered nothing) has no key, rather than a 0 that reads as a measurement.
+  auto has = [&](const std::string& k) { return v.count(k) > 0 && v.at(k).samples > 0; };
   Json per = Json::object();
   const double sim = mean("simulation_s");
-  const double raf = mean("raf_total_s");
-  per["simulation_s"] = sim;
-  per["raw_write_s"] = mean("raw_write_s");
-  per["raf_total_s"] = raf;
-  per["raf_first_step_s"] = mean("raf_first_step_s");
-  per["boundary_exchange_s"] = mean("raf_exchange_s");
-  per["iaf_construction_s"] = mean("raf_sampling_s");
-  per["iaf_compositing_s"] = mean("raf_compositing_s");
-  per["gather_s"] = mean("raf_gather_s");
-  per["raf_writing_s"] = mean("raf_write_s");
-  per["raf_percent_of_step"] = sim > 0 ? 100.0 * raf / sim : 0.0;
-  per["raw_write_percent_of_step"] = sim > 0 ? 100.0 * mean("raw_write_s") / sim : 0.0;
-  per["idle_call_s"] = mean("idle_s");
-  per["idle_percent_of_step"] = sim > 0 ? 100.0 * mean("idle_s") / sim : 0.0;
-  per["raw_bytes"] = mean("raw_bytes");
-  per["raf_entry_bytes"] = triggered > 0 ? entryBytes / triggered : 0.0;
+  const bool hasSim = has("simulation_s") && sim > 0;
+  auto put = [&](const char* key, const char* figure)
+  {
+    if (has(figure))
+    {
+      per[key] = mean(figure);
+    }
+  };
+  auto percent = [&](const char* key, const char* figure)
+  {
+    if (hasSim && has(figure))
+    {
+      per[key] = 100.0 * mean(figure) / sim;
+    }
+  };
+  put("simulation_s", "simulation_s");
+  put("raw_write_s", "raw_write_s");
+  put("raf_total_s", "raf_total_s");
+  put("raf_first_step_s", "raf_first_step_s");
+  put("boundary_exchange_s", "raf_exchange_s");
+  put("iaf_construction_s", "raf_sampling_s");
+  put("iaf_compositing_s", "raf_compositing_s");
+  put("gather_s", "raf_gather_s");
+  put("raf_writing_s", "raf_write_s");
+  percent("raf_percent_of_step", "raf_total_s");
+  percent("raw_write_percent_of_step", "raw_write_s");
+  put("idle_call_s", "idle_s");
+  percent("idle_percent_of_step", "idle_s");
+  put("raw_bytes", "raw_bytes");
+  if (triggered > 0)
+  {
+    per["raf_entry_bytes"] = entryBytes / triggered;
+  }
   r["per_step"] = per;
   Json other = Json::object();
   for (const auto& kv : v)
@@ -780,10 +905,11 @@ Json buildReport(State& s, const std::map<std::string, ReportValue>& v, double e
   {
     r["recorded"] = other;
   }
-  r["note"] = "per-step means; times are the maximum over ranks of each rank's mean, bytes the "
-              "sum over ranks; RAF rows are per triggered step (without the first, "
-              "raf_first_step_s, which includes the set-up, when there are more), idle_call_s "
-              "per step that renders nothing";
+  r["note"] = "per-step means of what was measured (a figure nobody recorded is absent); times "
+              "are the maximum over ranks of each rank's mean, bytes the sum over ranks; RAF "
+              "rows are per triggered step (without the first, raf_first_step_s, which "
+              "includes the set-up, when there are more), idle_call_s per step that renders "
+              "nothing";
   return r;
 }
 
@@ -830,7 +956,7 @@ std::string formatBytes(double b)
 std::string reportText(const Json& r)
 {
   const Json& p = r["per_step"];
-  const double sim = p["simulation_s"].get<double>();
+  const double sim = p.contains("simulation_s") ? p["simulation_s"].get<double>() : 0.0;
   auto pct = [&](double t)
   {
     std::ostringstream o;
@@ -850,8 +976,13 @@ std::string reportText(const Json& r)
     << " bins, " << r["views"] << " view(s), " << r["encoding"].get<std::string>() << ", "
     << r["triggered_steps"] << " of " << r["calls"] << " steps rendered\n";
   o << "| per step | time | % of simulation step |\n|---|---:|---:|\n";
+  // Rows for the figures the report holds (what was measured), none for the others.
   auto row = [&](const char* label, const char* key)
   {
+    if (!p.contains(key))
+    {
+      return;
+    }
     const double t = p[key].get<double>();
     o << "| " << label << " | " << formatSeconds(t) << " | " << pct(t) << " |\n";
   };
@@ -865,10 +996,16 @@ std::string reportText(const Json& r)
   row("- RAF writing", "raf_writing_s");
   row("first triggered step (with set-up)", "raf_first_step_s");
   row("adaptor, step not triggered", "idle_call_s");
-  o << "| bytes: raw field per write | " << formatBytes(p["raw_bytes"].get<double>())
-    << " | |\n";
-  o << "| bytes: RAF entries per triggered step | "
-    << formatBytes(p["raf_entry_bytes"].get<double>()) << " | |\n";
+  if (p.contains("raw_bytes"))
+  {
+    o << "| bytes: raw field per write | " << formatBytes(p["raw_bytes"].get<double>())
+      << " | |\n";
+  }
+  if (p.contains("raf_entry_bytes"))
+  {
+    o << "| bytes: RAF entries per triggered step | "
+      << formatBytes(p["raf_entry_bytes"].get<double>()) << " | |\n";
+  }
   return o.str();
 }
 }
@@ -1133,12 +1270,18 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   mine[19] = p.type;
   mine[20] = p.components;
   mine[21] = static_cast<double>(std::hash<std::string>()(p.arrayName) % 1000000007ULL);
+  // What this rank holds, for messages naming it.
+  const bool noData = !block || block->extent[1] < block->extent[0] ||
+    block->extent[3] < block->extent[2] || block->extent[5] < block->extent[4];
+  const std::string part = !block ? std::string("no block")
+    : noData                      ? std::string("no data")
+                                  : "extent " + extentText(block->extent);
   {
     int agreed = 0;
     std::string all_messages;
-    if (agree(s.comm, s.size, code, message, agreed, all_messages))
+    if (agree(s.comm, s.size, code, message, agreed, all_messages, part))
     {
-      return setError(agreed, "step " + std::to_string(step) + ": " + all_messages);
+      return setError(agreed, stepMessage(step, all_messages));
     }
   }
   if (s.size > 1)
@@ -1222,9 +1365,9 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   {
     int agreed = 0;
     std::string all_messages;
-    if (agree(s.comm, s.size, code, message, agreed, all_messages))
+    if (agree(s.comm, s.size, code, message, agreed, all_messages, part))
     {
-      return setError(agreed, "step " + std::to_string(step) + ": " + all_messages);
+      return setError(agreed, stepMessage(step, all_messages));
     }
   }
   const double total = since(start);
@@ -1319,7 +1462,10 @@ int raf_insitu_finalize(void)
     double m = it != rec.end() && it->second.count > 0 ? it->second.sum / it->second.count : 0.0;
     double out = 0.0;
     MPI_Allreduce(&m, &out, 1, MPI_DOUBLE, bytes ? MPI_SUM : MPI_MAX, s.comm);
-    values[k] = ReportValue{ out, it != rec.end() ? it->second.count : 0 };
+    // Samples of the rank that recorded most (a figure only some ranks record still counts).
+    long long n = it != rec.end() ? static_cast<long long>(it->second.count) : 0, most = 0;
+    MPI_Allreduce(&n, &most, 1, MPI_LONG_LONG, MPI_MAX, s.comm);
+    values[k] = ReportValue{ out, static_cast<std::int64_t>(most) };
   }
   double entryBytes = 0.0;
   MPI_Allreduce(&s.stats.entry_bytes, &entryBytes, 1, MPI_DOUBLE, MPI_MAX, s.comm);

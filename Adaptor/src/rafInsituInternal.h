@@ -117,7 +117,12 @@ struct PreparedBlock
   Extent extent{ { 0, -1, 0, -1, 0, -1 } };
   Extent whole{ { 0, -1, 0, -1, 0, -1 } };
   double origin[3] = { 0, 0, 0 }, spacing[3] = { 1, 1, 1 };
-  /// True when the array's memory box is exactly the extent (no ghosts): zero-copy for VTK.
+  /// The selected array, x fastest over its memory box grown by `ghosts`: the simulation's
+  /// memory, or (a z-fastest block) `reordered`, the array without its ghosts, x fastest.
+  const void* arrayData = nullptr;
+  int ghosts[6] = { 0, 0, 0, 0, 0, 0 };
+  std::vector<unsigned char> reordered;
+  /// True when `arrayData` is exactly the extent (no ghosts): zero-copy for VTK.
   bool contiguous = false;
   /// The binned scalar (component or magnitude), contiguous over `extent`, for the core.
   ScalarType scalarType = ScalarType::Float32;

@@ -20,10 +20,13 @@ set(RAF_INSITU_ENV ${RAF_TEST_ENV}
 foreach (pair IN ITEMS
     "offline_equal_1_to_8_ranks|test_insitu_store_equals_offline_store"
     "native_and_catalyst_agree|test_catalyst_and_native_paths_write_the_same_store"
+    "z_fastest_layout|test_z_fastest_block_writes_the_store_of_the_x_fastest_one"
     "paraview_miniapps|wavelet_miniapp or filedriver_miniapp or refuses_a_bad"
     "catalyst_initialize_checks|test_catalyst_path_fails_at_initialize"
     "steering_kill|test_store_is_readable_while_running"
     "find_package|test_find_package"
+    "pkg_config_makefile|test_pkg_config_makefile_consumer"
+    "report_rows|test_report_rows_only_for_what_was_measured"
     "demo|test_insitu_demo_script")
   string(REPLACE "|" ";" parts "${pair}")
   list(GET parts 0 name)
@@ -56,7 +59,13 @@ if (CMAKE_Fortran_COMPILER AND TARGET MPI::MPI_Fortran)
   add_test(NAME insitu.fortran
     COMMAND "${RAF_MPIEXEC}" -np 2 --oversubscribe "$<TARGET_FILE:insitu_fortran_example>"
             "${RAF_INSITU_TEST_DIR}/fortran.raf")
-  set_tests_properties(insitu.fortran PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 120)
+  set_tests_properties(insitu.fortran PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 120
+    FIXTURES_SETUP insitu_fortran_store)
+  add_test(NAME insitu.fortran_z_fastest
+    COMMAND "${RAF_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/check_fortran_store.py"
+            "${RAF_INSITU_TEST_DIR}/fortran.raf")
+  set_tests_properties(insitu.fortran_z_fastest PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}"
+    TIMEOUT 60 FIXTURES_REQUIRED insitu_fortran_store)
 else ()
   message(STATUS "RAF: no Fortran compiler with MPI; the Fortran interface test is skipped")
 endif ()

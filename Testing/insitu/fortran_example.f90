@@ -1,7 +1,8 @@
 ! The C API from Fortran through the raf_insitu module (bind(C)): a 10 x 8 x 6 field split
 ! along z into blocks without shared points, one good step, one refused step (wrong array
-! length: the message and code come back), one more good step. Run on 2 ranks; argument: the
-! store to write.
+! length: the message and code come back), one more good step of the same field declared with
+! the axes reversed, w(k, j, i), passed z fastest (check_fortran_store.py then finds steps 1 and
+! 3 equal). Run on 2 ranks; argument: the store to write.
 program fortran_example
   use, intrinsic :: iso_c_binding
   use raf_insitu
@@ -10,7 +11,7 @@ program fortran_example
   integer, parameter :: nx = 10, ny = 8, nz = 6
   integer :: ierr, rank, nranks, k0, k1, i, j, k, failures
   integer(c_int) :: rc
-  real(c_double), allocatable, target :: v(:, :, :)
+  real(c_double), allocatable, target :: v(:, :, :), w(:, :, :)
   type(raf_insitu_array), target :: arrays(1)
   type(raf_insitu_block) :: block
   type(raf_insitu_stats) :: stats
@@ -29,11 +30,12 @@ program fortran_example
 
   k0 = rank * nz / nranks
   k1 = (rank + 1) * nz / nranks - 1
-  allocate(v(0:nx - 1, 0:ny - 1, k0:k1))
+  allocate(v(0:nx - 1, 0:ny - 1, k0:k1), w(k0:k1, 0:ny - 1, 0:nx - 1))
   do k = k0, k1
     do j = 0, ny - 1
       do i = 0, nx - 1
         v(i, j, k) = sin(0.6d0 * i) * cos(0.4d0 * j) + 0.2d0 * k
+        w(k, j, i) = v(i, j, k)
       end do
     end do
   end do
@@ -59,6 +61,8 @@ program fortran_example
     failures = failures + 1
   end if
   arrays(1)%num_tuples = size(v, kind=c_int64_t)
+  arrays(1)%data = c_loc(w)
+  block%memory_layout = RAF_INSITU_Z_FASTEST
   rc = raf_insitu_execute(3_c_int64_t, 0.3d0, block)
   call expect(rc, RAF_INSITU_OK, "execute again")
   rc = raf_insitu_record("simulation_s", 0.01d0)

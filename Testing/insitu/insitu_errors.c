@@ -77,7 +77,7 @@ int main(int argc, char** argv)
   raf_insitu_block b;
   raf_insitu_array a;
   int64_t step = 0;
-  int i, good = 0;
+  int i, good = 0, rc_distinct;
   raf_insitu_stats st;
 
   MPI_Init(&argc, &argv);
@@ -187,12 +187,41 @@ int main(int argc, char** argv)
   BAD(RAF_INSITU_ERROR_ARRAY, "has no array 'v' (arrays: w)", "array not in the block",
     a.name = "w");
   BAD(RAF_INSITU_ERROR_ARRAY, "needs at least 1", "zero components", a.components = 0);
+  BAD(RAF_INSITU_ERROR_ARRAY, "memory_layout is 2; use RAF_INSITU_X_FASTEST (0) or "
+    "RAF_INSITU_Z_FASTEST (1)", "unknown memory layout", b.memory_layout = 2);
   BAD(RAF_INSITU_ERROR_GEOMETRY, "every spacing must be > 0", "zero spacing", b.spacing[1] = 0.0);
   BAD(RAF_INSITU_ERROR_EXTENT, "ghost_layers must be >= 0", "negative ghosts",
     b.ghost_layers[3] = -1);
   BAD(RAF_INSITU_ERROR_EXTENT, "no rank holds any part", "every rank empty",
     { b.extent[1] = b.extent[0] - 1; a.num_tuples = 0; });
 
+  if (size == 3)
+  {
+    /* Two distinct errors: one line each, naming the ranks that gave it and their extents
+     * (slabs [0..4], [5..9], [10..15] along x); the code is the lowest failing rank's. */
+    char line[512];
+    good_block(&b, &a);
+    if (rank == 0)
+      a.data = NULL;
+    else
+      a.type = 42;
+    rc_distinct = raf_insitu_execute(step, 0.0, &b);
+    snprintf(line, sizeof(line), "step %lld: rank 0 (extent [0..4, 0..11, 0..9]): array 'v' has "
+      "a null data pointer\nstep %lld: ranks 1 (extent [5..9, 0..11, 0..9]), 2 (extent [10..15, "
+      "0..11, 0..9]): array 'v' has unknown type 42 (use RAF_INSITU_INT8 = 1 .. "
+      "RAF_INSITU_FLOAT64 = 10)", (long long)step, (long long)step);
+    expect(rc_distinct, RAF_INSITU_ERROR_NULL, line, "two distinct errors, two lines");
+    if (strcmp(raf_insitu_last_error(), line) != 0)
+    {
+      fprintf(stderr, "FAIL two distinct errors (rank %d): exactly\n%s\nwanted, got\n%s\n", rank,
+        line, raf_insitu_last_error());
+      ++failures;
+    }
+    ++step;
+    good_block(&b, &a);
+    expect(raf_insitu_execute(step++, 0.0, &b), RAF_INSITU_OK, NULL, "  then a good block");
+    ++good;
+  }
   if (size > 1)
   {
     /* a rank without data (empty extent, no arrays) is fine: the others cover the grid */

@@ -192,6 +192,48 @@ def test_catalyst_and_native_paths_write_the_same_store(tmp_path, case):
     assert (stores["native"] / "data.csv").read_text() == (stores["catalyst"] / "data.csv").read_text()
 
 
+# ---------------------------------------------------------------- C-order (z-fastest) arrays
+
+def assert_stores_within(a, b, tolerance, where):
+    """Two stores hold the same entries: every payload within `tolerance` (absolute), the same
+    metadata but for what names the run."""
+    ea, eb = entries(a), entries(b)
+    assert sorted(ea) == sorted(eb) and ea, where
+    for key in ea:
+        x, y = ea[key], eb[key]
+        for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+            u, v = getattr(x, name), getattr(y, name)
+            assert (u is None) == (v is None), (where, key, name)
+            if u is not None:
+                assert u.shape == v.shape, (where, key, name)
+                assert np.array_equal(np.isfinite(u), np.isfinite(v)), (where, key, name)
+                f = np.isfinite(u)
+                assert np.abs(u[f] - v[f]).max() <= tolerance, (where, key, name)
+        assert x.meta["source"] == y.meta["source"], (where, key)
+        assert ({k: w for k, w in x.meta.items() if k not in VOLATILE} ==
+                {k: w for k, w in y.meta.items() if k not in VOLATILE}), (where, key)
+
+
+@pytest.mark.parametrize("mode", ["native", "catalyst"])
+def test_z_fastest_block_writes_the_store_of_the_x_fastest_one(tmp_path, mode):
+    """The simulation hands v as a C code holds it (v[i][j][k], z fastest, with its ghost
+    layer) with memory_layout RAF_INSITU_Z_FASTEST: the store equals the one of the x-fastest
+    block of the same field. The grid is not a cube and the camera looks along an oblique
+    direction, so relabelled axes (or a turned camera) would show."""
+    np_ = 4 if mode == "native" else 2
+    base = dict(mode=mode, array="v", bins=10, size=[40, 32], overwrite=True, report=False,
+                channels=["depth_moment", "optical_depth"],
+                cameras=[{"position": [90.0, -40.0, 55.0], "focal_point": [16.0, 12.0, 10.0],
+                          "view_up": [0.0, 0.0, 1.0], "view_angle": 35.0}])
+    stores = {}
+    for layout, extra in (("x", []), ("z", ["--z-fastest"])):
+        if mode == "catalyst":
+            extra = extra + ["--float"]
+        config = dict(base, output=str(tmp_path / ("%s.raf" % layout)))
+        stores[layout], _, _ = simulate(tmp_path / layout, np_, config, raw=False, extra=extra)
+    assert_stores_within(stores["x"], stores["z"], 1e-6, "%s z-fastest vs x-fastest" % mode)
+
+
 # ---------------------------------------------------------------- ParaView's own drivers
 
 def test_pipeline_script_under_the_wavelet_miniapp_in_parallel(tmp_path):
@@ -359,3 +401,59 @@ def test_insitu_demo_script(tmp_path):
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert len(pngs) >= 2
     assert (out / "gray_scott.raf" / "insitu_report.json").exists()
+
+
+def test_pkg_config_makefile_consumer_of_an_installation(tmp_path):
+    """Installed to a temporary prefix, the adaptor is found by pkg-config: the Makefile of
+    docs/insitu.md builds the consumer (consumer/main.c) with `pkg-config --cflags --libs
+    raf-insitu` and nothing else, and it runs under mpiexec against the installed library."""
+    if shutil.which("pkg-config") is None or shutil.which("make") is None:
+        pytest.skip("pkg-config or make is not installed")
+    build_tree = Path(os.environ.get("RAF_DIR", ROOT / "build"))
+    prefix = tmp_path / "prefix"
+    run(["cmake", "--install", build_tree, "--prefix", prefix])
+    pcs = list(prefix.glob("lib*/pkgconfig/raf-insitu.pc"))
+    assert len(pcs) == 1, "raf-insitu.pc not installed beside the CMake package"
+    assert list(prefix.glob("lib*/cmake/RAF/RAFConfig.cmake"))
+    pc_env = env(PKG_CONFIG_PATH=pcs[0].parent)
+    flags = run(["pkg-config", "--cflags", "--libs", "raf-insitu"], environ=pc_env).stdout
+    assert "-lraf_insitu" in flags
+    work = tmp_path / "make"
+    work.mkdir()
+    shutil.copy(HERE / "makefile_consumer" / "Makefile", work / "Makefile")
+    shutil.copy(HERE / "consumer" / "main.c", work / "main.c")
+    run(["make", "-C", work], environ=pc_env)
+    linked = run(["ldd", work / "consumer"]).stdout
+    mine = [l for l in linked.splitlines() if "libraf_insitu" in l]
+    assert mine and str(prefix.resolve()) in str(Path(mine[0].split("=>")[1].split()[0]).resolve()), linked
+    out = tmp_path / "made.raf"
+    run([MPIEXEC, "-np", 2, "--oversubscribe", work / "consumer", out])
+    got = entries(out)
+    assert sorted(got) == [(0, 0)]
+    e = got[(0, 0)]
+    assert e.attenuation.shape == (24, 24, 8)
+    assert np.abs(e.attenuation.sum(-1) + e.transmittance - 1).max() < 1e-5
+    assert e.meta["compositing"]["processes"] == 2
+
+
+def test_report_rows_only_for_what_was_measured(tmp_path):
+    """The cost table (printed, and insitu_report.json) has rows for the figures measured in
+    the run and none for the others: without --raw no raw-write rows; with every step rendered
+    no 'step not triggered' row; with --raw both raw rows, holding what the simulation
+    recorded."""
+    base = dict(mode="native", array="v", bins=6, size=[24, 24], overwrite=True, report=True)
+    plain, _, out = simulate(tmp_path / "plain", 2, dict(base, output=str(tmp_path / "a.raf")),
+                             size=("16", "16", "16"), steps=4, every=1, raw=False)
+    table = [l for l in out.splitlines() if l.startswith("| ")]
+    assert any(l.startswith("| RAF total") for l in table), out
+    assert not [l for l in table if "raw" in l or "not triggered" in l], table
+    per = json.loads((plain / "insitu_report.json").read_text())["per_step"]
+    assert "raw_write_s" not in per and "raw_bytes" not in per and "idle_call_s" not in per
+    assert per["simulation_s"] > 0 and per["raf_total_s"] > 0
+    raw, _, out = simulate(tmp_path / "raw", 2, dict(base, output=str(tmp_path / "b.raf")),
+                           size=("16", "16", "16"), steps=4, every=2, raw=True)
+    table = [l for l in out.splitlines() if l.startswith("| ")]
+    assert [l for l in table if l.startswith("| raw field write")], table
+    assert [l for l in table if l.startswith("| adaptor, step not triggered")], table
+    per = json.loads((raw / "insitu_report.json").read_text())["per_step"]
+    assert per["raw_bytes"] == 16 ** 3 * 8 and per["raw_write_s"] > 0 and per["idle_call_s"] > 0
