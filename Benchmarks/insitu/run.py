@@ -5,7 +5,9 @@ the example simulation (Adaptor/examples/gray_scott.c) on 1, 2, 4 and 8 MPI rank
         [--image 256] [--bins 16] [--ranks 1 2 4 8] [--repeat 2] [--catalyst 2] [-o DIR]
 
 Each run writes the raw field with MPI-IO every --every steps (the "I/O time" baseline) and a
-RAF entry on the same steps (native path; --catalyst P also runs the Catalyst path on P ranks).
+RAF entry on the same steps (native path; --catalyst P also runs the Catalyst path on P ranks,
+alternating with the native runs of the same rank count, so that the two paths see the same
+load, and the table puts the rows side by side with the ratio of their rendered steps).
 The adaptor measures its phases (boundary exchange, IAF construction, IAF compositing, gather,
 writing; barriers between phases, "separate_phases") and the simulation hands it the times of
 its step and of the raw write; the adaptor prints the table at the end of the run and stores it
@@ -75,6 +77,8 @@ def run_once(args, ranks, mode, work):
 
 
 def fmt_s(s):
+    if s is None:
+        return "-"  # not measured in this run
     if s == 0:
         return "0"
     if s < 1e-3:
@@ -85,6 +89,8 @@ def fmt_s(s):
 
 
 def fmt_b(b):
+    if b is None:
+        return "-"
     if b >= 1024 ** 2:
         return "%.1f MiB" % (b / 1024 ** 2)
     return "%.0f KiB" % (b / 1024)
@@ -97,20 +103,45 @@ def table(rows, args, cores):
                "RAF writing | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
                "RAF entry bytes | adaptor, untriggered step |" % args.every)
     out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for r in rows:
+    for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native")):
         p = r["per_step"]
-        sim = p["simulation_s"]
-        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | "
-                   "%.1f %% | %s | %s | %s (%.4f %%) |" % (
-                       r["path"], r["ranks"], r["blocks"], r["threads_per_rank"], fmt_s(sim),
-                       fmt_s(p["raw_write_s"]), fmt_s(p["raf_total_s"]),
-                       fmt_s(p["boundary_exchange_s"]), fmt_s(p["iaf_construction_s"]),
-                       fmt_s(p["iaf_compositing_s"]), fmt_s(p["gather_s"]),
-                       fmt_s(p["raf_writing_s"]), p["raf_percent_of_step"],
-                       p["raf_percent_of_step"] / args.every, fmt_b(p["raw_bytes"]),
-                       fmt_b(p["raf_entry_bytes"]), fmt_s(p["idle_call_s"]),
-                       p["idle_percent_of_step"]))
+        pct = p.get("raf_percent_of_step")
+        idle = p.get("idle_call_s")
+        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
+                   "%s | %s |" % (
+                       r["path"], r["ranks"], r["blocks"], r["threads_per_rank"],
+                       fmt_s(p.get("simulation_s")), fmt_s(p.get("raw_write_s")),
+                       fmt_s(p.get("raf_total_s")), fmt_s(p.get("boundary_exchange_s")),
+                       fmt_s(p.get("iaf_construction_s")), fmt_s(p.get("iaf_compositing_s")),
+                       fmt_s(p.get("gather_s")), fmt_s(p.get("raf_writing_s")),
+                       "-" if pct is None else "%.0f %%" % pct,
+                       "-" if pct is None else "%.1f %%" % (pct / args.every),
+                       fmt_b(p.get("raw_bytes")), fmt_b(p.get("raf_entry_bytes")),
+                       "-" if idle is None else "%s (%.4f %%)" % (
+                           fmt_s(idle), p.get("idle_percent_of_step", 0.0))))
     return "\n".join(out)
+
+
+def ratio_table(rows):
+    """Catalyst against native on the same rank count: the rendered step (means without the
+    first) and the first rendered step (set-up), from runs that alternated on the same load."""
+    native = {r["ranks"]: r for r in rows if r["path"] == "native"}
+    lines = []
+    for r in sorted((r for r in rows if r["path"] == "catalyst"), key=lambda r: r["ranks"]):
+        n = native.get(r["ranks"])
+        if n is None:
+            continue
+        c, b = r["per_step"], n["per_step"]
+        if not lines:
+            lines = ["| ranks | native rendered step | Catalyst rendered step | Catalyst / native | "
+                     "native first step | Catalyst first step | gather: native / Catalyst |",
+                     "|---:|---:|---:|---:|---:|---:|---:|"]
+        lines.append("| %d | %s | %s | %.2f x | %s | %s | %s / %s |" % (
+            r["ranks"], fmt_s(b.get("raf_total_s")), fmt_s(c.get("raf_total_s")),
+            c["raf_total_s"] / b["raf_total_s"] if b.get("raf_total_s") else float("nan"),
+            fmt_s(b.get("raf_first_step_s")), fmt_s(c.get("raf_first_step_s")),
+            fmt_s(b.get("gather_s")), fmt_s(c.get("gather_s"))))
+    return "\n".join(lines)
 
 
 def report_text(md, rows, machine, setup, args):
@@ -145,8 +176,20 @@ def report_text(md, rows, machine, setup, args):
         md,
         "",
     ]
-    if native:
-        best = min(native, key=lambda r: r["per_step"]["raf_percent_of_step"])
+    ratios = ratio_table(rows)
+    if ratios:
+        lines += [
+            "Catalyst against native, same rank count: the runs of the two paths alternated "
+            "(native, Catalyst, native, ...) within this one invocation, so they shared the "
+            "machine's load; the ratio is the figure to read on a loaded machine, not the "
+            "absolute times. The first rendered step (which imports ParaView and loads the "
+            "plugin on the Catalyst path) is reported apart and is not in the means.",
+            "",
+            ratios,
+            "",
+        ]
+    if native and all("raw_bytes" in r["per_step"] for r in native):
+        best = min(native, key=lambda r: r["per_step"].get("raf_percent_of_step", 0.0))
         p = best["per_step"]
         lines += [
             "Bytes: the raw field of one write is %s; one RAF entry is %s (%.2f x the raw field)."
@@ -187,18 +230,22 @@ def main(argv=None):
     cores = os.cpu_count()
     load_before = os.getloadavg()
     rows = []
-    for mode, counts in (("native", args.ranks), ("catalyst", args.catalyst)):
-        for ranks in counts:
-            best = None
-            for rep in range(args.repeat):
+    for ranks in sorted(set(args.ranks) | set(args.catalyst)):
+        modes = [m for m, counts in (("native", args.ranks), ("catalyst", args.catalyst))
+                 if ranks in counts]
+        best = {}
+        # The paths alternate run by run: a change of the machine's load hits both alike.
+        for rep in range(args.repeat):
+            for mode in modes:
                 r = run_once(args, ranks, mode, args.work / ("%s_%d_%d" % (mode, ranks, rep)))
-                print("%s, %d rank(s), run %d: simulation %s/step, RAF %s/triggered step "
-                      "(%.0f %%)" % (mode, ranks, rep + 1, fmt_s(r["per_step"]["simulation_s"]),
-                                     fmt_s(r["per_step"]["raf_total_s"]),
-                                     r["per_step"]["raf_percent_of_step"]), flush=True)
-                if best is None or r["per_step"]["raf_total_s"] < best["per_step"]["raf_total_s"]:
-                    best = r
-            rows.append(best)
+                p = r["per_step"]
+                print("%s, %d rank(s), run %d: simulation %s/step, RAF %s/triggered step, "
+                      "first %s" % (mode, ranks, rep + 1, fmt_s(p.get("simulation_s")),
+                                    fmt_s(p.get("raf_total_s")),
+                                    fmt_s(p.get("raf_first_step_s"))), flush=True)
+                if mode not in best or p["raf_total_s"] < best[mode]["per_step"]["raf_total_s"]:
+                    best[mode] = r
+        rows += [best[m] for m in modes]
     machine = {"cpu": cpu_model(), "cores": cores, "system": platform.platform(),
                "load_average_before": load_before, "load_average_after": os.getloadavg(),
                "date": time.strftime("%Y-%m-%d %H:%M:%S")}
@@ -210,6 +257,8 @@ def main(argv=None):
     md = table(rows, args, cores)
     (args.output / "table1.md").write_text(report_text(md, rows, machine, setup, args))
     print(md)
+    print()
+    print(ratio_table(rows))
 
 
 if __name__ == "__main__":

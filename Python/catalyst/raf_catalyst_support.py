@@ -330,6 +330,145 @@ def _processes():
     return max(1, pm.GetNumberOfLocalPartitions()), pm.GetPartitionId()
 
 
+def compose_errors(pairs):
+    """One message from every process's (error, part) pair ("" = no error): an error every
+    process gave alike stands alone; otherwise one line per distinct error, naming the
+    processes that gave it and what they hold ("ranks 1 (extent [0..9, 0..9, 0..4]), 2 (...):
+    error"), as the C adaptor words its agreed errors. "" when no process failed."""
+    if all(e for e, _ in pairs) and len({e for e, _ in pairs}) == 1:
+        return pairs[0][0]
+    distinct = {}
+    for rank, (error, part) in enumerate(pairs):
+        if error:
+            distinct.setdefault(error, []).append("%d%s" % (rank, " (%s)" % part if part else ""))
+    return "\n".join("%s %s: %s" % ("rank" if len(who) == 1 else "ranks", ", ".join(who), error)
+                     for error, who in distinct.items())
+
+
+def _extent_text(e):
+    return "[%d..%d, %d..%d, %d..%d]" % tuple(e)
+
+
+def describe_piece(data):
+    """What a process holds, for messages naming it: its extent, or its type and size."""
+    if data is None:
+        return "no data"
+    if data.IsA("vtkImageData") or data.IsA("vtkRectilinearGrid") or data.IsA("vtkStructuredGrid"):
+        if data.GetNumberOfPoints() == 0:
+            return "no data"
+        return "extent " + _extent_text(data.GetExtent())
+    if data.IsA("vtkDataSet"):
+        return "%s, %d points" % (data.GetClassName(), data.GetNumberOfPoints())
+    return data.GetClassName()
+
+
+class _ExecutiveErrors:
+    """Keeps the pipeline's own failure reports ("Algorithm ... returned failure for request:
+    vtkInformation ...", a dump of the request on every process) out of the output: the
+    filter's message, agreed over the processes, says what went wrong, once."""
+
+    def __init__(self, proxy):
+        from vtkmodules.util.misc import calldata_type
+        from vtkmodules.util.vtkConstants import VTK_STRING
+
+        @calldata_type(VTK_STRING)
+        def on_error(_obj, _event, message):
+            pass
+
+        self._callback = on_error
+        self._observed = []
+        algorithm = proxy.GetClientSideObject()
+        while algorithm is not None:
+            executive = algorithm.GetExecutive()
+            self._observed.append((executive, executive.AddObserver("ErrorEvent", on_error)))
+            upstream = algorithm.GetInputAlgorithm() if algorithm.GetNumberOfInputPorts() and \
+                algorithm.GetNumberOfInputConnections(0) else None
+            algorithm = upstream
+
+    def close(self):
+        for executive, tag in self._observed:
+            executive.RemoveObserver(tag)
+
+
+#: The filter's point arrays, as they may appear in its output.
+_IMAGE_ARRAYS = ("attenuation", "depth_moment", "optical_depth", "rgb", "transmittance")
+
+
+def gather_image(local, controller):
+    """The filter's output rows, distributed over the processes after its compositing, joined
+    into one ``vtkImageData`` on process 0 (``None`` on the others) by one gather of the piece
+    extents and one raw gather per point array: no data-object serialisation and none of
+    ParaView's generic gather (ReductionFilter, Fetch), which cost more than the RAF itself.
+    Collective. Returns ``False`` on every process when process 0 holds no rows (then its
+    field data may be missing: the caller uses the generic gather)."""
+    from vtkmodules.vtkCommonCore import vtkDataArray, vtkIntArray
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+    import numpy as np
+    size = controller.GetNumberOfProcesses() if controller is not None else 1
+    rank = controller.GetLocalProcessId() if controller is not None else 0
+    has = local is not None and local.GetNumberOfPoints() > 0
+    pd = local.GetPointData() if has else None
+    # Per process: extent, whether it has rows, and per array (type, components; 0 = absent).
+    header = list(local.GetExtent()) if has else [0, -1, 0, -1, 0, -1]
+    header.append(1 if has else 0)
+    for name in _IMAGE_ARRAYS:
+        a = pd.GetArray(name) if pd is not None else None
+        header += [a.GetDataType(), a.GetNumberOfComponents()] if a is not None else [0, 0]
+    width = len(header)
+    if size == 1:
+        return local if has else False
+    send = vtkIntArray()
+    for v in header:
+        send.InsertNextValue(int(v))
+    every = vtkIntArray()
+    controller.AllGather(send, every)
+    table = vtk_to_numpy(every).reshape(size, width)
+    if not table[0, 6]:
+        return False
+    merged = None
+    if rank == 0:
+        lo = [min(int(table[r, 2 * a]) for r in range(size) if table[r, 6]) for a in range(3)]
+        hi = [max(int(table[r, 2 * a + 1]) for r in range(size) if table[r, 6])
+              for a in range(3)]
+        nx, ny = hi[0] - lo[0] + 1, hi[1] - lo[1] + 1
+        merged = vtkImageData()
+        merged.SetExtent(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
+        merged.SetOrigin(local.GetOrigin())
+        merged.SetSpacing(local.GetSpacing())
+        merged.GetFieldData().ShallowCopy(local.GetFieldData())
+    for i, name in enumerate(_IMAGE_ARRAYS):
+        kinds = [(int(table[r, 7 + 2 * i]), int(table[r, 8 + 2 * i])) for r in range(size)
+                 if table[r, 7 + 2 * i]]
+        if not kinds:
+            continue
+        vtk_type, comps = kinds[0]
+        a = pd.GetArray(name) if pd is not None else None
+        if a is None:
+            a = vtkDataArray.CreateDataArray(vtk_type)
+            a.SetNumberOfComponents(comps)
+        recv = vtkDataArray.CreateDataArray(vtk_type)
+        controller.GatherV(a, recv, 0)
+        if rank != 0:
+            continue
+        values = vtk_to_numpy(recv).reshape(-1)
+        out = np.zeros((ny, nx, comps), dtype=values.dtype)
+        at = 0
+        for r in range(size):
+            if not table[r, 6] or not table[r, 7 + 2 * i]:
+                continue
+            e = table[r, :6]
+            w, h = int(e[1] - e[0] + 1), int(e[3] - e[2] + 1)
+            n = w * h * comps
+            out[e[2] - lo[1]:e[3] - lo[1] + 1, e[0] - lo[0]:e[1] - lo[0] + 1] = \
+                values[at:at + n].reshape(h, w, comps)
+            at += n
+        v = numpy_to_vtk(out.reshape(nx * ny, comps), deep=1, array_type=vtk_type)
+        v.SetName(name)
+        merged.GetPointData().AddArray(v)
+    return merged
+
+
 def _dir_bytes(path):
     total = 0
     for root, _, files in os.walk(path):
@@ -356,6 +495,7 @@ class Pipeline:
         self.prepared_output = False
         self.entries = 0
         self._comm = None
+        self._part = ""
 
     def setup(self):
         """Create the producer and the filter (in situ: at import, when Catalyst registers
@@ -404,6 +544,7 @@ class Pipeline:
         tp = self.producer.GetClientSideObject()
         tp.UpdateInformation()  # the whole extent; the data is the simulation's, as set
         data = tp.GetOutputDataObject(0)
+        self._part = describe_piece(data)
         if data is None or not (data.IsA("vtkDataSet") or data.IsA("vtkCompositeDataSet")):
             return None, ("channel %r holds %s; the RAF needs image data or a dataset it can "
                           "resample" % (self.config.channel,
@@ -489,15 +630,50 @@ class Pipeline:
     def _agree(self, name, error):
         """Every process learns every process's array choice and error; all raise alike."""
         comm = self._communicator()
-        pairs = comm.allgather((name, error)) if comm is not None else [(name, error)]
-        errors = ["process %d: %s" % (r, e) for r, (_, e) in enumerate(pairs) if e]
-        if errors:
-            raise _error("; ".join(errors) if len(pairs) > 1 else pairs[0][1])
-        names = [n for n, _ in pairs if n is not None]
+        triples = (comm.allgather((name, error, self._part)) if comm is not None
+                   else [(name, error, self._part)])
+        message = compose_errors([(e, part) for _, e, part in triples])
+        if message:
+            raise _error(message)
+        names = [n for n, _, _ in triples if n is not None]
         if self.array is None and names:
             self.array = names[0]
         if self.array is None:
             raise _error("channel %r has no point arrays" % self.config.channel)
+
+    def _update_and_gather(self, time_value):
+        """Run the filter (collective) and bring its whole image to process 0: the rows each
+        process holds after the filter's own compositing, gathered raw (:func:`gather_image`),
+        or ParaView's generic gather when process 0 holds no rows. Process 0 gets the arrays
+        and metadata of :func:`raf.pvsupport.fetch_result`, the others None."""
+        from paraview import servermanager
+        from raf import pvsupport
+        errors = pvsupport.VtkErrors(self.filter)
+        quiet = _ExecutiveErrors(self.filter)
+        local_error = ""
+        try:
+            self.filter.UpdatePipeline(time_value)
+            errors.check("RayAttenuation filter")
+        except Exception as exc:
+            local_error = str(exc)
+        finally:
+            errors.close()
+            quiet.close()
+        # Every process learns every process's outcome before the collective gather: all
+        # raise alike, with one line per distinct error naming the processes (rank 0 prints).
+        comm = self._communicator()
+        pairs = comm.allgather((local_error, self._part)) if comm is not None else [
+            (local_error, self._part)]
+        message = compose_errors(pairs)
+        if message:
+            raise _error(message)
+        controller = (servermanager.vtkProcessModule.GetProcessModule().GetGlobalController()
+                      if self.size > 1 else None)
+        local = self.filter.GetClientSideObject().GetOutputDataObject(0)
+        image = gather_image(local, controller)
+        if image is False:
+            return pvsupport.fetch_result(self.filter, time_value)
+        return pvsupport.image_result(image) if self.rank == 0 else None
 
     def _prepare_output(self):
         """Process 0: replace the store when asked to, once, before the first entry."""
@@ -525,7 +701,7 @@ class Pipeline:
         for view, s in enumerate(settings):
             t0 = time.perf_counter()
             pvsupport.configure(self.filter, s, opacity=self.opacity)
-            result = pvsupport.fetch_result(self.filter, time_value)
+            result = self._update_and_gather(time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).
             own = self.filter.GetClientSideObject().GetOutputDataObject(0).GetFieldData()
@@ -564,12 +740,13 @@ class Pipeline:
 
 def publish_figures(data_description, figures, error):
     """Hand the figures (and an error message) to a C++ adaptor through the data description's
-    user data (field arrays ``raf_figures`` and ``raf_error``); nothing without user data."""
+    user data (field arrays ``raf_figures`` and ``raf_error``); nothing without user data.
+    Returns whether an adaptor takes them (then it reports the error)."""
     if data_description is None:
-        return
+        return False
     fd = data_description.GetUserData()
     if fd is None:
-        return
+        return False
     from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkStringArray
     a = vtkDoubleArray()
     a.SetName("raf_figures")
@@ -583,3 +760,4 @@ def publish_figures(data_description, figures, error):
     s.InsertNextValue(error or "")
     fd.RemoveArray("raf_error")
     fd.AddArray(s)
+    return True

@@ -79,16 +79,24 @@ if _V2:
     _pipeline.setup()
 
 
+def _report_error(step, error, description):
+    """Hand an error (agreed: the same on every process, one line per distinct error naming
+    the processes) to the C adaptor, which reports it, or else print it once, from process 0."""
+    if _support.publish_figures(description, {}, error):
+        return
+    if _pipeline.rank == 0:
+        for line in error.splitlines():
+            print("raf_pipeline: error: step %d: %s" % (step, line), file=sys.stderr, flush=True)
+
+
 def _run(step, time_value, description):
-    figures, error = {}, ""
     try:
         figures = _pipeline.execute(step, time_value)
     except Exception as exc:  # a bad step must not stop the simulation
-        error = "step %d: %s" % (step, exc)
-        if _pipeline.rank == 0:  # the same agreed message on every process: say it once
-            print("raf_pipeline: error: %s" % error, file=sys.stderr, flush=True)
-    _support.publish_figures(description, figures, error)
-    if not error and _pipeline.rank == 0:
+        _report_error(step, str(exc), description)
+        return
+    _support.publish_figures(description, figures, "")
+    if _pipeline.rank == 0:
         from paraview import print_info
         print_info("raf_pipeline: step %d: %d entr%s in %.3f s -> %s"
                    % (step, figures["views"], "y" if figures["views"] == 1 else "ies",
@@ -124,7 +132,6 @@ def DoCoProcessing(datadescription):
     try:
         _pipeline.bind_v1(datadescription)
     except Exception as exc:
-        print("raf_pipeline: error: step %d: %s" % (step, exc), file=sys.stderr, flush=True)
-        _support.publish_figures(datadescription, {}, "step %d: %s" % (step, exc))
+        _report_error(step, str(exc), datadescription)
         return
     _run(step, time_value, datadescription)

@@ -279,6 +279,12 @@ def fetch_result(f, time=None):
         errors.check("RayAttenuation filter")
     finally:
         errors.close()
+    return image_result(image)
+
+
+def image_result(image):
+    """The arrays and metadata of the filter's whole output image (a ``vtkImageData`` holding
+    every row), as :func:`fetch_result` returns them."""
     if image is None or image.GetNumberOfPoints() == 0:
         raise RafError("RayAttenuation filter: produced no image (see the errors above)")
     dims = image.GetDimensions()

@@ -5,7 +5,9 @@
 //   image        - one vtkImageData per rank; every slab overlaps its right neighbour by one
 //                  cell (two point layers), as in ParaView's image-data example;
 //   unstructured - a vtkUnstructuredGrid of hexahedra per rank (slabs sharing boundary points);
-//   multiblock   - a vtkMultiBlockDataSet of two image blocks per rank (adjacent, sharing points).
+//   multiblock   - a vtkMultiBlockDataSet of two image blocks per rank (adjacent, sharing points);
+//   gap          - (an error) image slabs, every rank but the first starting two layers late;
+//   misnamed     - (an error) image slabs sharing points, the last rank calling its array "g".
 // Rank 0 also writes the whole field as a legacy VTK file, for the offline store to compare to.
 //
 //   legacy_adaptor MODE SCRIPT STEPS WHOLE_FIELD.vtk
@@ -48,14 +50,14 @@ void slab(int rank, int size, int& x0, int& x1)
   x1 = (NX * (rank + 1)) / size - 1;
 }
 
-vtkSmartPointer<vtkImageData> image(int x0, int x1, int step)
+vtkSmartPointer<vtkImageData> image(int x0, int x1, int step, const char* name = "f")
 {
   auto img = vtkSmartPointer<vtkImageData>::New();
   img->SetExtent(x0, x1, 0, NY - 1, 0, NZ - 1);
   img->SetSpacing(Spacing[0], Spacing[1], Spacing[2]);
   img->SetOrigin(0, 0, 0);
   vtkNew<vtkDoubleArray> a;
-  a->SetName("f");
+  a->SetName(name);
   a->SetNumberOfTuples(img->GetNumberOfPoints());
   vtkIdType n = 0;
   for (int k = 0; k < NZ; ++k)
@@ -123,7 +125,8 @@ int main(int argc, char** argv)
   {
     if (rank == 0)
     {
-      std::fprintf(stderr, "usage: legacy_adaptor image|unstructured|multiblock SCRIPT STEPS WHOLE.vtk\n");
+      std::fprintf(stderr,
+        "usage: legacy_adaptor image|unstructured|multiblock|gap|misnamed SCRIPT STEPS WHOLE.vtk\n");
     }
     MPI_Finalize();
     return 2;
@@ -157,6 +160,16 @@ int main(int argc, char** argv)
       {
         // One cell of overlap with the right neighbour: two more point layers.
         input->SetGrid(image(x0, std::min(NX - 1, x1 + 2), step));
+        input->SetWholeExtent(0, NX - 1, 0, NY - 1, 0, NZ - 1);
+      }
+      else if (mode == "gap")
+      {
+        input->SetGrid(image(rank > 0 ? x0 + 2 : x0, x1, step));
+        input->SetWholeExtent(0, NX - 1, 0, NY - 1, 0, NZ - 1);
+      }
+      else if (mode == "misnamed")
+      {
+        input->SetGrid(image(x0, std::min(NX - 1, x1 + 1), step, rank == size - 1 ? "g" : "f"));
         input->SetWholeExtent(0, NX - 1, 0, NY - 1, 0, NZ - 1);
       }
       else if (mode == "unstructured")

@@ -69,3 +69,31 @@ def test_store_equals_offline_store_of_the_whole_field(mode, work):
         assert np.abs(got.attenuation - want.attenuation).max() < 1e-5, (mode, n)
         assert np.abs(got.transmittance - want.transmittance).max() < 1e-5, (mode, n)
         assert want.attenuation.max() > 0.01
+
+
+@pytest.mark.parametrize("mode", ["gap", "misnamed"])
+def test_errors_are_one_line_per_distinct_error_from_rank_0(mode, work):
+    """A decomposition with a gap (every rank sees it) and an array missing on one rank only:
+    on 3 ranks each rendered step prints one error line, from rank 0, naming the ranks and their
+    extents; no traceback, no pipeline dump of the request, and the simulation goes on."""
+    store_path = work / ("%s.raf" % mode)
+    env = dict(os.environ, RAF_CATALYST_OUTPUT=str(store_path), RAF_CATALYST_ARRAY="f",
+               **SETTINGS)
+    script = os.path.join(SOURCE, "Python", "catalyst", "raf_pipeline.py")
+    cmd = [MPIEXEC, "-np", "3", "--oversubscribe", ADAPTOR, mode, script, "3",
+           str(work / ("%s_whole.vtk" % mode))]
+    p = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True, timeout=600)
+    out = p.stdout + p.stderr
+    assert p.returncode == 0, out[-3000:]
+    lines = [l for l in out.splitlines() if "error" in l.lower()]
+    assert len(lines) == 2, out[-4000:]  # steps 0 and 2
+    for step, line in zip((0, 2), lines):
+        assert line.startswith("raf_pipeline: error: step %d: " % step), line
+    for bad in ("Traceback", "vtkInformation", "returned failure", "ERROR: In"):
+        assert bad not in out, out[-4000:]
+    if mode == "gap":
+        assert "gap" in lines[0] and "rank 1 [11..18, 0..22, 0..18]" in lines[0], lines[0]
+    else:
+        assert ("rank 2 (extent [19..28, 0..22, 0..18]): channel 'input' has no point array 'f'"
+                in lines[0]), lines[0]
+    assert not (store_path / "raf.json").exists()
