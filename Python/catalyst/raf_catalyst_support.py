@@ -394,12 +394,28 @@ class _ExecutiveErrors:
 _IMAGE_ARRAYS = ("attenuation", "depth_moment", "optical_depth", "rgb", "transmittance")
 
 
-def gather_image(local, controller):
+def image_header(local):
+    """What :func:`gather_image` needs to know of a process's piece: its extent, whether it
+    has rows, and per point array (VTK type, components; 0, 0 when absent)."""
+    has = local is not None and local.GetNumberOfPoints() > 0
+    pd = local.GetPointData() if has else None
+    header = list(local.GetExtent()) if has else [0, -1, 0, -1, 0, -1]
+    header.append(1 if has else 0)
+    for name in _IMAGE_ARRAYS:
+        a = pd.GetArray(name) if pd is not None else None
+        header += [a.GetDataType(), a.GetNumberOfComponents()] if a is not None else [0, 0]
+    return [int(v) for v in header]
+
+
+def gather_image(local, controller, comm=None, headers=None):
     """The filter's output rows, distributed over the processes after its compositing, joined
     into one ``vtkImageData`` on process 0 (``None`` on the others) by one gather of the piece
     extents and one raw gather per point array: no data-object serialisation and none of
     ParaView's generic gather (ReductionFilter, Fetch), which cost more than the RAF itself.
-    Collective. Returns ``False`` on every process when process 0 holds no rows (then its
+    ``comm`` (mpi4py, the same processes) moves the arrays as numpy buffers when given (the
+    VTK controller's GatherV of a data array was 10 to 50 times slower here); else the
+    controller's own gathers. ``headers``: every process's :func:`image_header`, when the
+    caller has gathered them already (one collective less). Collective. Returns ``False`` on every process when process 0 holds no rows (then its
     field data may be missing: the caller uses the generic gather)."""
     from vtkmodules.vtkCommonCore import vtkDataArray, vtkIntArray
     from vtkmodules.vtkCommonDataModel import vtkImageData
@@ -409,21 +425,18 @@ def gather_image(local, controller):
     rank = controller.GetLocalProcessId() if controller is not None else 0
     has = local is not None and local.GetNumberOfPoints() > 0
     pd = local.GetPointData() if has else None
-    # Per process: extent, whether it has rows, and per array (type, components; 0 = absent).
-    header = list(local.GetExtent()) if has else [0, -1, 0, -1, 0, -1]
-    header.append(1 if has else 0)
-    for name in _IMAGE_ARRAYS:
-        a = pd.GetArray(name) if pd is not None else None
-        header += [a.GetDataType(), a.GetNumberOfComponents()] if a is not None else [0, 0]
-    width = len(header)
     if size == 1:
         return local if has else False
-    send = vtkIntArray()
-    for v in header:
-        send.InsertNextValue(int(v))
-    every = vtkIntArray()
-    controller.AllGather(send, every)
-    table = vtk_to_numpy(every).reshape(size, width)
+    if headers is not None:
+        table = np.asarray(headers, dtype=np.int64).reshape(size, -1)
+    else:
+        header = image_header(local)
+        send = vtkIntArray()
+        for v in header:
+            send.InsertNextValue(v)
+        every = vtkIntArray()
+        controller.AllGather(send, every)
+        table = vtk_to_numpy(every).reshape(size, len(header))
     if not table[0, 6]:
         return False
     merged = None
@@ -447,11 +460,19 @@ def gather_image(local, controller):
         if a is None:
             a = vtkDataArray.CreateDataArray(vtk_type)
             a.SetNumberOfComponents(comps)
-        recv = vtkDataArray.CreateDataArray(vtk_type)
-        controller.GatherV(a, recv, 0)
+        if comm is not None:
+            mine = np.ascontiguousarray(vtk_to_numpy(a).reshape(-1)) if a.GetNumberOfTuples() \
+                else np.empty(0, dtype=_numpy_type(vtk_type))
+            counts = [int(table[r, 1] - table[r, 0] + 1) * int(table[r, 3] - table[r, 2] + 1)
+                      * comps if table[r, 6] and table[r, 7 + 2 * i] else 0 for r in range(size)]
+            values = np.empty(sum(counts), dtype=mine.dtype) if rank == 0 else None
+            comm.Gatherv(mine, [values, counts] if rank == 0 else None, root=0)
+        else:
+            recv = vtkDataArray.CreateDataArray(vtk_type)
+            controller.GatherV(a, recv, 0)
+            values = vtk_to_numpy(recv).reshape(-1) if rank == 0 else None
         if rank != 0:
             continue
-        values = vtk_to_numpy(recv).reshape(-1)
         out = np.zeros((ny, nx, comps), dtype=values.dtype)
         at = 0
         for r in range(size):
@@ -467,6 +488,11 @@ def gather_image(local, controller):
         v.SetName(name)
         merged.GetPointData().AddArray(v)
     return merged
+
+
+def _numpy_type(vtk_type):
+    from vtkmodules.util.numpy_support import get_numpy_array_type
+    return get_numpy_array_type(vtk_type)
 
 
 def _dir_bytes(path):
@@ -661,16 +687,19 @@ class Pipeline:
             quiet.close()
         # Every process learns every process's outcome before the collective gather: all
         # raise alike, with one line per distinct error naming the processes (rank 0 prints).
+        # The same collective carries what the gather needs to know of every piece.
+        local = self.filter.GetClientSideObject().GetOutputDataObject(0)
+        header = image_header(local) if not local_error else None
         comm = self._communicator()
-        pairs = comm.allgather((local_error, self._part)) if comm is not None else [
-            (local_error, self._part)]
-        message = compose_errors(pairs)
+        triples = comm.allgather((local_error, self._part, header)) if comm is not None else [
+            (local_error, self._part, header)]
+        message = compose_errors([(e, part) for e, part, _ in triples])
         if message:
             raise _error(message)
+        headers = [h for _, _, h in triples] if comm is not None else None
         controller = (servermanager.vtkProcessModule.GetProcessModule().GetGlobalController()
                       if self.size > 1 else None)
-        local = self.filter.GetClientSideObject().GetOutputDataObject(0)
-        image = gather_image(local, controller)
+        image = gather_image(local, controller, comm, headers)
         if image is False:
             return pvsupport.fetch_result(self.filter, time_value)
         return pvsupport.image_result(image) if self.rank == 0 else None
