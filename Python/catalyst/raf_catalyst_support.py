@@ -522,6 +522,7 @@ class Pipeline:
         self.entries = 0
         self._comm = None
         self._part = ""
+        self._configured = None  # the FilterSettings the filter holds
 
     def setup(self):
         """Create the producer and the filter (in situ: at import, when Catalyst registers
@@ -729,7 +730,9 @@ class Pipeline:
                        bytes=0, views=len(settings))
         for view, s in enumerate(settings):
             t0 = time.perf_counter()
-            pvsupport.configure(self.filter, s, opacity=self.opacity)
+            if s != self._configured:  # one view: the same settings every step, set once
+                pvsupport.configure(self.filter, s, opacity=self.opacity)
+                self._configured = s
             result = self._update_and_gather(time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).
