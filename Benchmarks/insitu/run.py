@@ -133,12 +133,18 @@ def ratio_table(rows):
             continue
         c, b = r["per_step"], n["per_step"]
         if not lines:
-            lines = ["| ranks | native rendered step | Catalyst rendered step | Catalyst / native | "
+            lines = ["| ranks | native rendered step | Catalyst rendered step | Catalyst / native "
+                     "(best runs) | Catalyst / native (median of the alternating pairs) | "
                      "native first step | Catalyst first step | gather: native / Catalyst |",
-                     "|---:|---:|---:|---:|---:|---:|---:|"]
-        lines.append("| %d | %s | %s | %.2f x | %s | %s | %s / %s |" % (
+                     "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        pairs = sorted(x / y for x, y in zip(r.get("runs_raf_total_s", []),
+                                              n.get("runs_raf_total_s", [])) if y > 0)
+        median = (pairs[len(pairs) // 2] if len(pairs) % 2 else
+                  0.5 * (pairs[len(pairs) // 2 - 1] + pairs[len(pairs) // 2])) if pairs else None
+        lines.append("| %d | %s | %s | %.2f x | %s | %s | %s | %s / %s |" % (
             r["ranks"], fmt_s(b.get("raf_total_s")), fmt_s(c.get("raf_total_s")),
             c["raf_total_s"] / b["raf_total_s"] if b.get("raf_total_s") else float("nan"),
+            "-" if median is None else "%.2f x (%d pairs)" % (median, len(pairs)),
             fmt_s(b.get("raf_first_step_s")), fmt_s(c.get("raf_first_step_s")),
             fmt_s(b.get("gather_s")), fmt_s(c.get("gather_s"))))
     return "\n".join(lines)
@@ -233,7 +239,7 @@ def main(argv=None):
     for ranks in sorted(set(args.ranks) | set(args.catalyst)):
         modes = [m for m, counts in (("native", args.ranks), ("catalyst", args.catalyst))
                  if ranks in counts]
-        best = {}
+        best, totals = {}, {m: [] for m in modes}
         # The paths alternate run by run: a change of the machine's load hits both alike.
         for rep in range(args.repeat):
             for mode in modes:
@@ -243,8 +249,11 @@ def main(argv=None):
                       "first %s" % (mode, ranks, rep + 1, fmt_s(p.get("simulation_s")),
                                     fmt_s(p.get("raf_total_s")),
                                     fmt_s(p.get("raf_first_step_s"))), flush=True)
+                totals[mode].append(p["raf_total_s"])
                 if mode not in best or p["raf_total_s"] < best[mode]["per_step"]["raf_total_s"]:
                     best[mode] = r
+        for m in modes:
+            best[m]["runs_raf_total_s"] = totals[m]  # every run, in order (pairs alternate)
         rows += [best[m] for m in modes]
     machine = {"cpu": cpu_model(), "cores": cores, "system": platform.platform(),
                "load_average_before": load_before, "load_average_after": os.getloadavg(),
