@@ -13,7 +13,7 @@ libtheora-dev libjpeg-dev libtiff-dev libgl2ps-dev libexpat1-dev libjsoncpp-dev
 libproj-dev libpq-dev libtbb-dev libglu1-mesa-dev libgl-dev liblzma-dev
 libsqlite3-dev libeigen3-dev libgdal-dev libgtest-dev libpng-dev
 python3-numpy python3-pytest python3-matplotlib python3-zfpy python3-venv python3-setuptools
-python3-wheel xvfb xauth chromium gfortran"
+python3-wheel python3-mpi4py xvfb xauth chromium gfortran"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
