@@ -58,6 +58,16 @@ namespace
 {
 using Clock = std::chrono::steady_clock;
 
+/// Row chunks of the ray loop: progress is reported (and an abort honoured) after each, so at
+/// least every 2 % of the rays.
+constexpr int ProgressChunks = 50;
+/// The part of the progress range the ray loop takes; compositing and the output follow.
+constexpr double ProgressRenderStart = 0.02;
+constexpr double ProgressRenderEnd = 0.95;
+/// What an abort throws; every rank's error message carries it after the collective agreement,
+/// so all ranks recognise an abort (and none takes it for a failure).
+constexpr const char* AbortMarker = "RAF: execution aborted";
+
 double seconds(Clock::time_point a, Clock::time_point b)
 {
   return std::chrono::duration<double>(b - a).count();
@@ -134,11 +144,15 @@ void extractScalar(vtkDataArray* array, int component, vtkRAFScalarField& field)
 {
   const int nc = array->GetNumberOfComponents();
   const vtkIdType n = array->GetNumberOfTuples();
+  if (nc > 1 && component == nc)
+  {
+    component = -1; // ParaView's component domain numbers the magnitude after the components
+  }
   if (component >= nc || component < -1)
   {
     std::ostringstream msg;
     msg << "component " << component << " does not exist: array '" << array->GetName()
-        << "' has " << nc << " component(s) (use -1 for the magnitude)";
+        << "' has " << nc << " component(s) (use -1, or " << nc << ", for the magnitude)";
     throw std::invalid_argument(msg.str());
   }
   if (nc == 1 && array->HasStandardMemoryLayout() && coreType(array->GetDataType(), field.type))
@@ -213,9 +227,15 @@ raf::OpacityFunction toCore(vtkPiecewiseFunction* f, bool& resampled)
 /// vtkColorTransferFunction -> piecewise-linear RGB points. Linear RGB interpolation with
 /// default midpoints is taken exactly; any other colour space or midpoint is resampled at 256
 /// points per interval through VTK's own evaluation.
-void colorPoints(vtkColorTransferFunction* f, std::vector<double>& xs,
+void colorPoints(vtkColorTransferFunction* given, std::vector<double>& xs,
   std::vector<raf::ColorFunction::RGB>& rgb)
 {
+  // ParaView's colour maps (vtkDiscretizableColorTransferFunction) answer GetColor from a table
+  // of 256 steps when discretized; the DVR takes the continuous function, as volume rendering
+  // does: a plain copy of the nodes, colour space and HSV wrap.
+  vtkNew<vtkColorTransferFunction> plain;
+  plain->DeepCopy(given);
+  vtkColorTransferFunction* f = plain;
   const int n = f->GetSize();
   if (n < 1)
   {
@@ -385,7 +405,8 @@ vtkMTimeType vtkRayAttenuationFunction::GetMTime()
   {
     t = std::max(t, this->OpacityFunction->GetMTime());
   }
-  if (this->ColorFunction)
+  // The colours only enter the ground-truth DVR: editing a colour map must not recompute a RAF.
+  if (this->ColorFunction && this->OutputMode == DVR)
   {
     t = std::max(t, this->ColorFunction->GetMTime());
   }
@@ -485,12 +506,23 @@ int vtkRayAttenuationFunction::RequestUpdateExtent(
 int vtkRayAttenuationFunction::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
+  // An abort applies to the execution it interrupted; VTK leaves the flag set after it.
+  this->SetAbortExecute(0);
   try
   {
-    return this->Execute(inputVector, outputVector);
+    const int ok = this->Execute(inputVector, outputVector);
+    this->UpdateProgress(1.0);
+    return ok;
   }
   catch (const std::exception& e)
   {
+    if (std::string(e.what()).find(AbortMarker) != std::string::npos)
+    {
+      // Aborted (on this rank or, agreed collectively, on another): an empty output, never a
+      // partial image, and no error, since the user asked for it.
+      vtkImageData::GetData(outputVector)->Initialize();
+      return 1;
+    }
     vtkErrorMacro(<< e.what());
     vtkImageData::GetData(outputVector)->Initialize();
     return 0;
@@ -565,9 +597,12 @@ int vtkRayAttenuationFunction::Execute(
     }
   }
   // Threads through vtkSMPTools (STDThread: this VTK's default backend, Sequential, ignores
-  // thread counts).
+  // thread counts). The rows are taken in chunks, each spread over the threads, so that this
+  // (the calling) thread can report progress and honour an abort between chunks: the ray loop
+  // itself stays untouched.
   const int requested = this->NumberOfThreads;
-  raf::ParallelFor smp = [requested](int n, const std::function<void(int, int)>& body) -> int
+  this->UpdateProgress(0.0);
+  raf::ParallelFor smp = [this, requested](int n, const std::function<void(int, int)>& body) -> int
   {
     vtkSMPTools::Config config(requested);
     if (!std::getenv("VTK_SMP_BACKEND_IN_USE"))
@@ -577,25 +612,43 @@ int vtkRayAttenuationFunction::Execute(
     int threads = 1;
     std::mutex lock;
     std::string error;
+    bool aborted = false;
+    const int chunks = std::max(1, std::min(n, ProgressChunks));
     vtkSMPTools::LocalScope(config,
       [&]()
       {
         threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-        const vtkIdType grain = std::max<vtkIdType>(1, n / (16 * std::max(1, threads)));
-        vtkSMPTools::For(0, n, grain,
-          [&](vtkIdType b, vtkIdType e)
+        for (int c = 0; c < chunks && error.empty(); ++c)
+        {
+          const int b0 = static_cast<int>(static_cast<long long>(n) * c / chunks);
+          const int e0 = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
+          const vtkIdType grain = std::max<vtkIdType>(1, (e0 - b0) / (4 * std::max(1, threads)));
+          vtkSMPTools::For(b0, e0, grain,
+            [&](vtkIdType b, vtkIdType e)
+            {
+              try
+              {
+                body(static_cast<int>(b), static_cast<int>(e));
+              }
+              catch (const std::exception& ex)
+              {
+                std::lock_guard<std::mutex> g(lock);
+                error = ex.what();
+              }
+            });
+          this->UpdateProgress(ProgressRenderStart +
+            (ProgressRenderEnd - ProgressRenderStart) * static_cast<double>(e0) / n);
+          if (this->GetAbortExecute())
           {
-            try
-            {
-              body(static_cast<int>(b), static_cast<int>(e));
-            }
-            catch (const std::exception& ex)
-            {
-              std::lock_guard<std::mutex> g(lock);
-              error = ex.what();
-            }
-          });
+            aborted = true;
+            break;
+          }
+        }
       });
+    if (aborted)
+    {
+      throw std::runtime_error(AbortMarker);
+    }
     if (!error.empty())
     {
       throw std::runtime_error(error);
@@ -637,12 +690,10 @@ int vtkRayAttenuationFunction::Execute(
   if (request.dvr)
   {
     flipInto("rgb", img.attenuation, 3);
-    pd->SetActiveScalars("rgb");
   }
   else
   {
     flipInto("attenuation", img.attenuation, request.bins);
-    pd->SetActiveScalars("attenuation");
     if (request.depthMoment)
     {
       flipInto("depth_moment", img.depthMoment, request.bins);
@@ -653,6 +704,9 @@ int vtkRayAttenuationFunction::Execute(
     }
   }
   flipInto("transmittance", img.transmittance, 1);
+  // Both modes show their transmittance first: a view coloured by it keeps its array when the
+  // mode changes (no "failed to locate selected scalars"), and it shows the volume's silhouette.
+  pd->SetActiveScalars("transmittance");
 
   // --- what was computed, for writers and for the user
   const auto& cam = res.camera;

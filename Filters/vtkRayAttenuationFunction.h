@@ -72,7 +72,8 @@ public:
   ///@}
 
   ///@{
-  /// Component of the input array to bin; -1 bins the magnitude. Default 0.
+  /// Component of the input array to bin; -1 (or the number of components, as ParaView's
+  /// component domain has it) bins the magnitude. Default 0.
   vtkSetMacro(Component, int);
   vtkGetMacro(Component, int);
   ///@}

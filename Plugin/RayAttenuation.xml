@@ -1,6 +1,8 @@
 <ServerManagerConfiguration>
   <ProxyGroup name="filters">
-    <SourceProxy name="RayAttenuation"
+    <!-- RAFSourceProxy (vtkSMRAFSourceProxy) is a SourceProxy that picks the transfer
+         functions from ParaView's colour maps (TransferFunctionMode). -->
+    <RAFSourceProxy name="RayAttenuation"
                  class="vtkRayAttenuationFunction"
                  label="Ray Attenuation Function">
       <Documentation
@@ -36,12 +38,18 @@
             <Property name="Input" function="Input"/>
           </RequiredProperties>
         </ArrayListDomain>
-        <Documentation>The point array whose values are binned and mapped to opacity.</Documentation>
+        <Documentation>The point array whose values are binned and mapped to opacity. Its colour map in the Color Map Editor is the one the filter uses (TransferFunctionMode).</Documentation>
       </StringVectorProperty>
 
       <IntVectorProperty name="Component" command="SetComponent"
                          number_of_elements="1" default_values="0">
-        <Documentation>Component of a multi-component array; -1 means the magnitude.</Documentation>
+        <NumberOfComponentsDomain name="comps" enable_magnitude="1">
+          <RequiredProperties>
+            <Property function="Input" name="Input"/>
+            <Property function="ArraySelection" name="SelectInputScalars"/>
+          </RequiredProperties>
+        </NumberOfComponentsDomain>
+        <Documentation>The component of a multi-component array to bin (X, Y, Z, ...), or its Magnitude (the value equal to the number of components, as in ParaView's own filters; -1 also means the magnitude).</Documentation>
       </IntVectorProperty>
 
       <IntVectorProperty name="OutputMode" command="SetOutputMode"
@@ -100,12 +108,14 @@
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="0"/>
         </Hints>
+        <Documentation>Default view: degrees about the view up through the focal point, after ParaView's reset camera.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="Elevation" command="SetElevation"
                             number_of_elements="1" default_values="0">
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="0"/>
         </Hints>
+        <Documentation>Default view: degrees about the right vector through the focal point (view up re-orthogonalised).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="Zoom" command="SetZoom"
                             number_of_elements="1" default_values="1">
@@ -113,6 +123,7 @@
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="0"/>
         </Hints>
+        <Documentation>Default view: distance and parallel scale divided by this factor (&gt; 0).</Documentation>
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="Position" command="SetPosition"
@@ -120,26 +131,31 @@
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="1"/>
         </Hints>
+        <Documentation>Explicit camera: the eye position in world coordinates.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="FocalPoint" command="SetFocalPoint"
                             number_of_elements="3" default_values="0 0 0">
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="1"/>
         </Hints>
+        <Documentation>Explicit camera: the point looked at.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="ViewUp" command="SetViewUp"
                             number_of_elements="3" default_values="0 1 0">
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="CameraMode" value="1"/>
         </Hints>
+        <Documentation>Explicit camera: the view up vector (not parallel to the view direction).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="ViewAngle" command="SetViewAngle"
                             number_of_elements="1" default_values="30">
         <DoubleRangeDomain name="range" min="0.01" max="179"/>
+        <Documentation>Perspective view angle in degrees (0 &lt; angle &lt; 180), as VTK's camera.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="ParallelProjection" command="SetParallelProjection"
                          number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
+        <Documentation>Parallel (orthographic) projection instead of perspective.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="ParallelScale" command="SetParallelScale"
                             number_of_elements="1" default_values="1">
@@ -166,18 +182,67 @@
         <Documentation>Requests whose rays could take more samples than this (the volume's diagonal over the sample distance) fail before any sampling, instead of running for hours.</Documentation>
       </DoubleVectorProperty>
 
-      <ProxyProperty name="OpacityFunction" command="SetOpacityFunction">
+      <IntVectorProperty name="TransferFunctionMode"
+                         label="Transfer Function Mode"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Color Map Editor"/>
+          <Entry value="1" text="Preset"/>
+          <Entry value="2" text="Explicit"/>
+        </EnumerationDomain>
+        <Documentation>Where the opacity (and, for Ground-truth DVR, the colour) transfer functions come from. Color Map Editor: the colour map and opacity function ParaView keeps for the Scalars array, the ones the Color Map Editor edits when a view is coloured by that array (a colour map never scaled to data is first rescaled to the bin range); editing them re-runs the filter. Preset: the ParaView preset named below, rescaled to the bin range by default. Explicit: the ColorFunction and OpacityFunction properties as set from Python (setting either selects this mode); without them, a linear opacity ramp over the bin range and white.</Documentation>
+      </IntVectorProperty>
+
+      <StringVectorProperty name="Preset"
+                            number_of_elements="1" default_values="Cool to Warm">
+        <StringListDomain name="list">
+          <String value="Cool to Warm"/>
+          <String value="Viridis (matplotlib)"/>
+          <String value="Inferno (matplotlib)"/>
+          <String value="Plasma (matplotlib)"/>
+          <String value="Black-Body Radiation"/>
+          <String value="Blue Orange (divergent)"/>
+          <String value="Rainbow Desaturated"/>
+          <String value="Rainbow Uniform"/>
+          <String value="Turbo"/>
+          <String value="Jet"/>
+          <String value="X Ray"/>
+          <String value="Grayscale"/>
+        </StringListDomain>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TransferFunctionMode" value="1"/>
+        </Hints>
+        <Documentation>Name of a ParaView colour map preset (any name of the Color Map Editor's preset dialog works from Python). Its RGBPoints give the colours and its opacity Points, when it has any, the opacity; a preset without opacity gets a linear ramp.</Documentation>
+      </StringVectorProperty>
+
+      <IntVectorProperty name="PresetRange"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Rescale to the bin range"/>
+          <Entry value="1" text="Preset's own values"/>
+        </EnumerationDomain>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TransferFunctionMode" value="1"/>
+        </Hints>
+        <Documentation>Rescale the preset to the bin range (the custom range, or the data range of the array), as ParaView's preset dialog does, or keep the values the preset was written with.</Documentation>
+      </IntVectorProperty>
+
+      <ProxyProperty name="OpacityFunction" command="SetOpacityFunction" null_on_empty="1"
+                     panel_visibility="never">
         <ProxyGroupDomain name="groups">
           <Group name="piecewise_functions"/>
         </ProxyGroupDomain>
-        <Documentation>Opacity transfer function a(v). Without one, a linear ramp from 0 to 1 over the bin range is used.</Documentation>
+        <Documentation>Opacity transfer function a(v) (a piecewise function, e.g. GetOpacityTransferFunction('RTData') in pvpython). Set by the filter in the Color Map Editor and Preset modes. Without one, a linear ramp from 0 to 1 over the bin range is used.</Documentation>
       </ProxyProperty>
 
-      <ProxyProperty name="ColorFunction" command="SetColorFunction">
+      <ProxyProperty name="ColorFunction" command="SetColorFunction" null_on_empty="1"
+                     panel_visibility="never">
         <ProxyGroupDomain name="groups">
           <Group name="lookup_tables"/>
         </ProxyGroupDomain>
-        <Documentation>Colour transfer function for the ground-truth DVR mode.</Documentation>
+        <Documentation>Colour transfer function of the ground-truth DVR mode (a colour map, e.g. GetColorTransferFunction('RTData') in pvpython), evaluated as VTK does in its colour space. Set by the filter in the Color Map Editor and Preset modes. Without one, white.</Documentation>
       </ProxyProperty>
 
       <IntVectorProperty name="PerBinColors" command="SetPerBinColors"
@@ -198,6 +263,7 @@
       </IntVectorProperty>
 
       <DoubleVectorProperty name="BinOpacityScales"
+                            label="Bin Opacity Scales"
                             command="AddBinOpacityScale"
                             clean_command="ClearBinOpacityScales"
                             repeat_command="1"
@@ -229,6 +295,7 @@
       <IntVectorProperty name="SynchronousSends" command="SetSynchronousSends"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
+        <Documentation>Use synchronous sends (MPI_Issend) in every exchange: slower; shows the exchange free of deadlocks.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="PiecesAsGiven" command="SetPiecesAsGiven"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
@@ -250,6 +317,6 @@
       <Hints>
         <ShowInMenu category="Ray Attenuation"/>
       </Hints>
-    </SourceProxy>
+    </RAFSourceProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

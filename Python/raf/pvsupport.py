@@ -137,6 +137,9 @@ def configure(f, s, opacity=None):
         f.ParallelProjection = 1 if s.parallel else 0
     f.SampleDistance = float(s.sample_distance)
     f.OpacityUnitDistance = float(s.unit_distance)
+    # Scripts say what they want: the functions given here (or the defaults), never the session's
+    # colour maps, which the filter would otherwise follow as the GUI does.
+    f.TransferFunctionMode = "Explicit"
     if opacity is None and s.opacity_nodes is not None:
         opacity = opacity_proxy(s.opacity_nodes)
     if opacity is not None:

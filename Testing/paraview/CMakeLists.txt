@@ -1,0 +1,8 @@
+# The plugin in pvpython and in the ParaView GUI (issue 11): transfer functions from ParaView's
+# colour maps and presets, progress and abort, the recolour filter, and a GUI workflow test.
+foreach (name IN ITEMS transfer_functions progress)
+  add_test(NAME paraview.${name}
+    COMMAND "${RAF_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py"
+            "${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py")
+  set_tests_properties(paraview.${name} PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 600)
+endforeach ()
