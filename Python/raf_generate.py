@@ -111,6 +111,10 @@ def parse_args(argv):
                    help="number of views around the default view's up axis (azimuth steps of 360/N)")
     g = p.add_argument_group("sampling and transfer functions")
     g.add_argument("--opacity", metavar="TF.json", help="ParaView preset with opacity 'Points'")
+    g.add_argument("--tf-range", choices=("bins", "preset"), default="bins",
+                   help="presets (--opacity, --ground-truth) are rescaled to the bin range (the "
+                        "--range, or the data range) as ParaView's preset dialog does (bins, the "
+                        "default), or used with their own values (preset)")
     g.add_argument("--sample-distance", type=float, default=0.0,
                    help="world units (default: half the smallest spacing)")
     g.add_argument("--unit-distance", type=float, default=1.0, help="opacity unit distance (default 1)")
@@ -425,6 +429,45 @@ def _open_input(a):
     return source, [(s, times[s] if times else 0.0, bool(times)) for s in steps], source_meta
 
 
+def apply_tf_range(a, source):
+    """Presets as ParaView applies them: stretched onto the bin range (``--range``, else the
+    array's data range as ParaView reports it) unless ``--tf-range preset``. The ground truth's
+    colours become dense RGB points (its colour space sampled finely), so that the filter, the
+    store's record of the colours and every reconstruction interpolate the same function."""
+    if a.range is not None:
+        rng = tuple(a.range)
+    else:
+        info = source.PointData[a.array]
+        comps = info.GetNumberOfComponents()
+        lo, hi = info.GetRange(-1 if a.component_index < 0 and comps > 1 else
+                               max(0, a.component_index))
+        rng = (lo, hi) if hi > lo else (lo - 0.5, hi + 0.5)  # conventions item 1
+    if a.opacity_tf is not None:
+        a.opacity_tf = a.opacity_tf.for_range(rng, a.tf_range)
+    if a.gt_tf is not None:
+        gt = a.gt_tf.for_range(rng, a.tf_range)
+        a.gt_tf = raf.TransferFunction(name=gt.name, color_space="RGB",
+                                       rgb_points=raf.tf.dense_rgb_points(gt),
+                                       opacity_points=gt.opacity_points,
+                                       opacity_nodes=gt.opacity_nodes, path=gt.path,
+                                       data_units=True)
+
+
+class Progress:
+    """One line per finished view on stderr: count, elapsed time and the estimated time left
+    (plain lines, no terminal control, so logs and pipes read well)."""
+
+    def __init__(self, total):
+        self.total, self.done, self.start = total, 0, time.perf_counter()
+
+    def step(self, what):
+        self.done += 1
+        elapsed = time.perf_counter() - self.start
+        left = elapsed / self.done * (self.total - self.done)
+        print("raf_generate: [%d/%d] %s done, %.1f s elapsed, about %.1f s left"
+              % (self.done, self.total, what, elapsed, left), file=sys.stderr, flush=True)
+
+
 def view_settings(a):
     """One FilterSettings per view."""
     from raf.pvsupport import FilterSettings
@@ -456,8 +499,10 @@ def generate(a):
     start = time.perf_counter()
     pvsupport.load_plugin()
     source, steps, source_meta = open_input(a)
+    apply_tf_range(a, source)
     settings = view_settings(a)
     check_store_size(a, len(steps) * len(settings))
+    progress = Progress(len(steps) * len(settings))
 
     f = pvsupport.new_filter(source)
     g = None
@@ -519,6 +564,7 @@ def generate(a):
                       % (step, view, a.size[0], a.size[1], a.bins, tm["samples"], tm["sampling_s"],
                          tm["threads"], tm["samples_per_second_per_thread"], tm["total_s"],
                          tm["generate_s"]), flush=True)
+                progress.step("step %d view %d" % (step, view))
         if writer is not None:
             writer.commit()
     except BaseException:

@@ -33,7 +33,8 @@ def truth_colors(r):
     """The ground truth's colour function as a :class:`~raf.TransferFunction` (data units)."""
     gt = _ground_truth(r)
     return TransferFunction(name="ground truth", color_space="RGB",
-                            rgb_points=[tuple(p) for p in gt.color], path=str(r.path))
+                            rgb_points=[tuple(p) for p in gt.color], path=str(r.path),
+                            data_units=True)
 
 
 def truth_opacity_scale(r):

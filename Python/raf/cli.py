@@ -73,7 +73,7 @@ def _recolor(args):
     colors = args.tf if args.tf is not None else args.colormap
     scale = args.opacity if args.opacity is not None else args.opacity_scale
     image = reconstruct(entry, colors, background=args.background, opacity_scale=scale,
-                        method=args.method)
+                        method=args.method, tf_range=args.tf_range)
     write_png(args.output, to_uint8(image, "reconstruction"))
 
 
@@ -149,6 +149,9 @@ def parser():
     rec.add_argument("--method", default="auto",
                      help="modulation method: auto (best the store's channels allow), "
                           "layers, depth or consistent (docs/exploration.md)")
+    rec.add_argument("--tf-range", choices=("bins", "preset"), default="bins",
+                     help="preset values (--tf, --opacity): rescaled to the store's bin range as "
+                          "ParaView applies presets (bins, the default), or as written (preset)")
     rec.add_argument("-o", "--output", required=True, metavar="OUT.png", help="image to write")
     rec.set_defaults(run=_recolor)
 

@@ -185,21 +185,24 @@ def opacity_scale_from_opacity(old_points, new_points, bins, rng):
     return s, unseen
 
 
-def _opacity_points_of(spec):
-    """(v, a) points from a TransferFunction or preset path, or None if ``spec`` is neither."""
+def _opacity_points_of(spec, rng, tf_range="bins"):
+    """(v, a) points from a TransferFunction or preset path (rescaled to the bin range ``rng``
+    unless ``tf_range="preset"``, as :mod:`raf.tf` applies presets), or None if ``spec`` is
+    neither."""
     if isinstance(spec, TransferFunction):
         tf = spec
     elif isinstance(spec, (str, os.PathLike)):
         tf = load_transfer_function(spec)
     else:
         return None
+    tf = tf.for_range(rng, tf_range)
     if not tf.opacity_points:
         raise RafError("%s: the preset has no opacity 'Points', so it gives no opacity "
                        "factors" % (tf.path or tf.name))
     return tf.opacity_points
 
 
-def opacity_scale(spec, r, warn=True):
+def opacity_scale(spec, r, warn=True, tf_range="bins"):
     """Validated per-bin opacity factors, float64 (N,), for RAF entry ``r``; None for None.
 
     ``spec`` is a number (every bin), a sequence of N numbers (one per bin), or a new opacity
@@ -212,7 +215,7 @@ def opacity_scale(spec, r, warn=True):
     if spec is None:
         return None
     bins, rng = r.bins, r.range
-    new_points = _opacity_points_of(spec)
+    new_points = _opacity_points_of(spec, rng, tf_range)
     if new_points is not None:
         old_points = (getattr(r, "meta", None) or {}).get("opacity")
         if not old_points:

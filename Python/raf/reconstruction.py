@@ -34,13 +34,16 @@ def composite(rgb, transmittance, background):
     return np.asarray(rgb, dtype=np.float64) + np.asarray(transmittance, np.float64)[..., None] * b
 
 
-def reconstruct(r, colors, background=(0.0, 0.0, 0.0), opacity_scale=None, method="auto"):
+def reconstruct(r, colors, background=(0.0, 0.0, 0.0), opacity_scale=None, method="auto",
+                tf_range="bins"):
     """The image of RAF ``r`` (an :class:`~raf.Entry` or a one-entry :class:`~raf.Store`).
 
     ``colors`` is anything :func:`raf.sample_colors` takes: an (N, 3) array of bin colours in
     [0, 1], a :class:`~raf.TransferFunction` or ParaView preset file (points in data units), or
     a colour-map name (defined on [0, 1], rescaled to the RAF's range); functions are sampled
-    at the bin centres. ``background`` is an RGB triple in [0, 1].
+    at the bin centres. A preset is rescaled to the bin range as ParaView applies presets, or
+    used with its own values with ``tf_range="preset"`` (a new opacity preset likewise).
+    ``background`` is an RGB triple in [0, 1].
 
     ``opacity_scale`` modulates the opacity (contract section 9): a number for every bin, N
     numbers (one factor ``s_k >= 0`` per bin, ``alpha' = 1 - (1 - alpha)^s_k``), or a new opacity
@@ -63,9 +66,9 @@ def reconstruct(r, colors, background=(0.0, 0.0, 0.0), opacity_scale=None, metho
     except AttributeError:
         raise RafError("reconstruct: expected a raf.Entry or a one-entry raf.Store, got %s"
                        % type(r).__name__) from None
-    c = sample_colors(colors, bins, rng)
+    c = sample_colors(colors, bins, rng, tf_range)
     b = background_color(background)
-    s = modulation.opacity_scale(opacity_scale, r)
+    s = modulation.opacity_scale(opacity_scale, r, tf_range=tf_range)
     method = modulation.check_method(method, modulation.channels_of(r) if s is not None else None)
     f = r.attenuation
     height, width, bins = f.shape

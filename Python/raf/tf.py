@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import layout
+from . import colorspace, layout
 from .errors import RafError
 from .jsonio import read_json
 
@@ -46,14 +46,53 @@ def _points_array(points, width, what):
     return p
 
 
-def color_function(rgb_points):
-    """Evaluator ``f(values) -> (..., 3)``: piecewise linear in RGB through (x, r, g, b) points,
-    constant beyond the first and last."""
+def dense_rgb_points(tf, per_interval=128):
+    """(x, r, g, b) points that, interpolated linearly in RGB, give ``tf``'s colours (in its
+    colour space) to well within 1/255: ``per_interval`` samples between neighbouring points. For
+    a consumer that interpolates in RGB only (a stored ground truth, a VTK function in RGB)."""
+    pts = _preset_points(tf)
+    if tf.color_space == "RGB" or len(pts) < 2:
+        return [tuple(p) for p in pts]
+    f = color_function(pts, tf.color_space, tf.hsv_wrap)
+    xs = [pts[0][0]]
+    for (x0, *_), (x1, *_) in zip(pts[:-1], pts[1:]):
+        if x1 > x0:
+            xs.extend(x0 + (x1 - x0) * np.arange(1, per_interval + 1) / per_interval)
+    xs = np.array(xs)
+    xs[-1] = pts[-1][0]
+    c = np.clip(f(xs), 0.0, 1.0)
+    return [(float(x), float(r), float(g), float(b)) for x, (r, g, b) in zip(xs, c)]
+
+
+def color_function(rgb_points, color_space="RGB", hsv_wrap=False):
+    """Evaluator ``f(values) -> (..., 3)`` through (x, r, g, b) points, constant beyond the first
+    and last, interpolated in ``color_space`` (RGB, HSV, Lab or Diverging) between neighbouring
+    points as ``vtkColorTransferFunction`` interpolates (``hsv_wrap`` as its HSVWrap; ParaView's
+    colour maps have it off)."""
     p = _points_array(rgb_points, 4, "rgb_points")
+    space = colorspace.check_space(color_space)
+    if space == "RGB":
+        def evaluate(values):
+            v = np.asarray(values, dtype=np.float64)
+            return np.stack([np.interp(v, p[:, 0], p[:, c]) for c in (1, 2, 3)], axis=-1)
+        return evaluate
 
     def evaluate(values):
         v = np.asarray(values, dtype=np.float64)
-        return np.stack([np.interp(v, p[:, 0], p[:, c]) for c in (1, 2, 3)], axis=-1)
+        flat = v.reshape(-1)
+        x = p[:, 0]
+        # Segment [i - 1, i] with i the first point at or above v (VTK's search).
+        i = np.searchsorted(x, flat, side="left")
+        inside = (i > 0) & (i < len(x))
+        out = np.empty((flat.size, 3))
+        out[i == 0] = p[0, 1:4]
+        out[i >= len(x)] = p[-1, 1:4]
+        if inside.any():
+            j = i[inside]
+            x0, x1 = x[j - 1], x[j]
+            t = (flat[inside] - x0) / (x1 - x0)
+            out[inside] = colorspace.interpolate(space, p[j - 1, 1:4], p[j, 1:4], t, hsv_wrap)
+        return out.reshape(v.shape + (3,))
     return evaluate
 
 
@@ -80,16 +119,64 @@ class TransferFunction:
     opacity_points: list = field(default_factory=list)
     opacity_nodes: list = field(default_factory=list)
     path: str = ""
+    hsv_wrap: bool = False
+    #: True for points that are already the function as used (a store's ground-truth colours):
+    #: never rescaled.
+    data_units: bool = False
 
     def color(self, values):
-        """Colour at ``values`` (piecewise linear in RGB, clamped), float64 (..., 3)."""
-        return color_function(_preset_points(self))(values)
+        """Colour at ``values`` (interpolated in the preset's colour space, clamped), float64
+        (..., 3)."""
+        return color_function(_preset_points(self), self.color_space, self.hsv_wrap)(values)
+
+    def rescaled(self, rng):
+        """This preset with its colour points and its opacity points each stretched linearly from
+        their own first..last value onto ``rng`` = (s0, s1), as ParaView's preset dialog applies
+        a preset to a colour map of that range. A function of one point is left as it is."""
+        s0, s1 = (float(v) for v in np.ravel(rng))
+        return TransferFunction(name=self.name, color_space=self.color_space,
+                                rgb_points=_rescale(self.rgb_points, s0, s1),
+                                opacity_points=_rescale(self.opacity_points, s0, s1),
+                                opacity_nodes=_rescale(self.opacity_nodes, s0, s1),
+                                path=self.path, hsv_wrap=self.hsv_wrap, data_units=True)
+
+    def for_range(self, rng, tf_range="bins"):
+        """The preset as applied to bins over ``rng``: rescaled (``tf_range="bins"``, the
+        default, as ParaView does) or with its own values (``"preset"``)."""
+        if check_tf_range(tf_range) == "preset" or self.data_units:
+            return self
+        return self.rescaled(rng)
+
 
     def opacity(self, values):
         """Opacity at ``values`` (piecewise linear, clamped), float64."""
         if not self.opacity_points:
             raise RafError("%s: the preset has no opacity 'Points'" % (self.path or self.name))
         return opacity_function(self.opacity_points)(values)
+
+
+#: What a preset's values mean: ``bins`` (stretched onto the bin range, ParaView's way) or
+#: ``preset`` (its own values, in data units).
+TF_RANGES = ("bins", "preset")
+
+
+def check_tf_range(tf_range, where="tf_range"):
+    """Validate a preset range mode (:data:`TF_RANGES`)."""
+    if tf_range not in TF_RANGES:
+        raise RafError("%s must be one of %s, got %r" % (where, ", ".join(TF_RANGES), tf_range))
+    return tf_range
+
+
+def _rescale(points, s0, s1):
+    if len(points) < 2:
+        return list(points)
+    x0, x1 = points[0][0], points[-1][0]
+    if not x1 > x0:
+        return list(points)
+    scale = (s1 - s0) / (x1 - x0)
+    out = [(s0 + (p[0] - x0) * scale,) + tuple(p[1:]) for p in points]
+    out[-1] = (s1,) + tuple(points[-1][1:])  # exact, whatever the rounding
+    return out
 
 
 def _flat_points(doc, key, labels, where):
@@ -115,7 +202,8 @@ def load_transfer_function(path):
     """Read a ParaView colour-map preset (``.json``) into a :class:`TransferFunction`.
 
     The file holds the preset object, or a list whose first element is it (as ParaView's
-    "Export" writes). ``RGBPoints`` are (x, r, g, b), ``Points`` (x, a, midpoint, sharpness);
+    "Export" writes). ``RGBPoints`` are (x, r, g, b), ``Points`` (x, a, midpoint, sharpness),
+    ``ColorSpace`` one of RGB (the default), HSV, Lab, Diverging (with ``HSVWrap``);
     at least one must be present, each a flat list whose length is a multiple of 4, of finite
     numbers, sorted by x, with the other values in [0, 1]. The contract's opacity is piecewise
     linear, so a midpoint other than 0.5 or a sharpness other than 0 (which changes ParaView's
@@ -143,9 +231,14 @@ def load_transfer_function(path):
     if not isinstance(name, str) or not isinstance(space, str):
         raise RafError("%s: 'Name' and 'ColorSpace' must be strings, got %r, %r"
                        % (where, name, space))
+    try:
+        space = colorspace.check_space(space)
+    except RafError as exc:
+        raise RafError("%s: %s" % (where, exc)) from None
+    wrap = doc.get("HSVWrap", False)
     return TransferFunction(name=name, color_space=space, rgb_points=rgb,
                             opacity_points=[(x, a) for x, a, _, _ in nodes],
-                            opacity_nodes=nodes, path=where)
+                            opacity_nodes=nodes, path=where, hsv_wrap=bool(wrap))
 
 
 @functools.lru_cache(maxsize=None)
@@ -183,11 +276,6 @@ def _preset_points(tf):
     if not tf.rgb_points:
         raise RafError("%s: the preset has no 'RGBPoints', so it gives no colours"
                        % (tf.path or tf.name))
-    if tf.color_space.casefold() != "rgb":
-        warnings.warn("%s: colour space %r is interpolated linearly in RGB here; colours between "
-                      "control points differ from ParaView's" % (tf.path or tf.name,
-                                                                  tf.color_space),
-                      stacklevel=3)
     return tf.rgb_points
 
 
@@ -210,22 +298,23 @@ def _table(spec, bins):
     return c
 
 
-def sample_colors(spec, bins, rng):
+def sample_colors(spec, bins, rng, tf_range="bins"):
     """The (N, 3) bin colours, float64 in [0, 1], for ``bins`` bins over ``rng`` = (s0, s1).
 
     ``spec`` is an (N, 3) array-like of colours (used as given), a :class:`TransferFunction`
-    or the path of a preset file (points in data units), or a colour-map name (rescaled from
-    [0, 1] to ``rng``). Functions are evaluated at the bin centres.
+    or the path of a preset file (rescaled to ``rng`` as ParaView applies presets, or with its
+    own values when ``tf_range="preset"``), or a colour-map name (defined on [0, 1], rescaled to
+    ``rng``). Functions are evaluated at the bin centres, in the preset's colour space.
     """
     centers = bin_centers(bins, rng)
+    check_tf_range(tf_range)
+    if isinstance(spec, (str, os.PathLike)) and _is_path(spec):
+        spec = load_transfer_function(spec)
     if isinstance(spec, TransferFunction):
-        points = _preset_points(spec)
-    elif isinstance(spec, (str, os.PathLike)):
-        if _is_path(spec):
-            points = _preset_points(load_transfer_function(spec))
-        else:
-            s0, s1 = (float(v) for v in np.ravel(rng))  # validated by bin_centers
-            points = [(s0 + x * (s1 - s0), r, g, b) for x, r, g, b in colormap(spec)]
-    else:
-        return _table(spec, bins)
-    return color_function(points)(centers)
+        tf = spec.for_range(rng, tf_range)
+        return color_function(_preset_points(tf), tf.color_space, tf.hsv_wrap)(centers)
+    if isinstance(spec, str):
+        s0, s1 = (float(v) for v in np.ravel(rng))  # validated by bin_centers
+        points = [(s0 + x * (s1 - s0), r, g, b) for x, r, g, b in colormap(spec)]
+        return color_function(points)(centers)
+    return _table(spec, bins)

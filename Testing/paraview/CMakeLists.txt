@@ -6,3 +6,13 @@ foreach (name IN ITEMS transfer_functions progress)
             "${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py")
   set_tests_properties(paraview.${name} PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 600)
 endforeach ()
+foreach (name IN ITEMS colorspace)
+  add_test(NAME paraview.${name}
+    COMMAND "${RAF_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py"
+            "${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py")
+  set_tests_properties(paraview.${name} PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 600)
+endforeach ()
+add_test(NAME paraview.generate_presets
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_presets.py")
+set_tests_properties(paraview.generate_presets PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)

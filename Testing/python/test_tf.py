@@ -79,10 +79,21 @@ def test_midpoint_and_sharpness_are_warned_about(tmp_path):
         raf.load_transfer_function(_write(tmp_path, PRESET, "plain.json"))
 
 
-def test_non_rgb_colour_space_is_warned_about(tmp_path):
-    path = _write(tmp_path, dict(PRESET, ColorSpace="Diverging"))
-    with pytest.warns(UserWarning, match="interpolated linearly in RGB"):
-        raf.sample_colors(str(path), 2, (-1.0, 1.0))
+def test_colour_space_is_honoured(tmp_path):
+    """Between blue and red, Diverging passes through (near) white, HSV (no wrap) through a
+    saturated magenta, RGB through a dull purple. (The comparison with VTK's own class is Testing/paraview/test_colorspace.py.)"""
+    doc = dict(PRESET, RGBPoints=[-1.0, 0.23, 0.299, 0.754, 1.0, 0.706, 0.016, 0.15])
+    mid = {}
+    for space in ("RGB", "HSV", "Lab", "Diverging"):
+        path = _write(tmp_path, dict(doc, ColorSpace=space), space + ".json")
+        mid[space] = raf.sample_colors(str(path), 1, (-1.0, 1.0))[0]
+    np.testing.assert_allclose(mid["RGB"], [0.468, 0.1575, 0.452])
+    assert mid["Diverging"].min() > 0.8
+    hsv = raf.colorspace.rgb_to_hsv(mid["HSV"])
+    assert 0.75 < hsv[0] < 0.9 and hsv[1] > raf.colorspace.rgb_to_hsv(mid["RGB"])[1]
+    assert not np.allclose(mid["Lab"], mid["RGB"], atol=0.02)
+    with pytest.raises(raf.RafError, match="colour space 'Step' is not supported"):
+        raf.load_transfer_function(_write(tmp_path, dict(doc, ColorSpace="Step"), "step.json"))
 
 
 def test_bin_centers_and_edges():
@@ -120,12 +131,19 @@ def test_sample_colors_from_colormap_rescaled_to_range():
             assert got[k, c] == pytest.approx(np.interp(u, flat[:, 0], flat[:, c + 1]))
 
 
-def test_sample_colors_from_preset_in_data_units(tmp_path):
-    """Preset points are in data units as written: no rescaling to the store's range."""
+def test_sample_colors_from_preset_rescaled_or_in_data_units(tmp_path):
+    """A preset is rescaled to the bin range as ParaView applies presets; with
+    tf_range="preset" its points are in data units as written."""
     path = _write(tmp_path, {"RGBPoints": [0.0, 0.0, 0.0, 0.0, 10.0, 1.0, 1.0, 1.0]})
-    got = raf.sample_colors(str(path), 4, (0.0, 20.0))  # centres 2.5, 7.5, 12.5, 17.5
+    got = raf.sample_colors(str(path), 4, (0.0, 20.0), tf_range="preset")  # 2.5, 7.5, ...
     np.testing.assert_allclose(got[:, 0], [0.25, 0.75, 1.0, 1.0])
-    np.testing.assert_allclose(raf.sample_colors(path, 4, (0.0, 20.0)), got)  # a Path works too
+    np.testing.assert_allclose(raf.sample_colors(path, 4, (0.0, 20.0), "preset"), got)
+    rescaled = raf.sample_colors(str(path), 4, (0.0, 20.0))  # stretched onto 0..20
+    np.testing.assert_allclose(rescaled[:, 0], [0.125, 0.375, 0.625, 0.875])
+    by_hand = _write(tmp_path, {"RGBPoints": [0.0, 0, 0, 0, 20.0, 1, 1, 1]}, "by_hand.json")
+    np.testing.assert_array_equal(raf.sample_colors(str(by_hand), 4, (0.0, 20.0)), rescaled)
+    with pytest.raises(raf.RafError, match="tf_range must be one of bins, preset"):
+        raf.sample_colors(str(path), 4, (0.0, 20.0), tf_range="data")
 
 
 def test_sample_colors_table_validation():
