@@ -100,9 +100,10 @@ def parse_args(argv):
                    help="bin range (default: the global finite range of the array)")
     g = p.add_argument_group("image and camera")
     g.add_argument("--size", type=int, nargs=2, default=[512, 512], metavar=("W", "H"))
-    g.add_argument("--camera", metavar="CAMERA.json",
+    g.add_argument("--camera", metavar="CAMERA.json|CAMERA.pvcc",
                    help="VTK camera fields (position, focal_point, view_up, view_angle, "
-                        "parallel_projection, parallel_scale): one object, or a list (one view each)")
+                        "parallel_projection, parallel_scale): one object, or a list (one view "
+                        "each); or a ParaView camera file (.pvcc, the view's Save Camera)")
     g.add_argument("--azimuth", type=float, default=0.0, help="degrees, relative to the default view")
     g.add_argument("--elevation", type=float, default=0.0, help="degrees, relative to the default view")
     g.add_argument("--zoom", type=float, default=1.0, help="> 0, relative to the default view")
@@ -151,6 +152,37 @@ def parse_args(argv):
 
 def fail(message):
     raise RafError(message)
+
+
+def read_pvcc(path):
+    """A ParaView camera file (.pvcc, *Save Camera* of the view) as the conventions' camera."""
+    import xml.etree.ElementTree as ET
+    from raf.pvsupport import check_camera
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        fail("--camera %s: cannot read a ParaView camera file: %s" % (path, exc))
+    props = {}
+    for prop in root.iter("Property"):
+        values = [e.get("value") for e in prop.findall("Element")]
+        try:
+            props[prop.get("name")] = [float(v) for v in values]
+        except (TypeError, ValueError):
+            fail("--camera %s: property %s holds a value that is not a number"
+                 % (path, prop.get("name")))
+    need = ("CameraPosition", "CameraFocalPoint", "CameraViewUp")
+    missing = [n for n in need if len(props.get(n, [])) != 3]
+    if missing:
+        fail("--camera %s: not a ParaView camera file (missing %s)" % (path, ", ".join(missing)))
+    cam = {"position": props["CameraPosition"], "focal_point": props["CameraFocalPoint"],
+           "view_up": props["CameraViewUp"]}
+    if props.get("CameraViewAngle"):
+        cam["view_angle"] = props["CameraViewAngle"][0]
+    if props.get("CameraParallelScale"):
+        cam["parallel_scale"] = props["CameraParallelScale"][0]
+    if props.get("CameraParallelProjection"):
+        cam["parallel_projection"] = bool(props["CameraParallelProjection"][0])
+    return check_camera(cam, "--camera %s" % path)
 
 
 def check_options(a):
@@ -220,8 +252,17 @@ def check_options(a):
         if a.component_index < 0:
             fail("--component must be >= 0 (or 'magnitude')")
 
+    if a.input.lower().endswith((".pvsm", ".pvcc", ".py")) and not a.source:
+        fail("input %s is a ParaView %s, not a volume: give the volume file itself (a .pvcc "
+             "camera goes to --camera)" % (a.input, {".pvsm": "state file", ".pvcc": "camera file",
+                                                      ".py": "script"}[os.path.splitext(
+                                                          a.input.lower())[1]]))
     a.cameras = None
-    if a.camera:
+    if a.camera and a.camera.lower().endswith(".pvcc"):
+        a.cameras = [read_pvcc(a.camera)]
+        if a.views != 1:
+            fail("--views cannot be combined with --camera")
+    elif a.camera:
         try:
             with open(a.camera, encoding="utf-8") as fh:
                 doc = json.load(fh)

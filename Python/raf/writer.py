@@ -865,7 +865,7 @@ def append_entry(store_path, entry=None, /, **fields):
 
 
 def encode(source, destination, encoding="float32", *, overwrite=False, encoding_params=None,
-           ground_truth=True, **params):
+           ground_truth=True, progress=None, **params):
     """Write a new store at ``destination`` holding ``source`` in ``encoding``; return it.
 
     ``source`` is a store or entry path, a :class:`raf.Store` or a :class:`raf.Entry`; every
@@ -873,7 +873,8 @@ def encode(source, destination, encoding="float32", *, overwrite=False, encoding
     with the same parameters). Parameters are given as keywords (``raf.encode(s, d, "kde",
     estimates=8, bandwidth=1.0)``) or as ``encoding_params``. ``ground_truth=False`` leaves the
     DVR reference out. The new store appears atomically and only when complete (see
-    :class:`StoreWriter`); ``destination`` must not be ``source`` itself.
+    :class:`StoreWriter`); ``destination`` must not be ``source`` itself. ``progress``, when
+    given, is called as ``progress(done, total)`` after each entry is written.
     """
     from .store import open as open_store
     if params and encoding_params is not None:
@@ -892,6 +893,8 @@ def encode(source, destination, encoding="float32", *, overwrite=False, encoding
                        % (dst, src.path))
     with StoreWriter(dst, overwrite=overwrite, encoding=encoding,
                      encoding_params=params) as writer:
-        for e in entries:
+        for i, e in enumerate(entries):
             writer.add(e) if ground_truth else writer.add(e, ground_truth=None)
+            if progress is not None:
+                progress(i + 1, len(entries))
         return writer.commit()

@@ -16,3 +16,8 @@ add_test(NAME paraview.generate_presets
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_presets.py")
 set_tests_properties(paraview.generate_presets PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
+add_test(NAME paraview.colorspace_web
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_colorspace_web.py")
+set_tests_properties(paraview.colorspace_web PROPERTIES FIXTURES_REQUIRED raf_web TIMEOUT 300
+  ENVIRONMENT "${RAF_TEST_ENV}")

@@ -81,3 +81,56 @@ def test_ground_truth_uses_the_colour_space_and_its_record_reproduces_it(tmp_pat
     # and it is not the RGB interpolation of the three points
     rgb = raf.color_function(want.rgb_points)(v)
     assert np.abs(recorded - rgb).max() > 0.05
+
+
+def test_raf_encode_prints_a_progress_line_per_entry(tmp_path):
+    import subprocess
+    from test_generate import ENV, PY
+    src = tmp_path / "three.raf"
+    w = raf.StoreWriter(src)
+    rng = np.random.default_rng(0)
+    for t in range(3):
+        F = (rng.random((6, 5, 4)) * 0.2).astype(np.float32)
+        w.add(time_step=t, time=float(t), view=0, attenuation=F,
+              transmittance=(1.0 - F.sum(axis=2)).astype(np.float32), meta={"range": [0.0, 1.0]})
+    w.commit()
+    p = subprocess.run([PY, "-m", "raf", "encode", src, "--encoding", "png16", "-o",
+                        tmp_path / "out.raf"], env=ENV, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    lines = p.stderr.splitlines()
+    assert [ln.split("]")[0] for ln in lines] == ["raf encode: [%d/3" % i for i in (1, 2, 3)]
+    assert all("left" in ln and "\r" not in ln for ln in lines)
+
+
+PVCC = """<?xml version="1.0"?>
+<PVCameraConfiguration description="ParaView camera configuration" version="1.0">
+  <Proxy group="views" type="RenderView" id="4" servers="21">
+    <Property name="CameraPosition" number_of_elements="3"><Element index="0" value="20.5"/>
+      <Element index="1" value="20"/><Element index="2" value="150"/></Property>
+    <Property name="CameraFocalPoint" number_of_elements="3"><Element index="0" value="20"/>
+      <Element index="1" value="20"/><Element index="2" value="20"/></Property>
+    <Property name="CameraViewUp" number_of_elements="3"><Element index="0" value="0"/>
+      <Element index="1" value="1"/><Element index="2" value="0"/></Property>
+    <Property name="CameraViewAngle" number_of_elements="1"><Element index="0" value="25"/></Property>
+  </Proxy>
+</PVCameraConfiguration>
+"""
+
+
+def test_pvcc_camera_equals_the_same_json_camera_and_pvsm_is_refused(tmp_path):
+    (tmp_path / "c.pvcc").write_text(PVCC)
+    (tmp_path / "c.json").write_text(json.dumps({"position": [20.5, 20, 150],
+                                                 "focal_point": [20, 20, 20],
+                                                 "view_up": [0, 1, 0], "view_angle": 25}))
+    stores = []
+    for cam in ("c.pvcc", "c.json"):
+        out = tmp_path / (cam + ".raf")
+        run([VOLUME, *RAW, "--bins", 4, "--size", 16, 12, "--camera", tmp_path / cam, "-o", out])
+        stores.append(raf.open(out).entries[0])
+    assert np.array_equal(stores[0].attenuation, stores[1].attenuation)
+    assert stores[0].meta["camera"] == stores[1].meta["camera"]
+    state = tmp_path / "s.pvsm"
+    state.write_text("<ParaView/>")
+    p = run([state, "-o", tmp_path / "s.raf"], check=False)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "state file" in p.stderr
+    assert not (tmp_path / "s.raf").exists()

@@ -3,6 +3,7 @@
 // the store's range; the colour of bin k is the map at the bin centre s0 + (k + 0.5)(s1 - s0)/N.
 
 import maps from "../../Python/raf/colormaps.json";
+import { ColorSpace, evaluate } from "./colorspace";
 
 export type ColorPoint = [number, number, number, number]; // x, r, g, b
 
@@ -58,17 +59,24 @@ export function binCenters(bins: number, range: [number, number]): Float64Array 
   return c;
 }
 
-/** The N x 3 bin colours for points defined on [0, 1] (rescaled to ``range``). */
-export function sampleColors(points: ColorPoint[], bins: number, range: [number, number]): Float64Array {
+/** The N x 3 bin colours for points defined on [0, 1] (rescaled to ``range``), interpolated in
+ * ``space`` as vtkColorTransferFunction does (RGB for the named maps, which are sampled finely). */
+export function sampleColors(points: ColorPoint[], bins: number, range: [number, number],
+  space: ColorSpace = "RGB", hsvWrap = false): Float64Array {
   const [s0, s1] = range;
   const sorted = [...points].sort((a, b) => a[0] - b[0]);
-  const xp = sorted.map((p) => s0 + p[0] * (s1 - s0));
   const centers = binCenters(bins, range);
   const out = new Float64Array(bins * 3);
-  for (let c = 0; c < 3; c++) {
-    const fp = sorted.map((p) => p[c + 1]);
-    for (let k = 0; k < bins; k++) out[3 * k + c] = interp(centers[k], xp, fp);
+  if (space === "RGB") {
+    const xp = sorted.map((p) => s0 + p[0] * (s1 - s0));
+    for (let c = 0; c < 3; c++) {
+      const fp = sorted.map((p) => p[c + 1]);
+      for (let k = 0; k < bins; k++) out[3 * k + c] = interp(centers[k], xp, fp);
+    }
+    return out;
   }
+  const scaled = sorted.map((p) => [s0 + p[0] * (s1 - s0), p[1], p[2], p[3]] as ColorPoint);
+  for (let k = 0; k < bins; k++) out.set(evaluate(scaled, centers[k], space, hsvWrap), 3 * k);
   return out;
 }
 

@@ -8,6 +8,8 @@ input: one message on stderr, exit status 2, nothing written.
 
 import argparse
 import math
+import sys
+import time
 
 from ..encodings import ENCODINGS, PARAMS
 from ..store import open as open_store
@@ -29,11 +31,25 @@ def _sigma(text):
     return value
 
 
+def progress_printer(stream=None, prefix="raf encode"):
+    """``progress(done, total)``: one plain line per entry on stderr with the count, the time
+    elapsed and the estimated time left (no terminal control, so logs and pipes read well)."""
+    stream = stream or sys.stderr
+    start = time.perf_counter()
+
+    def report(done, total):
+        elapsed = time.perf_counter() - start
+        left = elapsed / done * (total - done) if done else 0.0
+        print("%s: [%d/%d] entries, %.1f s elapsed, about %.1f s left"
+              % (prefix, done, total, elapsed, left), file=stream, flush=True)
+    return report
+
+
 def _run(args):
     params = {name: getattr(args, name) for name in _OPTIONS if getattr(args, name) is not None}
     source = open_store(args.store)
     store = encode(source, args.output, args.encoding, overwrite=args.overwrite,
-                   ground_truth=not args.no_ground_truth, **params)
+                   ground_truth=not args.no_ground_truth, progress=progress_printer(), **params)
     before = sum(sum(e.payload_bytes().values()) for e in (source if hasattr(source, "entries")
                                                             else [source]))
     after = sum(sum(e.payload_bytes().values()) for e in store)
