@@ -5,4 +5,4 @@ paraview_add_plugin(RAF
   MODULES RAF::Filters RAF::ServerManager
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
                "${CMAKE_CURRENT_SOURCE_DIR}/ServerManager/vtk.module"
-  SERVER_MANAGER_XML RayAttenuation.xml RAFStoreReader.xml)
+  SERVER_MANAGER_XML RayAttenuation.xml RAFRecolor.xml RAFStoreReader.xml)

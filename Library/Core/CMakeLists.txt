@@ -7,6 +7,7 @@ add_library(raf_core STATIC
   rafImage.cxx
   rafClassification.cxx
   rafMinMaxGrid.cxx
+  rafReconstruction.cxx
   rafRenderer.cxx
   rafScalarRange.cxx
   rafTransferFunction.cxx

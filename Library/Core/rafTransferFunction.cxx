@@ -1,6 +1,8 @@
 #include "rafTransferFunction.h"
 
+#include <cctype>
 #include <sstream>
+#include <string>
 #include <stdexcept>
 
 namespace raf
@@ -72,6 +74,66 @@ ColorFunction ColorFunction::piecewise(std::vector<double> xs, std::vector<RGB> 
   ColorFunction c;
   c.F = PiecewiseLinear<3>(std::move(xs), std::move(rgb));
   return c;
+}
+
+ColorFunction ColorFunction::piecewise(
+  std::vector<double> xs, std::vector<RGB> rgb, ColorSpace space, bool hsvWrap)
+{
+  if (space == ColorSpace::RGB || xs.size() < 2 || xs.size() != rgb.size())
+  {
+    return piecewise(std::move(xs), std::move(rgb));
+  }
+  constexpr int Samples = 256;
+  std::vector<double> dx{ xs[0] };
+  std::vector<RGB> dc{ rgb[0] };
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+  {
+    if (!(xs[i + 1] > xs[i]))
+    {
+      dx.push_back(xs[i + 1]); // a step stays a step
+      dc.push_back(rgb[i + 1]);
+      continue;
+    }
+    for (int j = 1; j <= Samples; ++j)
+    {
+      const double t = static_cast<double>(j) / Samples;
+      dx.push_back(j == Samples ? xs[i + 1] : xs[i] + (xs[i + 1] - xs[i]) * t);
+      RGB c = j == Samples ? rgb[i + 1] : interpolateColor(space, rgb[i], rgb[i + 1], t, hsvWrap);
+      for (double& v : c)
+      {
+        v = std::min(1.0, std::max(0.0, v));
+      }
+      dc.push_back(c);
+    }
+  }
+  return piecewise(std::move(dx), std::move(dc));
+}
+
+ColorSpace colorSpaceNamed(const std::string& name)
+{
+  std::string lower;
+  for (char ch : name)
+  {
+    lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  }
+  if (lower == "rgb")
+  {
+    return ColorSpace::RGB;
+  }
+  if (lower == "hsv")
+  {
+    return ColorSpace::HSV;
+  }
+  if (lower == "lab")
+  {
+    return ColorSpace::Lab;
+  }
+  if (lower == "diverging")
+  {
+    return ColorSpace::Diverging;
+  }
+  throw std::invalid_argument("colour space '" + name +
+    "' is not supported; use one of RGB, HSV, Lab, Diverging");
 }
 
 ColorFunction ColorFunction::perBin(std::vector<RGB> binColors)

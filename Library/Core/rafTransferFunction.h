@@ -4,6 +4,8 @@
 #ifndef rafTransferFunction_h
 #define rafTransferFunction_h
 
+#include "rafColorSpace.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -135,6 +137,11 @@ class ColorFunction
 public:
   using RGB = std::array<double, 3>;
   static ColorFunction piecewise(std::vector<double> xs, std::vector<RGB> rgb);
+  /// Points interpolated in `space` as vtkColorTransferFunction does (a ParaView preset's
+  /// ColorSpace): for any space but RGB the function is sampled 256 times per interval into
+  /// RGB points, so evaluation stays one piecewise-linear lookup (error far below 1/255).
+  static ColorFunction piecewise(
+    std::vector<double> xs, std::vector<RGB> rgb, ColorSpace space, bool hsvWrap = false);
   static ColorFunction perBin(std::vector<RGB> binColors);
 
   bool isPerBin() const { return !this->BinColors.empty(); }

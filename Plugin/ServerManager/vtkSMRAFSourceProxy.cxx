@@ -125,13 +125,14 @@ bool vtkSMRAFSourceProxy::BinRange(double range[2])
   if (this->IsRecolor())
   {
     // The range the RAF was binned with, from its field data.
+    // (ParaView may report the one tuple of two values as one component spanning both.)
     vtkPVArrayInformation* a = info->GetFieldDataInformation()->GetArrayInformation("raf_range");
-    if (!a || a->GetNumberOfComponents() != 2)
+    if (!a || a->GetNumberOfComponents() < 1)
     {
       return false;
     }
     range[0] = a->GetComponentRange(0)[0];
-    range[1] = a->GetComponentRange(1)[1];
+    range[1] = a->GetComponentRange(a->GetNumberOfComponents() - 1)[1];
     return range[0] < range[1];
   }
   const std::string name = this->ArrayName();
@@ -167,8 +168,14 @@ void vtkSMRAFSourceProxy::SetFunctions(vtkSMProxy* color, vtkSMProxy* opacity)
     c.Set(color);
   }
   this->ChosenColor = color;
-  // The recolour filter takes a new opacity function only when asked to modulate with one.
-  const bool wantsOpacity = !recolor || intProperty(this, "OpacityModulation", 0) == 2;
+  // The recolour filter takes a new opacity function only when asked to modulate with one, and
+  // keeps one the user gave it, except in Color Map Editor mode, where it follows the map's.
+  bool wantsOpacity = !recolor || intProperty(this, "OpacityModulation", 0) == 2;
+  if (recolor && wantsOpacity && intProperty(this, "TransferFunctionMode", 0) != COLOR_MAP_EDITOR)
+  {
+    vtkSMProxy* current = vtkSMPropertyHelper(this, "OpacityFunction").GetAsProxy();
+    wantsOpacity = !current || current == this->ChosenOpacity;
+  }
   if (wantsOpacity)
   {
     vtkSMPropertyHelper o(this, "OpacityFunction");
@@ -212,10 +219,14 @@ bool vtkSMRAFSourceProxy::ChooseTransferFunctions()
   if (mode == COLOR_MAP_EDITOR)
   {
     const std::string name = this->ArrayName();
-    if (name.empty() || !pxm)
+    if ((name.empty() && !this->IsRecolor()) || !pxm)
     {
       return true; // nothing to link to yet (no input array): the filter's defaults apply
     }
+  }
+  if (mode == COLOR_MAP_EDITOR && !this->ArrayName().empty())
+  {
+    const std::string name = this->ArrayName();
     vtkNew<vtkSMTransferFunctionManager> manager;
     vtkSMProxy* lut = manager->GetColorTransferFunction(name.c_str(), pxm);
     vtkSMProxy* sof = manager->GetOpacityTransferFunction(name.c_str(), pxm);
@@ -235,7 +246,7 @@ bool vtkSMRAFSourceProxy::ChooseTransferFunctions()
     return true;
   }
 
-  // PRESET
+  // PRESET (also the recolour filter's choice when no array names a colour map)
   const char* preset =
     this->GetProperty("Preset") ? vtkSMPropertyHelper(this, "Preset").GetAsString() : nullptr;
   if (!preset || !*preset)
@@ -336,7 +347,8 @@ void vtkSMRAFSourceProxy::SetPropertyModifiedFlag(const char* name, int flag)
   }
   const bool recolor = this->IsRecolor();
   const bool isColor = std::strcmp(name, colorProperty(recolor)) == 0;
-  const bool isOpacity = std::strcmp(name, "OpacityFunction") == 0;
+  // (The recolour filter's opacity function is a modulation of its own, not a colour choice.)
+  const bool isOpacity = !recolor && std::strcmp(name, "OpacityFunction") == 0;
   if (!isColor && !isOpacity)
   {
     return;

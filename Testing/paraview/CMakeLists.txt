@@ -16,8 +16,29 @@ add_test(NAME paraview.generate_presets
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_presets.py")
 set_tests_properties(paraview.generate_presets PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
+add_test(NAME paraview.recolor
+  COMMAND "${RAF_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py"
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_recolor.py" -s)
+set_tests_properties(paraview.recolor PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 600)
 add_test(NAME paraview.colorspace_web
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_colorspace_web.py")
 set_tests_properties(paraview.colorspace_web PROPERTIES FIXTURES_REQUIRED raf_web TIMEOUT 300
   ENVIRONMENT "${RAF_TEST_ENV}")
+# The whole loop in the real ParaView application (its own Python shell, session and view).
+find_program(RAF_PARAVIEW paraview)
+find_program(RAF_XVFB_RUN xvfb-run)
+if (RAF_PARAVIEW AND RAF_XVFB_RUN)
+  add_test(NAME paraview.gui_workflow
+    COMMAND "${RAF_XVFB_RUN}" -a "${RAF_PARAVIEW}"
+            "--script=${CMAKE_CURRENT_SOURCE_DIR}/gui_workflow.py" --exit)
+  set_tests_properties(paraview.gui_workflow PROPERTIES
+    ENVIRONMENT "${RAF_TEST_ENV};RAF_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "RAF_GUI_WORKFLOW ok"
+    FAIL_REGULAR_EXPRESSION "RAF_GUI_WORKFLOW FAILED")
+endif ()
+# The C++ core's colour spaces against vtkColorTransferFunction (VTK linked only here).
+add_executable(rafColorSpaceTests rafColorSpaceTests.cxx)
+target_link_libraries(rafColorSpaceTests PRIVATE raf_core VTK::RenderingCore VTK::CommonCore
+  GTest::gtest_main)
+gtest_discover_tests(rafColorSpaceTests TEST_PREFIX "paraview.cxx." DISCOVERY_TIMEOUT 60)
