@@ -82,12 +82,14 @@ def bin_colors(entry, preset=None, tf_file=None):
             raise RafError("ParaView preset %r could not be applied as a colour map" % preset)
         lut.RescaleTransferFunction(*entry.range)
     else:
-        tf = raf.load_transfer_function(tf_file)
+        # Rescaled to the bin range as ParaView applies presets (docs/conventions.md item 10).
+        tf = raf.load_transfer_function(tf_file).for_range(entry.range)
         if not tf.rgb_points:
             raise RafError("%s: the preset has no 'RGBPoints'" % tf_file)
         lut.ColorSpace = tf.color_space if tf.color_space in (
             "RGB", "HSV", "Lab", "Diverging", "Lab/CIEDE2000", "Step") else "RGB"
         lut.RGBPoints = [float(v) for p in tf.rgb_points for v in p]
+        lut.Discretize = 0  # the function itself, as raf.reconstruct evaluates a preset file
     ctf = lut.GetClientSideObject()
     ctf.Build()
     out = np.empty((entry.bins, 3))
