@@ -30,7 +30,8 @@ vtkCxxSetObjectMacro(vtkRAFStoreWriter, Controller, vtkMultiProcessController);
 
 namespace
 {
-const char* const EncodingNames[] = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde" };
+const char* const EncodingNames[] = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
+  "png16-log" };
 
 /// Field-data array `name` as doubles (empty when absent).
 std::vector<double> field(vtkFieldData* fd, const char* name)

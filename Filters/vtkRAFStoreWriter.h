@@ -46,7 +46,8 @@ public:
     PNG8 = 2,
     GMM = 3,
     GMM_FIXED = 4,
-    KDE = 5
+    KDE = 5,
+    PNG16_LOG = 6
   };
 
   ///@{
@@ -56,9 +57,10 @@ public:
   ///@}
 
   ///@{
-  /// The payload encoding (default FLOAT32, lossless) and its parameters as a JSON object
-  /// (empty: the encoding's defaults).
-  vtkSetClampMacro(Encoding, int, FLOAT32, KDE);
+  /// The payload encoding (default FLOAT32, lossless; PNG16_LOG quantises uniformly in
+  /// ln(value) and stays within 2/255 of FLOAT32 under opacity modulation, docs/format.md) and its
+  /// parameters as a JSON object (empty: the encoding's defaults).
+  vtkSetClampMacro(Encoding, int, FLOAT32, PNG16_LOG);
   vtkGetMacro(Encoding, int);
   vtkSetStringMacro(EncodingParameters);
   vtkGetStringMacro(EncodingParameters);

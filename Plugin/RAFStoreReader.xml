@@ -83,6 +83,7 @@
           <Entry value="3" text="gmm"/>
           <Entry value="4" text="gmm-fixed"/>
           <Entry value="5" text="kde"/>
+          <Entry value="6" text="png16-log (compact, survives modulation)"/>
         </EnumerationDomain>
         <Documentation>How the payloads are stored (docs/format.md, "Encodings").</Documentation>
       </IntVectorProperty>

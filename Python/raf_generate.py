@@ -79,8 +79,9 @@ def parse_args(argv):
     p.add_argument("--append", action="store_true",
                    help="add the entries to an existing store instead of creating one")
     p.add_argument("--encoding", default="float32",
-                   choices=["float32", "png16", "png8", "gmm", "gmm-fixed", "kde"],
-                   help="payload encoding (docs/format.md; default float32, lossless)")
+                   choices=["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log"],
+                   help="payload encoding (docs/format.md; default float32, lossless; png16-log "
+                        "is compact and stays within 2/255 of float32 under opacity modulation)")
     p.add_argument("--encoding-param", action="append", default=[], metavar="KEY=VALUE",
                    help="encoding parameter, e.g. estimates=8 for kde or components=3 for gmm "
                         "(repeatable)")

@@ -35,7 +35,8 @@ const std::vector<std::string>& knownKeys()
   return keys;
 }
 
-const std::vector<std::string> Encodings = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde" };
+const std::vector<std::string> Encodings = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
+  "png16-log" };
 
 std::string shortText(const Json& v)
 {
@@ -720,7 +721,7 @@ Config readConfig(const std::string& specIn)
     }
     if (!ok)
     {
-      bad(where, "encoding", "one of float32, png16, png8, gmm, gmm-fixed, kde", v);
+      bad(where, "encoding", "one of float32, png16, png8, gmm, gmm-fixed, kde, png16-log", v);
     }
     c.encoding = v.get<std::string>();
   }

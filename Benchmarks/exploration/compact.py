@@ -31,8 +31,9 @@ import numpy as np  # noqa: E402
 import raf  # noqa: E402
 
 CANDIDATES = [
-    ("png16", {"level": 9}), ("png16", {"level": 6}), ("png16", {"level": 3}),
-    ("png16", {"level": 1}), ("png8", {"level": 6}), ("gmm", {}), ("kde", {}),
+    ("png16-log", {}), ("png16-log", {"step": 0.008}), ("png16-log", {"step": 0.016}),
+    ("png16", {"level": 9}), ("png16", {"level": 6}), ("png8", {"level": 9}), ("gmm", {}),
+    ("kde", {}),
 ]
 
 
@@ -68,7 +69,7 @@ def timed_encode(src, dst, encoding, params):
     return time.perf_counter() - t0
 
 
-def measure(store, tmp):
+def measure(store, tmp, candidates=CANDIDATES):
     base = raf.open(store).single()
     methods = ["consistent", "layers"]
     ref = images(base, methods)
@@ -76,7 +77,7 @@ def measure(store, tmp):
     f32_rt = payload_bytes(base, ("attenuation", "transmittance"))
     f32_all = payload_bytes(base)
     rows = []
-    for encoding, params in CANDIDATES:
+    for encoding, params in candidates:
         dst = os.path.join(tmp, "c.raf")
         t = timed_encode(store, dst, encoding, params)
         e = raf.open(dst).single()
@@ -112,6 +113,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--stores", default=str(CACHE))
     p.add_argument("-o", "--output", default=os.path.join(HERE, "results", "compact.json"))
+    p.add_argument("--candidates", type=int, default=len(CANDIDATES),
+                   help="measure only the first N candidates")
     a = p.parse_args()
     doc = {"factors": {k: v.tolist() for k, v in factors(16).items()}, "stores": {}}
     with tempfile.TemporaryDirectory() as tmp:
@@ -119,7 +122,8 @@ def main():
             if not name.endswith(".raf"):
                 continue
             print(name, flush=True)
-            doc["stores"][name] = measure(os.path.join(a.stores, name), tmp)
+            doc["stores"][name] = measure(os.path.join(a.stores, name), tmp,
+                                          CANDIDATES[:a.candidates])
     os.makedirs(os.path.dirname(a.output), exist_ok=True)
     with open(a.output + ".partial", "w") as fh:
         json.dump(doc, fh, indent=1)

@@ -24,6 +24,9 @@ namespace
 {
 constexpr int MaxComponents = 32;
 constexpr int DefaultLevel = 9;
+constexpr int LogDefaultLevel = 6;
+constexpr double LogDefaultStep = 0.004;
+const char* const LogEncoding = "png16-log";
 
 bool littleEndianHost()
 {
@@ -81,10 +84,15 @@ const std::vector<std::string>& paramNames(const std::string& encoding)
                                               gmm = { "components", "iterations", "bits", "level" },
                                               fixed = { "components", "sigma", "iterations", "bits",
                                                 "level" },
-                                              kdeNames = { "estimates", "bandwidth", "bits", "level" };
+                                              kdeNames = { "estimates", "bandwidth", "bits", "level" },
+                                              logNames = { "level", "step" };
   if (encoding == "png16" || encoding == "png8")
   {
     return png;
+  }
+  if (encoding == LogEncoding)
+  {
+    return logNames;
   }
   if (encoding == "gmm")
   {
@@ -219,9 +227,15 @@ public:
     this->Where = where;
     this->Encoding = encoding;
     const int planes = shape.size() == 2 ? 1 : static_cast<int>(shape[2]);
+    const bool log = encoding == LogEncoding;
     this->Planes = PlaneSet(directory, record, planes, static_cast<int>(shape[1]),
       static_cast<int>(shape[0]), where, "arrays." + name, name == "optical_depth",
-      bitsOf(encoding));
+      log ? 16 : bitsOf(encoding), log);
+    if (log && !this->Planes.log())
+    {
+      storeFail(where + ": arrays." + name + ": encoding " + encoding +
+        " needs \"transform\": \"log\"");
+    }
     this->Paths = this->Planes.paths();
   }
 
@@ -558,7 +572,7 @@ int encodingVersion(const std::string& encoding)
 std::string arrayEncoding(const std::string& entryEncoding, const std::string& name)
 {
   if (entryEncoding == "float32" || entryEncoding == "png16" || entryEncoding == "png8" ||
-    name == "attenuation")
+    entryEncoding == LogEncoding || name == "attenuation")
   {
     return entryEncoding;
   }
@@ -610,7 +624,24 @@ Json checkEncodingParams(
     const Json v = given(key);
     if (key == "level")
     {
-      out[key] = v.is_null() ? DefaultLevel : intParam(v, "level", where, 0, 9);
+      const int fallback = encoding == LogEncoding ? LogDefaultLevel : DefaultLevel;
+      out[key] = v.is_null() ? fallback : intParam(v, "level", where, 0, 9);
+    }
+    else if (key == "step")
+    {
+      if (v.is_null())
+      {
+        out[key] = LogDefaultStep;
+      }
+      else if (isJsonNumber(v) && v.get<double>() >= 1e-5 && v.get<double>() <= 0.1)
+      {
+        out[key] = v.get<double>();
+      }
+      else
+      {
+        badParam(where + ": encoding parameter 'step' must be a number in 1e-5..0.1, got " +
+          shortJson(v));
+      }
     }
     else if (key == "bits")
     {
@@ -683,8 +714,108 @@ std::vector<std::uint8_t> float32Bytes(const float* values, std::size_t count)
   return bytes;
 }
 
+namespace
+{
+/// png16-log planes of an array, (H, W) or (H, W, N).
+std::vector<QuantizedPlane> logPlanes(const float* values, const std::vector<std::int64_t>& shape,
+  double step, bool posinf)
+{
+  const std::size_t count = layout::shapeSize(shape);
+  const std::size_t planes = shape.size() == 2 ? 1 : static_cast<std::size_t>(shape[2]);
+  const std::size_t pixels = count / planes;
+  std::vector<QuantizedPlane> out(planes);
+  forEachIndex(planes,
+    [&](std::size_t k)
+    {
+      std::vector<double> v(pixels);
+      for (std::size_t p = 0; p < pixels; ++p)
+      {
+        v[p] = values[p * planes + k];
+      }
+      out[k] = quantizeLogPlane(v.data(), pixels, 16, step, posinf);
+    });
+  return out;
+}
+
+/// What a reader decodes a log code to: rounded to float32, then double for the methods.
+double readBack(const QuantizedPlane& q, std::size_t p)
+{
+  return static_cast<double>(
+    static_cast<float>(logPlaneValue(q.codes[p], q.offset, q.scale, 16, false)));
+}
+
+/// The depth moment's codes in png16-log, chosen so that the decoded mean depths D^/F^ keep the
+/// order of the true D/F in every pixel (Python: raf.encodings._encode_ordered_depth): in that
+/// order, a bin whose decoded mean depth is not above its predecessor's gets the smallest larger
+/// code that puts it above.
+std::vector<QuantizedPlane> orderedDepthPlanes(const float* depth, const float* attenuation,
+  const std::vector<std::int64_t>& shape, double step)
+{
+  std::vector<QuantizedPlane> d = logPlanes(depth, shape, step, false);
+  const std::vector<QuantizedPlane> f = logPlanes(attenuation, shape, step, false);
+  const std::size_t bins = static_cast<std::size_t>(shape[2]);
+  const std::size_t pixels = layout::shapeSize(shape) / bins;
+  const int qf = planeLevels(16, false) - 1;
+  std::vector<double> width(bins);
+  for (std::size_t k = 0; k < bins; ++k)
+  {
+    width[k] = d[k].scale > 0 ? d[k].scale / qf : step;
+  }
+  forEachIndex(4,
+    [&](std::size_t part)
+    {
+      std::vector<double> z(bins);
+      std::vector<std::size_t> order(bins);
+      for (std::size_t p = part; p < pixels; p += 4)
+      {
+        for (std::size_t k = 0; k < bins; ++k)
+        {
+          const double fk = attenuation[p * bins + k];
+          z[k] = fk > 0 ? static_cast<double>(depth[p * bins + k]) / fk
+                        : std::numeric_limits<double>::infinity();
+          order[k] = k;
+        }
+        std::stable_sort(order.begin(), order.end(),
+          [&](std::size_t a, std::size_t b) { return z[a] < z[b]; });
+        auto decodedZ = [&](std::size_t k)
+        {
+          const double fh = readBack(f[k], p);
+          return fh > 0 ? readBack(d[k], p) / fh : std::numeric_limits<double>::infinity();
+        };
+        double prev = decodedZ(order[0]);
+        for (std::size_t i = 1; i < bins; ++i)
+        {
+          const std::size_t k = order[i];
+          if (!std::isfinite(z[k]))
+          {
+            break; // bins without light are last, in both orders
+          }
+          for (int tries = 0; tries < 64; ++tries)
+          {
+            if (decodedZ(k) > prev * (1.0 + 1e-6) || d[k].codes[p] > qf)
+            {
+              break;
+            }
+            const double target = prev * (1.0 + 1e-6) * readBack(f[k], p);
+            double need = 1;
+            if (target > 0)
+            {
+              need = std::floor((std::log(target) - d[k].offset) / width[k]) + 2;
+            }
+            const double next = std::max(static_cast<double>(d[k].codes[p]) + 1, need);
+            d[k].codes[p] = static_cast<std::uint16_t>(std::min(std::max(next, 1.0), qf + 1.0));
+          }
+          prev = decodedZ(k);
+        }
+      }
+    });
+  return d;
+}
+}
+
 Json encodeArray(const std::string& name, const float* values, const std::vector<std::int64_t>& shape,
-  const std::string& encoding, const Json& params, const std::string& where, EncodedFiles& files)
+  const std::string& encoding, const Json& params, const std::string& where, EncodedFiles& files,
+  const float* attenuation)
 {
   const std::size_t count = layout::shapeSize(shape);
   if (encoding == "float32")
@@ -697,6 +828,42 @@ Json encodeArray(const std::string& name, const float* values, const std::vector
     return record;
   }
   const int level = params.contains("level") ? params["level"].get<int>() : DefaultLevel;
+  if (encoding == LogEncoding)
+  {
+    const double step = params.contains("step") ? params["step"].get<double>() : LogDefaultStep;
+    bool posinf = false;
+    if (name == "optical_depth")
+    {
+      for (std::size_t i = 0; i < count && !posinf; ++i)
+      {
+        posinf = std::isinf(values[i]) && values[i] > 0;
+      }
+    }
+    std::vector<QuantizedPlane> planes;
+    if (name == "depth_moment")
+    {
+      if (!attenuation || shape.size() != 3)
+      {
+        throw std::invalid_argument(
+          where + ": depth_moment in " + LogEncoding + " needs the entry's attenuation");
+      }
+      planes = orderedDepthPlanes(values, attenuation, shape, step);
+    }
+    else
+    {
+      planes = logPlanes(values, shape, step, posinf);
+    }
+    Json record = Json::object();
+    record["encoding"] = encoding;
+    record["shape"] = shape;
+    const Json planeSet = encodeCodePlanes(planes, static_cast<int>(shape[1]),
+      static_cast<int>(shape[0]), 16, planeFiles(name, planes.size()), posinf, true, level, files);
+    for (auto it = planeSet.begin(); it != planeSet.end(); ++it)
+    {
+      record[it.key()] = it.value();
+    }
+    return record;
+  }
   if (encoding == "png16" || encoding == "png8")
   {
     const int height = static_cast<int>(shape[0]), width = static_cast<int>(shape[1]);
@@ -793,7 +960,7 @@ std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, 
   {
     return std::make_unique<Float32Payload>(directory, record, shape, name, where);
   }
-  if (encoding == "png16" || encoding == "png8")
+  if (encoding == "png16" || encoding == "png8" || encoding == LogEncoding)
   {
     return std::make_unique<PlanesPayload>(directory, record, shape, name, where, encoding);
   }

@@ -40,6 +40,7 @@ std::string arrayEncoding(const std::string& entryEncoding, const std::string& n
 /// `params` (a JSON object or null) of `encoding` for an entry of `bins` bins, validated and
 /// completed with the defaults, in the order the Python package writes them:
 ///   png16, png8:  level (zlib 0..9, default 9)
+///   png16-log:    level (zlib 0..9, default 6), step (ln units per code, 1e-5..0.1, 0.004)
 ///   gmm:          components (1..32, 4), iterations (0..1000, 10), bits (8/16, 16), level
 ///   gmm-fixed:    components, sigma ("auto" or bins in (0, 256], "auto"), iterations, bits, level
 ///   kde:          estimates (1..N, ceil(N/2)), bandwidth (> 0, 0.3 N/M), bits, level
@@ -49,8 +50,12 @@ Json checkEncodingParams(
 
 /// Encodes validated float32 array `name` (C order of `shape`, row 0 on top) as array encoding
 /// `encoding` with completed `params`; returns its meta.json record, appends its files.
+/// In png16-log the depth moment's codes depend on the attenuation (so that decoded mean depths
+/// keep their order, docs/format.md): pass the entry's F (same pixels, same bins) as
+/// `attenuation` for `depth_moment`.
 Json encodeArray(const std::string& name, const float* values, const std::vector<std::int64_t>& shape,
-  const std::string& encoding, const Json& params, const std::string& where, EncodedFiles& files);
+  const std::string& encoding, const Json& params, const std::string& where, EncodedFiles& files,
+  const float* attenuation = nullptr);
 
 /// A validated array of an entry, decoded on demand.
 class ArrayPayload

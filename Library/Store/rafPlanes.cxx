@@ -69,6 +69,93 @@ QuantizedPlane quantizePlane(
   return out;
 }
 
+QuantizedPlane quantizeLogPlane(const double* values, std::size_t count, int bits, double step,
+  bool posinf)
+{
+  const int qf = planeLevels(bits, posinf) - 1;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t p = 0; p < count; ++p)
+  {
+    const double v = values[p];
+    if (std::isfinite(v) && v > 0)
+    {
+      const double l = std::log(v);
+      lo = std::min(lo, l);
+      hi = std::max(hi, l);
+    }
+  }
+  QuantizedPlane out;
+  out.codes.assign(count, 0);
+  const bool any = lo <= hi;
+  const double width = any ? std::max(step, (hi - lo) / qf) : step;
+  if (any)
+  {
+    // The grid ends on the largest value, so that it comes back exactly (T = 1 stays 1).
+    const double n = std::min(static_cast<double>(qf), std::ceil((hi - lo) / width));
+    out.offset = hi - n * width;
+    out.scale = width * qf;
+  }
+  const std::uint16_t top = static_cast<std::uint16_t>((1 << bits) - 1);
+  for (std::size_t p = 0; p < count; ++p)
+  {
+    const double v = values[p];
+    if (std::isfinite(v) && v > 0)
+    {
+      const double q = std::floor((std::log(v) - out.offset) / width + 0.5);
+      out.codes[p] = static_cast<std::uint16_t>((q < 0 ? 0.0 : (q > qf ? qf : q)) + 1);
+    }
+    else if (posinf && std::isinf(v) && v > 0)
+    {
+      out.codes[p] = top;
+    }
+  }
+  return out;
+}
+
+double logPlaneValue(std::uint16_t q, double offset, double scale, int bits, bool posinf)
+{
+  if (q == 0)
+  {
+    return 0.0;
+  }
+  if (posinf && q == (1 << bits) - 1)
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  return std::exp(offset + ((static_cast<double>(q) - 1.0) * scale) /
+      static_cast<double>(planeLevels(bits, posinf) - 1));
+}
+
+Json encodeCodePlanes(const std::vector<QuantizedPlane>& planes, int width, int height, int bits,
+  const std::vector<std::string>& files, bool posinf, bool log, int level, EncodedFiles& out)
+{
+  const std::size_t n = files.size();
+  std::vector<std::vector<std::uint8_t>> pngs(n);
+  std::vector<double> offsets(n), scales(n);
+  forEachIndex(n,
+    [&](std::size_t i)
+    {
+      offsets[i] = planes[i].offset;
+      scales[i] = planes[i].scale;
+      pngs[i] = encodeGrayPng(planes[i].codes.data(), width, height, bits, level);
+    });
+  Json record = Json::object();
+  record["bits"] = bits;
+  record["files"] = files;
+  record["offset"] = offsets;
+  record["scale"] = scales;
+  record["posinf"] = posinf;
+  if (log)
+  {
+    record["transform"] = "log";
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    out.emplace_back(files[i], std::move(pngs[i]));
+  }
+  return record;
+}
+
 Json encodePlanes(const PlaneSource& source, int width, int height, int bits,
   const std::vector<std::string>& files, bool posinf, int level, EncodedFiles& out)
 {
@@ -131,7 +218,7 @@ std::vector<double> checkNumbers(
 
 PlaneSet::PlaneSet(const std::filesystem::path& directory, const Json& record, int count,
   int width, int height, const std::string& where, const std::string& key, bool allowPosinf,
-  int requiredBits)
+  int requiredBits, bool allowLog)
   : Where(where + ": " + key)
   , Width(width)
   , Height(height)
@@ -179,11 +266,35 @@ PlaneSet::PlaneSet(const std::filesystem::path& directory, const Json& record, i
     }
     this->Posinf = p.get<bool>();
   }
+  if (record.contains("transform"))
+  {
+    const Json& t = record["transform"];
+    const bool isLog = t.is_string() && t.get<std::string>() == "log";
+    if (!(t.is_string() && (t.get<std::string>() == "linear" || (isLog && allowLog))))
+    {
+      storeFail(this->Where + ": 'transform' must be " +
+        (allowLog ? std::string("\"linear\" or \"log\"") : std::string("\"linear\"")) +
+        ", got " + shortJson(t));
+    }
+    this->Log = isLog;
+  }
   const auto n = static_cast<std::size_t>(count);
   this->Offset = checkNumbers(record["offset"], n, "offset", this->Where);
   this->Scale = checkNumbers(record["scale"], n, "scale", this->Where);
   for (std::size_t i = 0; i < n; ++i)
   {
+    if (this->Log)
+    {
+      // Codes may reach beyond the values written (the step is fixed): decoded values are
+      // checked against float32's range when decoded.
+      if (this->Scale[i] < 0 || this->Offset[i] > LogFloat32Max)
+      {
+        storeFail(this->Where + ": plane " + std::to_string(i) +
+          ": scale must be >= 0 and offset at most ln(float32 max), got offset " +
+          pythonFloatRepr(this->Offset[i]) + ", scale " + pythonFloatRepr(this->Scale[i]));
+      }
+      continue;
+    }
     if (this->Scale[i] < 0 || std::fabs(this->Offset[i] + this->Scale[i]) > Float32Max)
     {
       storeFail(this->Where + ": plane " + std::to_string(i) +
@@ -231,6 +342,17 @@ std::vector<std::uint16_t> PlaneSet::codes(std::size_t i) const
 
 double PlaneSet::value(std::size_t i, std::uint16_t q) const
 {
+  if (this->Log)
+  {
+    const double v = logPlaneValue(q, this->Offset[i], this->Scale[i], this->Bits, this->Posinf);
+    if (v > Float32Max && !(this->Posinf && q == (1 << this->Bits) - 1))
+    {
+      storeFail(this->Where + ": " + this->Paths.at(i) +
+        ": codes decode beyond float32's range (offset " + pythonFloatRepr(this->Offset[i]) +
+        ", scale " + pythonFloatRepr(this->Scale[i]) + ")");
+    }
+    return v;
+  }
   if (this->Posinf && q == (1 << this->Bits) - 1)
   {
     return std::numeric_limits<double>::infinity();

@@ -52,6 +52,25 @@ struct QuantizedPlane
 QuantizedPlane quantizePlane(
   const double* values, std::size_t count, int bits, bool posinf, const std::uint8_t* mask);
 
+/// Codes of one plane of non-negative values quantised uniformly in ln(value) (encoding
+/// png16-log, docs/format.md): code 0 is exactly 0, code q >= 1 is
+/// exp(offset + (q - 1) * scale / (Qf - 1)) with a step w = scale / (Qf - 1) =
+/// max(step, (ln max - ln min) / (Qf - 1)) and offset = ln max - ceil((ln max - ln min) / w) w
+/// (the largest value comes back exactly); +inf gets the top code when `posinf`. The same codes
+/// as Python's raf.encodings.planes.quantize_log.
+QuantizedPlane quantizeLogPlane(const double* values, std::size_t count, int bits, double step,
+  bool posinf);
+
+/// The value a log plane's code decodes to (double; the reader rounds it to float32).
+double logPlaneValue(std::uint16_t q, double offset, double scale, int bits, bool posinf);
+
+/// ln of float32's largest value: a log plane's offset may not exceed it.
+inline const double LogFloat32Max = 88.72283905206835;
+
+/// Compresses already quantised planes into a plane-set record ("transform": "log" when `log`).
+Json encodeCodePlanes(const std::vector<QuantizedPlane>& planes, int width, int height, int bits,
+  const std::vector<std::string>& files, bool posinf, bool log, int level, EncodedFiles& out);
+
 /// Fills `values` (and, for masked sets, `mask`) with plane `index`, W x H values, row 0 on top.
 using PlaneSource =
   std::function<void(std::size_t index, std::vector<double>& values, std::vector<std::uint8_t>& mask)>;
@@ -72,11 +91,13 @@ public:
   /// Errors name `where` and `key` ("arrays.attenuation.weight").
   PlaneSet(const std::filesystem::path& directory, const Json& record, int count, int width,
     int height, const std::string& where, const std::string& key, bool allowPosinf = false,
-    int requiredBits = 0);
+    int requiredBits = 0, bool allowLog = false);
 
   std::size_t size() const { return this->Paths.size(); }
   int bits() const { return this->Bits; }
   bool posinf() const { return this->Posinf; }
+  /// True for "transform": "log" (png16-log): values exp(...) instead of offset + q scale / Qf.
+  bool log() const { return this->Log; }
   double offset(std::size_t i) const { return this->Offset.at(i); }
   double scale(std::size_t i) const { return this->Scale.at(i); }
   const std::vector<std::string>& paths() const { return this->Paths; }
@@ -93,6 +114,7 @@ private:
   std::string Where;
   int Bits = 16;
   bool Posinf = false;
+  bool Log = false;
   int Width = 0;
   int Height = 0;
   std::vector<double> Offset;

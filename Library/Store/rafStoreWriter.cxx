@@ -340,7 +340,8 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
       channels.push_back(name);
     }
     records[name] = encodeArray(name, values.data(), layout::payloadShape(name, a.width, a.height, a.bins),
-      arrayEncoding(encoding.name, name), params, out.where, out.files);
+      arrayEncoding(encoding.name, name), params, out.where, out.files,
+      name == "depth_moment" ? a.attenuation.data() : nullptr);
   }
   Json meta = Json::object();
   meta["format"] = layout::EntryFormat;

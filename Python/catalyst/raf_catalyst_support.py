@@ -57,7 +57,7 @@ DEFAULTS = {
     "pieces_as_given": True,     # the filter takes the simulation's blocks as they are
     "sampling_dimensions": [0, 0, 0],  # non-image channels: resampled image points per axis
 }
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
 CHANNELS = {"depth": "depth_moment", "depth_moment": "depth_moment",
             "tau": "optical_depth", "optical_depth": "optical_depth"}
 COMPOSITING = ("2-3 swap", "direct send", "gather")

@@ -20,7 +20,7 @@ import raf
 
 TOOL = os.environ.get("RAF_STORE_TOOL")
 pytestmark = pytest.mark.skipif(not TOOL, reason="RAF_STORE_TOOL (rafStoreTool) not given")
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
 PAYLOADS = ("attenuation", "transmittance", "depth_moment", "optical_depth")
 
 
@@ -105,17 +105,17 @@ def python_arrays(store):
     return result
 
 
-def assert_same(got, want, encoding, atol=0.0):
+def assert_same(got, want, encoding, atol=0.0, rtol=0.0):
     assert got.keys() == want.keys()
     for key in want:
         assert got[key].keys() == want[key].keys(), key
         for name in want[key]:
             a, b = got[key][name], want[key][name]
             assert a.shape == b.shape and a.dtype == b.dtype == np.float32, (key, name)
-            if atol == 0.0:
+            if atol == 0.0 and rtol == 0.0:
                 np.testing.assert_array_equal(a, b, err_msg="%s %s %s" % (encoding, key, name))
             else:
-                np.testing.assert_allclose(a, b, rtol=0, atol=atol,
+                np.testing.assert_allclose(a, b, rtol=rtol, atol=atol,
                                            err_msg="%s %s %s" % (encoding, key, name))
 
 
@@ -149,8 +149,11 @@ def test_python_reads_cpp_stores(tmp_path, encoding):
     read_cpp = python_arrays(cpp)
     # The same data and the same algorithm: exactly the same values for the quantising encodings;
     # the fits may differ by a quantum where differently ordered sums round a code the other way.
+    # png16-log: C's log and numpy's may round a code differently (one step, 0.4 %), and the
+    # depth codes follow the attenuation's.
     assert_same(read_cpp, python_arrays(py), encoding,
-                0.0 if encoding in ("float32", "png16", "png8") else 1e-4)
+                0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4,
+                0.02 if encoding == "png16-log" else 0.0)
     # And both readers agree on the files the C++ writer made.
     _, got = cpp_arrays(cpp, tmp_path / "dump")
     assert_same(got, read_cpp, encoding, model_tolerance(encoding))

@@ -21,7 +21,7 @@ import raf
 from raf import pvsupport
 
 simple.LoadPlugin(pvsupport.plugin_path(), ns=globals())
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
 
 
 def entry(time_step, view, seed, height=6, width=9, bins=5, ground_truth=True):
@@ -153,7 +153,7 @@ def test_a_damaged_store_is_an_error_naming_the_file(tmp_path):
     simple.Delete(reader)
 
 
-@pytest.mark.parametrize("encoding", ("float32", "png16", "kde"))
+@pytest.mark.parametrize("encoding", ("float32", "png16", "kde", "png16-log"))
 def test_the_writer_stores_the_filter_output(tmp_path, encoding):
     wavelet = simple.Wavelet(WholeExtent=[-6, 6, -6, 6, -6, 6])
     f = RayAttenuationFunction(Input=wavelet, Scalars=["POINTS", "RTData"],  # noqa: F821
@@ -175,9 +175,11 @@ def test_the_writer_stores_the_filter_output(tmp_path, encoding):
         np.testing.assert_array_equal(e.attenuation, result["attenuation"])
         np.testing.assert_array_equal(e.optical_depth, result["optical_depth"])
     else:
-        np.testing.assert_allclose(e.transmittance, result["transmittance"], atol=1e-4)
+        # png16 within half a quantum; png16-log within a factor exp(step / 2) = 1.002
+        np.testing.assert_allclose(e.transmittance, result["transmittance"], atol=1e-4,
+                                   rtol=2.1e-3 if encoding == "png16-log" else 1e-7)
         np.testing.assert_allclose(e.attenuation.sum(axis=2), result["attenuation"].sum(axis=2),
-                                   atol=1e-3)
+                                   atol=1e-3, rtol=2.1e-3 if encoding == "png16-log" else 1e-7)
     # Appending a second view to the same store.
     writer.Append = 1
     writer.View = 3
@@ -191,7 +193,7 @@ def test_a_store_read_and_written_again_is_the_same(tmp_path):
     store = series(tmp_path / "src.raf")
     reader = sm.sources.RAFStoreReader(FileName=str(store / "raf.json"), TimeStep=1)
     out = tmp_path / "copy.raf"
-    writer = sm.writers.RAFStoreWriter(Input=reader, FileName=str(out), TimeStep=1)
+    writer = sm.writers.RAFStoreWriter(Input=reader, FileName=str(out), TimeStep=1, Encoding=0)
     writer.UpdatePipeline()
     a, b = raf.open(store).entry(1, 0), raf.open(out).entry(1, 0)
     for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):

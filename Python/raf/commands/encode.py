@@ -16,7 +16,8 @@ from ..store import open as open_store
 from ..writer import encode
 
 #: Options that are encoding parameters (``raf.encodings.PARAMS``); only those given are passed.
-_OPTIONS = ("level", "components", "iterations", "bits", "estimates", "bandwidth", "sigma")
+_OPTIONS = ("level", "components", "iterations", "bits", "estimates", "bandwidth", "sigma",
+            "step")
 
 
 def _sigma(text):
@@ -82,4 +83,6 @@ def register(subparsers):
     p.add_argument("--bits", type=int, metavar="B", help="gmm, kde: 8 or 16-bit parameters")
     p.add_argument("--estimates", type=int, metavar="M", help="kde: number of estimates")
     p.add_argument("--bandwidth", type=float, metavar="H", help="kde: kernel bandwidth in bins")
+    p.add_argument("--step", type=float, metavar="S",
+                   help="png16-log: quantisation step in ln(value)")
     p.set_defaults(run=_run)

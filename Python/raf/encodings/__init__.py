@@ -31,19 +31,28 @@ from ..errors import RafError
 from ..png import decode_png, encode_png
 from . import gmm as _gmm
 from . import kde as _kde
-from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, encode_planes, pool_map)
+from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, dequantize_log, encode_codes,
+                     encode_planes, log_levels, pool_map, quantize_log)
 
 ENCODINGS = options.ENCODINGS  # the options table (raf/options.json)
 #: Entry format version of each encoding: float32 entries are exactly format version 1.
 VERSIONS = {e: (1 if e == "float32" else 2) for e in ENCODINGS}
 BITS = {"png16": 16, "png8": 8}
 MAX_COMPONENTS = 32
+#: The encoding whose planes are quantised uniformly in ln(value) (optical depth for T).
+LOG = "png16-log"
+#: Its default step in ln(value) per code: every value within a factor exp(step/2) = 1.002.
+DEFAULT_STEP = 0.004
+#: Its default zlib level: as small as 9 within 1.5 % on the real volumes, and faster.
+LOG_LEVEL = 6
 
 #: name -> (default, description) of every encoding's parameters.
 PARAMS = {
     "float32": {},
     "png16": {"level": (DEFAULT_LEVEL, "zlib level 0..9")},
     "png8": {"level": (DEFAULT_LEVEL, "zlib level 0..9")},
+    LOG: {"level": (LOG_LEVEL, "zlib level 0..9"),
+          "step": (DEFAULT_STEP, "quantisation step in ln(value), 1e-5..0.1")},
     "gmm": {"components": (4, "most Gaussians per pixel, 1..%d" % MAX_COMPONENTS),
             "iterations": (10, "k-means iterations (64 bins or more), 0..1000"),
             "bits": (16, "bits of the parameter images, 8 or 16"),
@@ -99,6 +108,12 @@ def check_params(encoding, params, bins, where):
             raise RafError("%s: encoding parameter 'sigma' must be 'auto' or a number of bins "
                            "in (0, %d], got %r" % (where, layout.MAX_BINS, s))
         out["sigma"] = float(s)
+    if encoding == LOG:
+        st = out["step"]
+        if not layout.is_number(st) or not 1e-5 <= st <= 0.1:
+            raise RafError("%s: encoding parameter 'step' must be a number in 1e-5..0.1, got %r"
+                           % (where, st))
+        out["step"] = float(st)
     if encoding == "kde":
         m = out["estimates"]
         m = _kde.default_estimates(bins) if m is None else _int_param(m, "estimates", where,
@@ -115,7 +130,7 @@ def check_params(encoding, params, bins, where):
 
 def array_encoding(encoding, name):
     """The encoding of array ``name`` in an entry of ``encoding``."""
-    if encoding in ("float32", "png16", "png8") or name == "attenuation":
+    if encoding in ("float32", "png16", "png8", LOG) or name == "attenuation":
         return encoding
     return "png16"
 
@@ -138,6 +153,14 @@ def _encode_one(name, a, encoding, params, where):
         file = layout.PAYLOAD_FILES[name]
         record = {"file": file, "dtype": layout.DTYPE, "shape": shape}
         return record, {file: memoryview(np.ascontiguousarray(a).reshape(-1).view(np.uint8))}
+    if encoding == LOG:
+        planes = [a] if a.ndim == 2 else [a[..., k] for k in range(a.shape[2])]
+        posinf = name == "optical_depth" and bool(np.isposinf(a).any())
+        quantised = pool_map(lambda p: quantize_log(p, 16, params["step"], posinf), planes)
+        rec, files = encode_codes([q[0] for q in quantised], [q[1] for q in quantised],
+                                  [q[2] for q in quantised], 16, plane_files(name, len(planes)),
+                                  posinf=posinf, level=level, what=what, transform="log")
+        return {"encoding": encoding, "shape": shape, **rec}, files
     if encoding in BITS:
         planes = [a] if a.ndim == 2 else [a[..., k] for k in range(a.shape[2])]
         posinf = name == "optical_depth" and bool(np.isposinf(a).any())
@@ -186,10 +209,73 @@ def encode_arrays(arrays, encoding, params, where):
     """
     records, files = {}, {}
     for name, a in arrays.items():
-        rec, fs = _encode_one(name, a, array_encoding(encoding, name), params, where)
+        if encoding == LOG and name == "depth_moment":
+            rec, fs = _encode_ordered_depth(a, arrays["attenuation"], params, where)
+        else:
+            rec, fs = _encode_one(name, a, array_encoding(encoding, name), params, where)
         records[name] = rec
         files.update(fs)
     return records, files
+
+
+def _decoded_log(codes, offset, scale, posinf=False):
+    """What a reader gets back from log codes: float32, then float64 for the methods."""
+    return dequantize_log(codes, offset, scale, 16, posinf).astype(np.float32).astype(np.float64)
+
+
+def _encode_ordered_depth(D, F, params, where):
+    """The depth moment in png16-log, its codes chosen so that the mean depths a reader gets,
+    ``D^ / F^`` with both decoded, come in the same order as the true ``D / F`` in every pixel
+    (``docs/format.md``, "png16-log"): the modulation methods sort the bins by mean depth, and
+    two bins of nearly equal depth swapped by rounding can change a modulated pixel by tens of
+    levels. Each bin is quantised as usual; then, in the true order, a bin whose decoded mean
+    depth is not above its predecessor's gets the smallest larger code that puts it above (a
+    step of ``step`` in ln D, so a mean depth moves by at most a few steps in a run of ties)."""
+    step = params["step"]
+    height, width, bins = D.shape
+    quantised = pool_map(lambda k: quantize_log(D[..., k], 16, step), range(bins))
+    offset = np.array([q[1] for q in quantised])
+    scale = np.array([q[2] for q in quantised])
+    qf = log_levels(16, False)
+    width_k = np.where(scale > 0, scale / qf, step)
+    codes = np.stack([q[0].reshape(-1) for q in quantised], axis=1).astype(np.int64)
+    # F as the reader decodes it (the same quantisation as the attenuation's planes).
+    fq = [quantize_log(F[..., k], 16, step) for k in range(bins)]
+    Fh = np.stack([_decoded_log(c, o, s).reshape(-1) for c, o, s in fq], axis=1)
+    Ft = F.reshape(-1, bins).astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(Ft > 0, D.reshape(-1, bins).astype(np.float64) / Ft, np.inf)
+    order = np.argsort(z, axis=1, kind="stable")
+    rows = np.arange(z.shape[0])
+
+    def decoded_z(k):
+        d = dequantize_log(codes[rows, k], offset[k], scale[k], 16)
+        d = d.astype(np.float32).astype(np.float64)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(Fh[rows, k] > 0, d / Fh[rows, k], np.inf)
+
+    prev = decoded_z(order[:, 0])
+    for i in range(1, bins):
+        k = order[:, i]
+        lit = np.isfinite(z[rows, k])
+        for _ in range(64):
+            cur = decoded_z(k)
+            bad = lit & ~(cur > prev * (1.0 + 1e-6)) & (codes[rows, k] <= qf)
+            if not bad.any():
+                break
+            target = prev[bad] * (1.0 + 1e-6) * Fh[rows[bad], k[bad]]
+            with np.errstate(divide="ignore"):
+                need = np.where(target > 0, np.floor((np.log(np.maximum(target, 1e-300))
+                                                      - offset[k[bad]]) / width_k[k[bad]]) + 2, 1)
+            codes[rows[bad], k[bad]] = np.clip(np.maximum(codes[rows[bad], k[bad]] + 1, need),
+                                               1, qf + 1)
+        prev = np.where(lit, decoded_z(k), prev)
+    # A plane whose values were all 0 gets offset and scale from its bumped codes' needs.
+    planes = [codes[:, k].reshape(height, width).astype(np.uint16) for k in range(bins)]
+    rec, files = encode_codes(planes, offset, scale, 16, plane_files("depth_moment", bins),
+                              level=params.get("level", DEFAULT_LEVEL),
+                              what="%s: depth_moment" % where, transform="log")
+    return {"encoding": LOG, "shape": list(D.shape), **rec}, files
 
 
 # --------------------------------------------------------------------------- reading
@@ -255,7 +341,11 @@ class PlanesPayload:
         self.shape = tuple(shape)
         planes = 1 if len(shape) == 2 else shape[2]
         self.planes = PlaneSet(directory, record, planes, shape[1], shape[0], where,
-                               "arrays.%s" % name, allow_posinf, BITS[encoding])
+                               "arrays.%s" % name, allow_posinf, BITS.get(encoding, 16),
+                               allow_log=encoding == LOG)
+        if encoding == LOG and self.planes.transform != "log":
+            raise RafError("%s: arrays.%s: encoding %s needs \"transform\": \"log\""
+                           % (where, name, LOG))
         self.paths, self.where = self.planes.paths, where
 
     def load(self):
@@ -384,7 +474,7 @@ def open_array(directory, record, shape, name, where, version):
     directory = Path(directory)
     if encoding == "float32":
         return Float32Payload(directory, record, shape, name, where, allow_posinf)
-    if encoding in BITS:
+    if encoding in BITS or encoding == LOG:
         return PlanesPayload(directory, record, shape, name, where, allow_posinf, encoding)
     if encoding == "kde":
         return KdePayload(directory, record, shape, name, where)

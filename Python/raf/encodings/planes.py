@@ -15,6 +15,7 @@ restored within ``scale / Qf / 2`` (plus the float32 rounding of the result). ``
 when the plane holds a zero, which keeps an empty background empty after decoding.
 """
 
+import math
 import os
 import zlib
 from concurrent.futures import ThreadPoolExecutor
@@ -90,6 +91,69 @@ def dequantize(codes, offset, scale, bits, posinf=False):
     return out
 
 
+#: ln of float32's largest value: a log plane may not decode beyond it.
+LOG_MAX = float(np.log(FLOAT32_MAX))
+
+
+def log_levels(bits, posinf):
+    """Qf of a log plane: codes 1 .. Qf + 1 hold values, 0 is exactly 0, and with posinf the
+    code 2^bits - 1 is +inf."""
+    return levels(bits, posinf) - 1
+
+
+def quantize_log(plane, bits, step, posinf=False):
+    """Codes, offset and scale of one (H, W) plane of non-negative values, quantised uniformly
+    in ``ln v`` (``docs/format.md``, "png16-log"): code 0 is exactly 0, code q >= 1 is
+    ``exp(offset + (q - 1) * scale / Qf)``, with a step ``w = scale / Qf = max(step,
+    (ln max - ln min) / Qf)`` and ``offset = ln max - ceil((ln max - ln min) / w) w`` (the grid
+    ends on the largest value, which so comes back exactly), so a value comes back within a
+    factor ``exp(step / 2)`` of itself. +inf (posinf) gets the reserved top code."""
+    v = np.asarray(plane, dtype=np.float64)
+    finite = np.isfinite(v)
+    pos = finite & (v > 0)
+    qf = log_levels(bits, posinf)
+    q = np.zeros(v.shape, np.int64)
+    offset = scale = 0.0
+    if pos.any():
+        ln = np.log(v[pos])
+        lo, hi = float(ln.min()), float(ln.max())
+        width = max(step, (hi - lo) / qf)
+        # The grid ends on the largest value, so that it comes back exactly (T = 1 stays 1).
+        n = min(qf, math.ceil((hi - lo) / width))
+        offset, scale = hi - n * width, width * qf
+        q[pos] = np.clip(np.floor((ln - offset) / width + 0.5), 0, qf).astype(np.int64) + 1
+    if posinf:
+        q[np.isposinf(v)] = (1 << bits) - 1
+    return q.astype(np.uint16 if bits == 16 else np.uint8), offset, scale
+
+
+def dequantize_log(codes, offset, scale, bits, posinf=False):
+    """float64 values of log-plane ``codes`` (see :func:`quantize_log`): 0 for code 0,
+    ``exp(offset + (q - 1) * scale / Qf)`` (the product first, then the division), +inf for the
+    reserved code when ``posinf``."""
+    c = np.asarray(codes)
+    q = c.astype(np.float64)
+    with np.errstate(over="ignore"):  # the reserved +inf code, or a damaged record (refused)
+        out = np.exp(offset + (q - 1.0) * scale / log_levels(bits, posinf))
+    out[c == 0] = 0.0
+    if posinf:
+        out[c == (1 << bits) - 1] = np.inf
+    return out
+
+
+def encode_codes(codes, offsets, scales, bits, files, *, posinf=False, level=DEFAULT_LEVEL,
+                 what="planes", transform=None):
+    """Compress already quantised planes (a list of (H, W) code arrays); return
+    ``(record, {file: png bytes})`` as :func:`encode_planes` does."""
+    done = pool_map(lambda i: encode_png(codes[i], "%s: %s" % (what, files[i]), level=level,
+                                         **PNG_OPTIONS), range(len(codes)))
+    record = {"bits": bits, "files": list(files), "offset": [float(o) for o in offsets],
+              "scale": [float(s) for s in scales], "posinf": bool(posinf)}
+    if transform is not None:
+        record["transform"] = transform
+    return record, dict(zip(files, done))
+
+
 def encode_planes(planes, bits, files, *, posinf=False, masks=None, level=DEFAULT_LEVEL,
                   what="planes"):
     """Quantise and compress planes; return ``(record, {file: png bytes})``.
@@ -138,7 +202,7 @@ class PlaneSet:
     """
 
     def __init__(self, directory, record, count, width, height, where, key, allow_posinf=False,
-                 bits=None):
+                 bits=None, allow_log=False):
         self.where = "%s: %s" % (where, key)
         if not isinstance(record, dict):
             raise RafError("%s must be an object with bits, files, offset and scale, got %s"
@@ -164,8 +228,21 @@ class PlaneSet:
                               self.posinf))
         self.offset = _check_numbers(record["offset"], count, "offset", self.where)
         self.scale = _check_numbers(record["scale"], count, "scale", self.where)
+        self.transform = record.get("transform", "linear")
+        if self.transform not in ("linear", "log") or (self.transform == "log"
+                                                        and not allow_log):
+            raise RafError("%s: 'transform' must be %s, got %r"
+                           % (self.where, "\"linear\" or \"log\"" if allow_log
+                              else "\"linear\"", self.transform))
         for i, (o, s) in enumerate(zip(self.offset, self.scale)):
-            if s < 0 or abs(o + s) > FLOAT32_MAX:
+            if self.transform == "log":
+                # Codes may reach far beyond the values written (the step is fixed), so the
+                # decoded values are checked against float32's range when decoded (plane()).
+                if s < 0 or o > LOG_MAX:
+                    raise RafError("%s: plane %d: scale must be >= 0 and offset at most "
+                                   "ln(float32 max) = %.4f, got offset %r, scale %r"
+                                   % (self.where, i, LOG_MAX, o, s))
+            elif s < 0 or abs(o + s) > FLOAT32_MAX:
                 raise RafError("%s: plane %d: scale must be >= 0 and offset + scale within "
                                "float32's range, got offset %r, scale %r" % (self.where, i, o, s))
         self.size = (width, height)
@@ -202,6 +279,16 @@ class PlaneSet:
     def plane(self, i, codes=None):
         """Plane ``i`` decoded to float64 (H, W)."""
         q = self.codes(i) if codes is None else codes
+        if self.transform == "log":
+            out = dequantize_log(q, self.offset[i], self.scale[i], self.bits, self.posinf)
+            big = out > FLOAT32_MAX
+            if self.posinf:
+                big &= np.asarray(q) != (1 << self.bits) - 1
+            if big.any():
+                raise RafError("%s: %s: codes decode beyond float32's range (offset %r, "
+                               "scale %r)" % (self.where, self.paths[i], self.offset[i],
+                                              self.scale[i]))
+            return out
         return dequantize(q, self.offset[i], self.scale[i], self.bits, self.posinf)
 
     def all_codes(self):
@@ -226,5 +313,6 @@ def bound(record):
     return [s / qf / 2.0 for s in record["scale"]]
 
 
-__all__ = ["PlaneSet", "encode_planes", "quantize", "dequantize", "levels", "bound",
+__all__ = ["PlaneSet", "encode_planes", "encode_codes", "quantize", "dequantize",
+           "quantize_log", "dequantize_log", "levels", "log_levels", "bound",
            "pool_map"]
