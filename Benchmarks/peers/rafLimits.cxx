@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -42,6 +43,30 @@ using rafbench::now;
 using rafbench::parseList;
 using rafbench::parseNames;
 using rafbench::sumOver;
+
+/// Rows [0, n) in chunks of `chunk` rows taken by `threads` threads as they finish (as the
+/// filter's vtkSMPTools loop does), so that uneven rows do not leave a thread idle.
+template <typename F>
+void parallelRows(int threads, int n, int chunk, F&& body)
+{
+  std::atomic<int> next{ 0 };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+  {
+    pool.emplace_back(
+      [&]()
+      {
+        for (int b = next.fetch_add(chunk); b < n; b = next.fetch_add(chunk))
+        {
+          body(b, std::min(n, b + chunk));
+        }
+      });
+  }
+  for (auto& th : pool)
+  {
+    th.join();
+  }
+}
 
 template <typename F>
 void parallel(int threads, std::size_t n, F&& body)
@@ -179,6 +204,9 @@ int sampling(const std::vector<int>& threadsList)
   const raf::OpacityFunction opacity(
     { { 0.0, 0.0 }, { 0.35, 0.0 }, { 0.55, 0.25 }, { 0.75, 0.6 }, { 1.0, 0.9 } });
   const raf::Renderer renderer(camera, data, sampling, opacity);
+  const raf::Renderer noSkip(camera, data, sampling,
+    raf::OpacityFunction({ { 0.0, 0.02 }, { 0.35, 0.02 }, { 0.55, 0.25 }, { 0.75, 0.6 }, { 1.0, 0.9 } }));
+  constexpr int Chunk = 8;
   const raf::BinSpec bins(16, 0.0, 1.0);
   raf::RafImage image(S, S, 16, false, false);
   const raf::GridView<float> grid(values.data(), data.grid);
@@ -192,82 +220,84 @@ int sampling(const std::vector<int>& threadsList)
     double rafBest = 1e30, bareBest = 1e30;
     std::uint64_t rafSamples = 0, bareSamples = 0;
     double sink = 0;
+    double noSkipBest = 1e30;
+    std::uint64_t noSkipSamples = 0;
     for (int r = 0; r < 3; ++r)
     {
       std::atomic<std::uint64_t> taken{ 0 };
       double t0 = now();
-      parallel(threads, S,
-        [&](std::size_t b, std::size_t e)
-        { taken += renderer.renderRaf(bins, image.target(false), static_cast<int>(b), static_cast<int>(e)); });
+      parallelRows(threads, S, Chunk,
+        [&](int b, int e) { taken += renderer.renderRaf(bins, image.target(false), b, e); });
       rafBest = std::min(rafBest, now() - t0);
       rafSamples = taken;
+      // The same with an opacity that is nowhere 0: no empty space to skip, every sample classified.
+      std::atomic<std::uint64_t> taken2{ 0 };
+      t0 = now();
+      parallelRows(threads, S, Chunk,
+        [&](int b, int e) { taken2 += noSkip.renderRaf(bins, image.target(false), b, e); });
+      noSkipBest = std::min(noSkipBest, now() - t0);
+      noSkipSamples = taken2;
       // Bare trilinear: the same rays and sample positions, summing the values.
       std::atomic<std::uint64_t> bare{ 0 };
-      std::vector<double> sums(static_cast<std::size_t>(threads), 0.0);
+      std::mutex sumLock;
+      double sum = 0;
       t0 = now();
-      std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t)
-      {
-        pool.emplace_back(
-          [&, t]()
+      parallelRows(threads, S, Chunk,
+        [&](int y0, int y1)
+        {
+          std::uint64_t count = 0;
+          double local = 0;
+          for (int y = y0; y < y1; ++y)
           {
-            const int y0 = S * t / threads, y1 = S * (t + 1) / threads;
-            std::uint64_t count = 0;
-            double sum = 0;
-            for (int y = y0; y < y1; ++y)
+            for (int x = 0; x < S; ++x)
             {
-              for (int x = 0; x < S; ++x)
+              const raf::Ray ray = camera.ray(x, y);
+              double t0r = -1e300, t1r = 1e300;
+              bool hit = true;
+              for (int a = 0; a < 3; ++a)
               {
-                const raf::Ray ray = camera.ray(x, y);
-                double t0r = -1e300, t1r = 1e300;
-                bool hit = true;
-                for (int a = 0; a < 3; ++a)
+                const double o = ray.origin[a], d = ray.direction[a];
+                if (d == 0)
                 {
-                  const double o = ray.origin[a], d = ray.direction[a];
-                  if (d == 0)
-                  {
-                    if (o < -1 || o > 1)
-                      hit = false;
-                    continue;
-                  }
-                  double ta = (-1 - o) / d, tb = (1 - o) / d;
-                  if (ta > tb)
-                    std::swap(ta, tb);
-                  t0r = std::max(t0r, ta);
-                  t1r = std::min(t1r, tb);
-                }
-                if (!hit || t0r > t1r)
+                  if (o < -1 || o > 1)
+                    hit = false;
                   continue;
-                for (double m = std::ceil(std::max(0.0, t0r) / dt); m * dt <= t1r; m += 1.0)
-                {
-                  const double tt = m * dt;
-                  const raf::Vec3 p(ray.origin.x + tt * ray.direction.x, ray.origin.y + tt * ray.direction.y,
-                    ray.origin.z + tt * ray.direction.z);
-                  sum += grid.sample(p);
-                  ++count;
                 }
+                double ta = (-1 - o) / d, tb = (1 - o) / d;
+                if (ta > tb)
+                  std::swap(ta, tb);
+                t0r = std::max(t0r, ta);
+                t1r = std::min(t1r, tb);
+              }
+              if (!hit || t0r > t1r)
+                continue;
+              for (double m = std::ceil(std::max(0.0, t0r) / dt); m * dt <= t1r; m += 1.0)
+              {
+                const double tt = m * dt;
+                const raf::Vec3 p(ray.origin.x + tt * ray.direction.x, ray.origin.y + tt * ray.direction.y,
+                  ray.origin.z + tt * ray.direction.z);
+                local += grid.sample(p);
+                ++count;
               }
             }
-            bare += count;
-            sums[static_cast<std::size_t>(t)] = sum;
-          });
-      }
-      for (auto& th : pool)
-      {
-        th.join();
-      }
+          }
+          bare += count;
+          std::lock_guard<std::mutex> g(sumLock);
+          sum += local;
+        });
       bareBest = std::min(bareBest, now() - t0);
       bareSamples = bare;
-      for (double s : sums)
-        sink += s;
+      sink += sum;
     }
-    char line[400];
+    char line[600];
     std::snprintf(line, sizeof line,
       "%s{\"threads\": %d, \"raf_samples\": %llu, \"raf_s\": %.6g, \"raf_samples_per_s\": %.6g, "
+      "\"raf_no_skip_samples\": %llu, \"raf_no_skip_s\": %.6g, \"raf_no_skip_samples_per_s\": %.6g, "
       "\"trilinear_samples\": %llu, \"trilinear_s\": %.6g, \"trilinear_samples_per_s\": %.6g, "
       "\"checksum\": %.3g}",
       first ? "" : ", ", threads, static_cast<unsigned long long>(rafSamples), rafBest,
-      rafSamples / rafBest, static_cast<unsigned long long>(bareSamples), bareBest,
+      rafSamples / rafBest, static_cast<unsigned long long>(noSkipSamples), noSkipBest,
+      noSkipSamples / noSkipBest, static_cast<unsigned long long>(bareSamples), bareBest,
       bareSamples / bareBest, sink);
     json += line;
     first = false;

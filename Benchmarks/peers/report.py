@@ -3,6 +3,7 @@
     /usr/bin/python3 Benchmarks/peers/report.py Benchmarks/peers/results
 """
 import json
+import math
 import os
 import statistics
 import sys
@@ -38,6 +39,139 @@ def plt_or_none():
         return plt
     except ImportError:
         return None
+
+
+BASELINE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "before-issue13")
+
+
+def render_ratios(render):
+    """Per row of the render table: (row, RAF16 / fixed point, RAF64 / fixed point, DVR / fixed
+    point, RAF16 total_s / fixed point), times as the table has them (sampling_s)."""
+    out = []
+    if not render:
+        return out
+    for th in sorted(render["by_threads"], key=int):
+        for r in render["by_threads"][th]["runs"]:
+            fp = r.get("vtk_fixedpoint", {}).get("render_s")
+            if not fp:
+                continue
+            q = lambda k, f="sampling_s": (r[k][f] / fp) if k in r else None  # noqa: E731
+            out.append((r, q("raf16"), q("raf64"), q("dvr"), q("raf16", "total_s")))
+    out.sort(key=lambda x: (x[0]["volume"], x[0]["image"], x[0]["threads"]))
+    return out
+
+
+def compositing_wins(comp):
+    """(cases where 2-3 swap beats IceT's best strategy, cases)."""
+    if not comp:
+        return 0, 0
+    wins = 0
+    for r in comp["runs"]:
+        pr = {x["strategy"]: x for x in r["project"]}
+        best = min(x["seconds"] for x in r["icet"])
+        wins += pr["2-3 swap"]["seconds"] < best
+    return wins, len(comp["runs"])
+
+
+def transfer_bound_ratios(comp, limits, mode):
+    """2-3 swap time over the transfer bound of the limits table, `mode` rows at the largest
+    image size."""
+    if not comp or not limits:
+        return []
+    import math
+    pts = sorted((x["bytes"], x["bytes_per_s"]) for x in limits["pingpong"]["points"])
+
+    def bw_at(nbytes):
+        if nbytes <= pts[0][0]:
+            return pts[0][1]
+        for (b0, v0), (b1, v1) in zip(pts, pts[1:]):
+            if nbytes <= b1:
+                f = (math.log(nbytes) - math.log(b0)) / (math.log(b1) - math.log(b0))
+                return v0 + f * (v1 - v0)
+        return pts[-1][1]
+    size = max(r["image"] for r in comp["runs"])
+    out = []
+    for r in comp["runs"]:
+        if r["mode"] != mode or r["image"] != size:
+            continue
+        x = [p for p in r["project"] if p["strategy"] == "2-3 swap"][0]
+        if x["bytes_sent_max_rank"] <= 0:
+            continue
+        msgs = max(1.0, x.get("messages", r["processes"]) / r["processes"])
+        b = x["bytes_sent_max_rank"] / bw_at(x["bytes_sent_max_rank"] / msgs)
+        out.append((r, x["seconds"] / b))
+    return out
+
+
+def section_targets(d, render, comp, limits, lines):
+    """Issue 13's targets, each met or not, with this run's numbers beside the run before the
+    issue-13 changes (results/before-issue13, the committed figures of 2026-12-13)."""
+    base = {n: load(BASELINE, n) for n in ("render", "compositing", "limits")}
+    lines += ["## Issue 13 targets", "",
+              "Each target as a ratio measured in this run (`before` = the committed run of "
+              "2026-12-13, before the ray-marcher and compositor changes, kept in "
+              "`results/before-issue13/`).", "",
+              "| target | this run | before | met |", "|---|---|---|---|"]
+
+    def rng(v):
+        v = [x for x in v if x is not None]
+        return ("%.2fx to %.2fx (median %.2fx, %d rows)" % (min(v), max(v), statistics.median(v), len(v))) if v else "-"
+    now, old = render_ratios(render), render_ratios(base["render"])
+    for i, (name, limit) in enumerate((("RAF 16 bins / VTK fixed point <= 0.8 in every row", 0.8),
+                                       ("RAF 64 bins / VTK fixed point <= 1.0 in every row", 1.0))):
+        v = [x[1 + i] for x in now]
+        met = bool(v) and all(x is not None and x <= limit for x in v)
+        bad = len([x for x in v if x is None or x > limit])
+        lines.append("| %s | %s%s | %s | %s |" % (name, rng(v), (", %d rows above" % bad) if bad else "",
+                                                 rng([x[1 + i] for x in old]), "yes" if met else "**no**"))
+    lines.append("| (RAF 16 bins, whole RequestData `total_s` / fixed point) | %s | %s | - |" % (
+        rng([x[4] for x in now]), rng([x[4] for x in old])))
+    lines.append("| (DVR / fixed point) | %s | %s | - |" % (rng([x[3] for x in now]), rng([x[3] for x in old])))
+
+    def sampling(lim):
+        if not lim:
+            return {}
+        return {r["threads"]: r for r in lim["sampling"]["runs"]}
+    sn, so = sampling(limits), sampling(base["limits"])
+    if sn:
+        rb = [r["raf_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()]
+        ob = [r["raf_samples_per_s"] / r["trilinear_samples_per_s"] for r in so.values()]
+        ns = [r["raf_no_skip_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()
+              if "raf_no_skip_samples_per_s" in r]
+        lines.append("| marcher / bare trilinear sampling >= 0.8 (limits table; samples counted "
+                     "include the skipped ones) | %s | %s | %s |" % (
+                         ", ".join("%.2f" % x for x in rb), ", ".join("%.2f" % x for x in ob) or "-",
+                         "yes" if all(x >= 0.8 for x in rb) else "**no**"))
+        if ns:
+            lines.append("| (the same with an opacity nowhere 0: nothing to skip) | %s | - | - |" %
+                         ", ".join("%.2f" % x for x in ns))
+        if 1 in sn and 2 in sn:
+            sc = sn[1]["raf_s"] / sn[2]["raf_s"]
+            osc = (so[1]["raf_s"] / so[2]["raf_s"]) if (1 in so and 2 in so) else None
+            lines.append("| thread scaling of the marcher on 2 threads >= 1.8x (limits) | %.2fx | %s | %s |" % (
+                sc, fmt(osc), "yes" if sc >= 1.8 else "**no**"))
+    if render:
+        def scaling(rend):
+            by = {}
+            for th in rend["by_threads"].values():
+                for r in th["runs"]:
+                    by.setdefault((r["volume"], r["image"]), {})[r["threads"]] = r["raf16"]["sampling_s"]
+            return [v[1] / v[2] for v in by.values() if 1 in v and 2 in v]
+        lines.append("| (thread scaling of the filter, RAF 16, render rows) | %s | %s | - |" % (
+            rng(scaling(render)), rng(scaling(base["render"])) if base["render"] else "-"))
+    w, n = compositing_wins(comp)
+    ow, on = compositing_wins(base["compositing"])
+    if n:
+        need = int(math.ceil(0.9 * n))
+        lines.append("| 2-3 swap faster than IceT's best strategy in >= 36 of 40 cases | %d of %d | %d of %d | %s |" % (
+            w, n, ow, on, ("yes" if w >= need else "**no**") + ("" if n == 40 else " (>= %d of %d: 90%%)" % (need, n))))
+    tb = transfer_bound_ratios(comp, limits, "dense")
+    otb = transfer_bound_ratios(base["compositing"], base["limits"], "dense")
+    if tb:
+        lines.append("| dense compositing (2-3 swap) within 3x of the transfer bound | %s | %s | %s |" % (
+            rng([x[1] for x in tb]), rng([x[1] for x in otb]), "yes" if all(x[1] <= 3 for x in tb) else "**no**"))
+    lines += ["", "In situ (Gray-Scott, 8 ranks, 64^3, 256^2, 16 bins, 4 entries per 1000 steps, "
+              "native path): measured by `Benchmarks/insitu/run.py`, see its results.", ""]
 
 
 def section_render(d, render, lines, plt, slower):
@@ -108,21 +242,19 @@ def section_render(d, render, lines, plt, slower):
                   "volume rendering plus image compositing." % (
                       min(r16), max(r16), statistics.median(r16), min(r64), max(r64),
                       min(r16t), max(r16t), min(rsd) if rsd else 0, max(rsd) if rsd else 0), ""]
-        slower.append("**RAF construction is %.1fx to %.1fx slower than VTK's fixed-point ray "
-                      "caster** on the same view (median %.1fx, 16 bins); its own DVR is as slow "
-                      "as the RAF (DVR / fixed point: median %.1fx), so the cost is the ray "
-                      "marcher, not the bins. Why: the "
-                      "project's sampler works in double precision, evaluates the opacity "
-                      "function (a search over its points) and the opacity correction "
-                      "`1 - (1 - a)^(dt/u)` (a `pow`) at every sample, has no early ray "
-                      "termination (a RAF needs every sample; T only ever shrinks) and no "
-                      "empty-space skipping, and visits every sample of every ray; "
-                      "vtkFixedPointVolumeRayCastMapper uses 15-bit fixed-point arithmetic, "
-                      "precomputed colour/opacity tables indexed by the scalar, a min-max "
-                      "space-leaping grid, and stops a ray once it is (nearly) opaque. "
-                      "See the limits section for how far the marcher is from bare trilinear "
-                      "sampling." % (min(r16), max(r16), statistics.median(r16),
-                                     statistics.median(rdv) if rdv else 0))
+        above = [x for x in ratios if x[1] and x[1] > 1.0]
+        if above:
+            slower.append("**RAF construction (16 bins) is slower than VTK's fixed-point ray caster "
+                          "in %d of %d rows** (worst %.2fx; median over all rows %.2fx). The "
+                          "marcher classifies from tables, skips macro-cells of zero opacity and "
+                          "takes each ray's samples as one index range (docs/conventions.md item "
+                          "17), but it still visits every sample of every ray: a RAF needs them all "
+                          "(Tau, and opacity modulation, which makes hidden samples visible), so "
+                          "there is no early ray termination, while "
+                          "vtkFixedPointVolumeRayCastMapper stops a ray once it is nearly opaque "
+                          "and works in 15-bit fixed point." % (
+                              len(above), len(ratios), max(x[1] for x in above),
+                              statistics.median(r16)))
     if plt:
         fig, ax = plt.subplots(1, 2, figsize=(11, 4))
         for i, th in enumerate(sorted(render["by_threads"], key=int)):
@@ -217,13 +349,10 @@ def section_compositing(d, comp, limits, lines, plt, slower):
             de = [x[1] for x in slow if x[0]["mode"] == "dense"]
             slower.append(
                 "**Compositing: 2-3 swap is slower than IceT in %d of %d cases** (dense: %d, "
-                "sparse: %d; worst %.1fx). Why: IceT run-length encodes the inactive (alpha = 0) "
-                "pixels of every image it sends and composites only active runs, while the project "
-                "sends the whole bounding rectangle of the valid region, identity pixels included; "
-                "IceT's radix-k composites incoming pieces as they arrive and can interlace images "
-                "to spread sparse work over the ranks, while the project's executor waits for all "
-                "receives of a stage before compositing, and resets its new rows to the identity "
-                "before compositing into them. "
+                "sparse: %d; worst %.1fx). Both sides now run-length encode the identity "
+                "(inactive) pixels and composite pieces as they arrive; IceT's radix-k can in "
+                "addition interlace images to spread sparse work over the ranks, and with P > 2 "
+                "ranks on 2 cores every time includes time slicing. "
                 "In IceT's favour the project sends N + 1 floats per pixel against IceT's "
                 "4 ceil(N/3) (1.41x more bytes at 16 bins, 1.35x at 64) in one message per peer "
                 "instead of ceil(N/3) separate composites. Counting the packing of the RGBA "
@@ -333,19 +462,20 @@ def section_limits(d, limits, comp, lines):
               "corner values, 32 bytes if nothing were reused from cache (consecutive samples "
               "share cells, so the real traffic is lower):", "",
               "| threads | RAF samples/s | x 32 B = GB/s | stream copy GB/s | bare trilinear samples/s "
-              "(same rays, raf::GridView) | RAF / bare |", "|---|---|---|---|---|---|"]
+              "(same rays, raf::GridView) | RAF / bare | RAF no skip / bare |", "|---|---|---|---|---|---|---|"]
     copy = {r["threads"]: r["copy_bytes_per_s"] for r in st["runs"]}
     for r in sa["runs"]:
-        lines.append("| %d | %.3g | %.2f | %.1f | %.3g | %.2f |" % (
+        ns = r.get("raf_no_skip_samples_per_s")
+        lines.append("| %d | %.3g | %.2f | %.1f | %.3g | %.2f | %s |" % (
             r["threads"], r["raf_samples_per_s"], r["raf_samples_per_s"] * 32 / 1e9,
             copy.get(r["threads"], 0) / 1e9, r["trilinear_samples_per_s"],
-            r["raf_samples_per_s"] / r["trilinear_samples_per_s"]))
-    lines += ["", "Even with no cache reuse at all, the RAF marcher would need a small fraction of "
-              "the memory bandwidth: it is compute-bound, and most of its time per sample goes to "
-              "classification (opacity function, opacity correction, binning, the update of F and "
-              "T in double), not to fetching voxels: bare trilinear sampling of the same rays is "
-              "the factor in the last column faster.", ""]
-
+            r["raf_samples_per_s"] / r["trilinear_samples_per_s"],
+            ("%.2f" % (ns / r["trilinear_samples_per_s"])) if ns else "-"))
+    lines += ["", "`RAF / bare` counts every owned sample, the ones skipped in empty macro-cells "
+              "included (they are exact zeros); `no skip` is the same marcher with an opacity "
+              "that is nowhere 0, so every sample is interpolated and classified. Rows are handed "
+              "to the threads in chunks of 8 as they finish (as the filter's vtkSMPTools loop "
+              "does), for the marcher and the bare loop alike.", ""]
 
 def section_model(d, model, lines, plt, slower):
     lines += ["## 4. Scale by model: 240, 1,920 and 6,480 ranks", ""]
@@ -542,6 +672,7 @@ def main():
         lines += ["(matplotlib is not available: no plots.)", ""]
     slower = []
     body = []
+    section_targets(d, render, comp, limits, lines)
     section_render(d, render, body, plt, slower)
     section_compositing(d, comp, limits, body, plt, slower)
     section_limits(d, limits, comp, body)

@@ -16,7 +16,10 @@ and the plots):
   recon        numpy reconstruction frames per second (recon_bench.py)
 
 --quick runs every part at small sizes (minutes, for checking the pipeline; its results go to
-results-quick/). --wait-quiet waits, polling every 60 s, until the 1-minute load average is
+results-quick/). --reduced runs the issue-13 targets in about 15 minutes: render at 128^3 and
+256^3 (512^2 and 1024^2, 1 and 2 threads), compositing at P = 2, 4, 8 (best of 2), limits,
+model and reconstruction at 512^2; its results go to results-reduced/ (--out DIR for another
+folder). --wait-quiet waits, polling every 60 s, until the 1-minute load average is
 below 1.0 (or until --deadline, UTC), so that the timings are not other jobs' noise; the load
 average at the start of every part is recorded in the results. The executables are built
 (cmake + ninja, only these targets) unless --no-build.
@@ -166,14 +169,14 @@ def part_model(a, bindir, out_dir):
 
 def part_compositing(a, bindir, out_dir):
     exe = os.path.join(bindir, "rafIcetBench")
-    procs = [2, 3, 4] if a.quick else [2, 3, 4, 6, 8]
+    procs = [2, 3, 4] if a.quick else ([2, 4, 8] if a.reduced else [2, 3, 4, 6, 8])
     sizes = "256" if a.quick else "512,1024"
     doc = {"loadavg_at_start": loadavg(), "started_utc": utc_now().isoformat(timespec="seconds"),
            "runs": []}
     for p in procs:
         doc["runs"] += json_lines(run(["mpiexec", "-np", str(p), exe, "--sizes", sizes,
                                        "--bins", "16,64", "--modes", "dense,sparse",
-                                       "--repeat", "2" if (a.quick or p > 4) else "3"],
+                                       "--repeat", "2" if (a.quick or a.reduced or p > 4) else "3"],
                                timeout=3600))
     write(out_dir, "compositing", doc)
 
@@ -185,7 +188,7 @@ def part_render(a, bindir, out_dir):
         out = os.path.join(out_dir, "render_t%d.json" % threads)
         cmd = ["xvfb-run", "-a", "pvbatch", os.path.join(HERE, "render_bench.py"),
                "--threads", str(threads), "--repeat", "1", "-o", out,
-               "--volumes", "64,96" if a.quick else "128,256,512",
+               "--volumes", "64,96" if a.quick else ("128,256" if a.reduced else "128,256,512"),
                "--images", "256" if a.quick else "512,1024"]
         if threads == 1:
             cmd += ["--images-dir", out_dir]
@@ -199,7 +202,7 @@ def part_render(a, bindir, out_dir):
 def part_recon(a, bindir, out_dir):
     out = os.path.join(out_dir, "recon_raw.json")
     cmd = [PY, os.path.join(HERE, "recon_bench.py"), "-o", out,
-           "--sizes", "256" if a.quick else "512,1024", "--repeat", "3"]
+           "--sizes", "256" if a.quick else ("512" if a.reduced else "512,1024"), "--repeat", "3"]
     doc = {"loadavg_at_start": loadavg(), "started_utc": utc_now().isoformat(timespec="seconds")}
     run(cmd)
     with open(out) as fh:
@@ -215,6 +218,10 @@ def main():
     p.add_argument("--build", default=os.path.join(ROOT, "build"))
     p.add_argument("--no-build", action="store_true")
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--reduced", action="store_true",
+                   help="the issue-13 targets in about 15 minutes (into results-reduced/)")
+    p.add_argument("--out", default=None, help="results folder (default results/, "
+                   "results-quick/ or results-reduced/)")
     p.add_argument("--wait-quiet", action="store_true")
     p.add_argument("--deadline", default=None, help="HH:MM UTC: stop waiting for quiet then")
     p.add_argument("--only", default=",".join(PARTS))
@@ -224,7 +231,10 @@ def main():
     for x in parts:
         if x not in PARTS:
             sys.exit("unknown part %r (parts: %s)" % (x, ", ".join(PARTS)))
-    out_dir = os.path.join(HERE, "results-quick" if a.quick else "results")
+    if a.quick and a.reduced:
+        sys.exit("--quick and --reduced exclude each other")
+    out_dir = a.out or os.path.join(
+        HERE, "results-quick" if a.quick else ("results-reduced" if a.reduced else "results"))
     os.makedirs(out_dir, exist_ok=True)
     bindir = os.path.join(a.build, "bin")
     if not a.no_build:
@@ -238,8 +248,9 @@ def main():
         wait_quiet(deadline)
     t0 = time.time()
     info = {"machine": machine(), "started_utc": utc_now().isoformat(timespec="seconds"),
-            "loadavg_at_start": loadavg(), "quick": a.quick,
-            "command": "/usr/bin/python3 Benchmarks/peers/run_all.py" + (" --quick" if a.quick else "")}
+            "loadavg_at_start": loadavg(), "quick": a.quick, "reduced": a.reduced,
+            "command": "/usr/bin/python3 Benchmarks/peers/run_all.py" + (" --quick" if a.quick else "")
+            + (" --reduced" if a.reduced else "")}
     info_path = os.path.join(out_dir, "run.json")
     doc = info
     if os.path.exists(info_path) and set(parts) != set(PARTS):
