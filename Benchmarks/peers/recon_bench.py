@@ -70,6 +70,14 @@ def main():
     p.add_argument("-o", "--output", required=True)
     a = p.parse_args()
     runs = []
+    # the methods this synthetic RAF (F, T, D, Tau; one depth layer) can be modulated with
+    usable = []
+    for m in modulation.method_names():
+        try:
+            modulation.check_method(m, modulation.channels_of(SyntheticRaf(8, 2)))
+            usable.append(m)
+        except raf.RafError:
+            pass
     for size in [int(v) for v in a.sizes.split(",")]:
         for bins in [int(v) for v in a.bins.split(",")]:
             r = SyntheticRaf(size, bins)
@@ -77,14 +85,14 @@ def main():
             row = {"image": size, "bins": bins}
             t = best_time(lambda: raf.reconstruct(r, "viridis", background=(1, 1, 1)), a.repeat)
             row["recolor"] = {"seconds": t, "fps": 1.0 / t}
-            for m in modulation.method_names():
+            for m in usable:
                 t = best_time(lambda: raf.reconstruct(r, "viridis", background=(1, 1, 1),
                                                       opacity_scale=s, method=m), a.repeat)
                 row["modulate_" + m] = {"seconds": t, "fps": 1.0 / t}
             runs.append(row)
             print(json.dumps(row), flush=True)
             del r
-    doc = {"methods": modulation.method_names(), "numpy": np.__version__, "runs": runs}
+    doc = {"methods": usable, "numpy": np.__version__, "runs": runs}
     tmp = a.output + ".partial"
     with open(tmp, "w") as fh:
         json.dump(doc, fh, indent=1)
