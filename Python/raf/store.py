@@ -181,7 +181,32 @@ class GroundTruth:
                          self.background if background is None else background)
 
 
-class Entry:
+class _ChannelArrays:
+    """The RAF arrays of an entry or of one of its depth layers, each decoded on first use by the
+    class's ``_channel(name)`` (None for an optional channel it does not hold)."""
+
+    @cached_property
+    def attenuation(self):
+        """F, (H, W, N) float32; row 0 is the top of the image."""
+        return self._channel("attenuation")
+
+    @cached_property
+    def transmittance(self):
+        """T, (H, W) float32."""
+        return self._channel("transmittance")
+
+    @cached_property
+    def depth_moment(self):
+        """D, (H, W, N) float32, or None when the entry does not hold it."""
+        return self._channel("depth_moment")
+
+    @cached_property
+    def optical_depth(self):
+        """Tau, (H, W, N) float32, or None when the entry does not hold it."""
+        return self._channel("optical_depth")
+
+
+class Entry(_ChannelArrays):
     """One (time step, view) of a store: the RAF of one image, and its metadata.
 
     Attributes: ``path`` (the entry directory), ``meta`` (``meta.json`` as a dict),
@@ -273,28 +298,8 @@ class Entry:
         """The N + 1 bin boundaries from s0 to s1, float64."""
         return bin_edges(self.bins, self.range)
 
-    @cached_property
-    def attenuation(self):
-        """F, (H, W, N) float32; row 0 is the top of the image."""
-        return self._channel("attenuation")
 
-    @cached_property
-    def transmittance(self):
-        """T, (H, W) float32."""
-        return self._channel("transmittance")
-
-    @cached_property
-    def depth_moment(self):
-        """D, (H, W, N) float32, or None when the entry does not hold it."""
-        return self._channel("depth_moment")
-
-    @cached_property
-    def optical_depth(self):
-        """Tau, (H, W, N) float32, or None when the entry does not hold it."""
-        return self._channel("optical_depth")
-
-
-class DepthLayer:
+class DepthLayer(_ChannelArrays):
     """One depth interval of a layered entry (``docs/format.md``, "Depth layers"): the interval
     attenuation function of the samples whose view depth lies in ``depth`` = (z_l, z_l+1).
 
@@ -314,22 +319,6 @@ class DepthLayer:
 
     def _channel(self, name):
         return _load(self._files[name]) if name in self._files else None
-
-    @cached_property
-    def attenuation(self):
-        return self._channel("attenuation")
-
-    @cached_property
-    def transmittance(self):
-        return self._channel("transmittance")
-
-    @cached_property
-    def depth_moment(self):
-        return self._channel("depth_moment")
-
-    @cached_property
-    def optical_depth(self):
-        return self._channel("optical_depth")
 
     def payload_bytes(self):
         return {name: sum(p.stat().st_size for p in payload.paths)
