@@ -44,9 +44,19 @@ def xvfb():
     return [XVFB_RUN, "-a", "-n", str(random.randint(200, 30000))]
 
 
+#: What a program started by xvfb-run prints when the X server it was given is not there: the
+#: server, not the program, failed (seen intermittently with parallel CTest jobs).
+_NO_X_SERVER = "bad X server connection"
+
+
 def run(cmd, check=True, timeout=600):
-    p = subprocess.run([str(c) for c in cmd], env=ENV, capture_output=True, text=True,
-                       timeout=timeout)
+    cmd = [str(c) for c in cmd]
+    p = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=timeout)
+    for _ in range(2):  # a new X server on another display, only when the server failed
+        if p.returncode == 0 or cmd[:3] != [XVFB_RUN, "-a", "-n"] or _NO_X_SERVER not in p.stderr:
+            break
+        cmd = xvfb() + cmd[4:]
+        p = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=timeout)
     if check and p.returncode != 0:
         raise AssertionError("%s failed (%d):\n%s\n%s" % (cmd, p.returncode, p.stdout, p.stderr))
     return p
