@@ -122,7 +122,9 @@ VIEW_OPTIONS = dict(bins=12, size=[48, 40], views=2, elevation=20.0,
 @pytest.fixture(scope="module")
 def offline(tmp_path_factory):
     """The field of steps 5 and 10 written by the simulation on one rank (MPI-IO), and the
-    stores raf_generate.py (pvbatch) makes of them offline."""
+    stores raf_generate.py (pvbatch) makes of them offline. The in-situ config takes the
+    opacity file's values as data units (docs/insitu.md), so the generator is asked for the
+    same (``--tf-range preset``; its default rescales a preset to the bin range)."""
     tmp = tmp_path_factory.mktemp("offline")
     tf = tmp / "tf.json"
     tf.write_text(json.dumps(OPACITY_PRESET))
@@ -134,7 +136,7 @@ def offline(tmp_path_factory):
         stores[step] = generate(
             rawdir / ("v_%06d.raw" % step), tmp / ("offline_%d.raf" % step),
             ["--array", "v", "--bins", 12, "--size", 48, 40, "--views", 2, "--elevation", 20,
-             "--channels", "depth,tau", "--opacity", tf],
+             "--channels", "depth,tau", "--opacity", tf, "--tf-range", "preset"],
             dims=GRID, dtype="float64")
     return dict(tmp=tmp, tf=tf, rawdir=rawdir, stores=stores, config=config)
 
@@ -183,7 +185,9 @@ def test_catalyst_and_native_paths_write_the_same_store(tmp_path, case):
     a, b = entries(stores["native"]), entries(stores["catalyst"])
     assert sorted(a) == sorted(b) and len(a) == 2 * (2 if case.startswith("ghosts") else 1)
     for key in a:
-        assert_entries_equal(a[key], b[key], exact=True, where="%s %r" % (case, key))
+        # Both paths composite with the same compositor, which combines pieces in the order they
+        # arrive: on more than one rank the association (and so the last float bit) may differ.
+        assert_entries_equal(a[key], b[key], exact=(np_ == 1), where="%s %r" % (case, key))
         assert a[key].meta["insitu"]["path"] == "native"
         assert b[key].meta["insitu"]["path"] == "catalyst"
         assert a[key].meta["source"] == b[key].meta["source"]
@@ -388,7 +392,7 @@ def test_find_package_raf_from_another_project(tmp_path):
         pytest.xfail("vtkRayAttenuationFunction refuses a rank without data (whole extent of "
                      "an empty piece not set): %s" % p.stderr.splitlines()[-1])
     assert p.returncode == 0, p.stderr
-    assert_entries_equal(a, entries(cat)[(0, 0)], exact=True, where="empty rank, both paths")
+    assert_entries_equal(a, entries(cat)[(0, 0)], where="empty rank, both paths")  # 3 ranks
 
 
 def test_insitu_demo_script(tmp_path):
