@@ -14,7 +14,7 @@ import os
 import subprocess
 import sys
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -101,15 +101,6 @@ DATASETS = {
         opacity=[(0, 0.0), (30, 0.0), (60, 0.02), (120, 0.05), (180, 0.25), (255, 0.6)],
         recolor="Black-Body Radiation", view={"azimuth": 30, "elevation": 25, "zoom": 1.7},
         single_bins=(6, 14, 24), modulation=((0, 12, 0.3), (20, 32, 2.0))),
-    # Marschner-Lobb with neghip's transfer functions: the cross-check on a clean clone.
-    "marschner_lobb": Dataset(
-        name="marschner_lobb", title="Marschner-Lobb 64^3 (closed-form test signal)",
-        file="", analytic="marschner-lobb", dims=(64, 64, 64), dtype="float32",
-        colors=[(0, 0.23, 0.30, 0.75), (60, 0.30, 0.60, 0.95), (120, 0.95, 0.95, 0.85),
-                (190, 0.95, 0.50, 0.25), (255, 0.70, 0.02, 0.15)],
-        opacity=[(0, 0.0), (30, 0.0), (60, 0.02), (120, 0.05), (180, 0.25), (255, 0.6)],
-        recolor="Black-Body Radiation", view={"azimuth": 30, "elevation": 25, "zoom": 1.7},
-        single_bins=(6, 14, 24), modulation=((0, 12, 0.3), (20, 32, 2.0))),
     "hcci_oh": Dataset(
         name="hcci_oh", title="hcci_oh 187^3 (OH in DME autoignition DNS, ZFP preview)",
         file="lossy-zfp/hcci_oh_187x187x187_float8.zfp", dims=(187, 187, 187), dtype="zfp",
@@ -158,6 +149,13 @@ DATASETS = {
         opacity=[(0, 0.0), (20, 0.0), (25, 1.0), (90, 1.0), (95, 0.05), (180, 0.4), (255, 0.9)],
         view={"azimuth": 30, "elevation": 25, "zoom": 1.7}, occluders=((3, 12, 0.0),)),
 }
+
+# Marschner-Lobb with neghip's transfer functions, view and bins: the cross-check on a clean
+# clone (no test data needed).
+DATASETS["marschner_lobb"] = replace(
+    DATASETS["neghip"], name="marschner_lobb",
+    title="Marschner-Lobb 64^3 (closed-form test signal)",
+    file="", analytic="marschner-lobb", dtype="float32")
 
 
 def decode(name, out):
