@@ -96,24 +96,16 @@ class Ray:
 
 # ------------------------------------------------------------------ exactness on their models
 
-@pytest.mark.parametrize("kind", ["half", "double", "random", "one_off", "one_up"])
-@pytest.mark.parametrize("method", METHODS)
-def test_every_method_exact_on_slabs_in_scalar_order(method, kind):
-    rng = np.random.default_rng(11)
-    alpha, bins = slab_rays(rng, 40, 30, 8, "ascending")
-    F, T, D, Tau = raf_of_samples(alpha, bins, 8)
-    s = factors(kind, 8, rng)
-    Fe, Te = exact_modulated(alpha, bins, 8, s)
-    Fp, Tp = run(method, F, T, D, Tau, s)
-    np.testing.assert_allclose(Fp, Fe, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(Tp, Te, rtol=0, atol=1e-12)
+# Every method is exact on rays whose slabs come in scalar order; the depth-aware ones also
+# when the slabs come in any order.
+EXACT_CASES = [(m, "ascending", 11) for m in METHODS] + [(m, "random", 12) for m in ORDER_FREE]
 
 
 @pytest.mark.parametrize("kind", ["half", "double", "random", "one_off", "one_up"])
-@pytest.mark.parametrize("method", ORDER_FREE)
-def test_depth_aware_methods_exact_on_slabs_out_of_scalar_order(method, kind):
-    rng = np.random.default_rng(12)
-    alpha, bins = slab_rays(rng, 40, 30, 8, "random")
+@pytest.mark.parametrize("method,order,seed", EXACT_CASES)
+def test_methods_exact_on_slab_rays_they_model(method, order, seed, kind):
+    rng = np.random.default_rng(seed)
+    alpha, bins = slab_rays(rng, 40, 30, 8, order)
     F, T, D, Tau = raf_of_samples(alpha, bins, 8)
     s = factors(kind, 8, rng)
     Fe, Te = exact_modulated(alpha, bins, 8, s)
