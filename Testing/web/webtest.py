@@ -94,7 +94,7 @@ def hex_color(rgb):
     return "#" + "".join("%02x" % int(round(c * 255)) for c in rgb)
 
 
-# The viewer's factor scale in the histogram editor (Web/src/main.ts): y = s / (1 + s).
+# The viewer's factor scale in the histogram editor (Web/src/tfEditor.ts): y = s / (1 + s).
 def y_of_factor(s):
     return s / (1.0 + s)
 
