@@ -40,6 +40,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
@@ -704,6 +705,22 @@ int vtkRayAttenuationFunction::Execute(
     }
   }
   flipInto("transmittance", img.transmittance, 1);
+  for (std::size_t l = 0; l < res.layers.size(); ++l)
+  {
+    char prefix[16];
+    std::snprintf(prefix, sizeof(prefix), "layer_%02d_", static_cast<int>(l));
+    const raf::RafImage& li = res.layers[l].image;
+    flipInto((prefix + std::string("attenuation")).c_str(), li.attenuation, request.bins);
+    flipInto((prefix + std::string("transmittance")).c_str(), li.transmittance, 1);
+    if (request.depthMoment)
+    {
+      flipInto((prefix + std::string("depth_moment")).c_str(), li.depthMoment, request.bins);
+    }
+    if (request.opticalDepth)
+    {
+      flipInto((prefix + std::string("optical_depth")).c_str(), li.opticalDepth, request.bins);
+    }
+  }
   // Both modes show their transmittance first: a view coloured by it keeps its array when the
   // mode changes (no "failed to locate selected scalars"), and it shows the volume's silhouette.
   pd->SetActiveScalars("transmittance");
@@ -725,6 +742,18 @@ int vtkRayAttenuationFunction::Execute(
       cam.focalPoint.z, cam.viewUp.x, cam.viewUp.y, cam.viewUp.z, cam.viewAngle,
       cam.parallelProjection ? 1.0 : 0.0, cam.parallelScale });
   addField(fd, "raf_sampling", { res.sampling.sampleDistance, res.sampling.unitDistance });
+  if (!res.layerBoundaries.empty())
+  {
+    {
+    auto b = vtkSmartPointer<vtkDoubleArray>::New();
+    b->SetName("raf_layer_boundaries");
+    for (double z : res.layerBoundaries)
+    {
+      b->InsertNextValue(z);
+    }
+    fd->AddArray(b);
+  }
+  }
   addField(fd, "raf_samples", { static_cast<double>(res.totalSamples) });
   addField(fd, "raf_timings",
     { this->LastTotalTime, res.timings.sampling, res.timings.exchange, res.timings.compositing });
@@ -1034,6 +1063,7 @@ void vtkRayAttenuationFunction::DescribeRequest(raf::RafRequest& r)
   r.binOpacityScale = this->BinOpacityScales;
   r.depthMoment = this->ComputeDepthMoment;
   r.opticalDepth = this->ComputeOpticalDepth;
+  r.depthLayers = this->DepthLayers;
   if (r.dvr && this->ColorFunction)
   {
     colorPoints(this->ColorFunction, r.colorX, r.colorRGB);
@@ -1073,6 +1103,7 @@ void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ComputeDepthMoment: " << this->ComputeDepthMoment << "\n";
   os << indent << "PerBinColors: " << this->PerBinColors << "\n";
   os << indent << "ComputeOpticalDepth: " << this->ComputeOpticalDepth << "\n";
+  os << indent << "DepthLayers: " << this->DepthLayers << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "MaximumOutputBytes: " << this->MaximumOutputBytes << "\n";
   os << indent << "MaximumSamplesPerRay: " << this->MaximumSamplesPerRay << "\n";

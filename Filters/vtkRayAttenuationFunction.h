@@ -160,6 +160,17 @@ public:
   ///@}
 
   ///@{
+  /// Depth layers L (1..64, default 1 = none; RAF mode only): with L > 1 the output also holds
+  /// the interval RAF of each of L fixed view-depth slabs of the volume's box
+  /// (docs/conventions.md item 16) as point arrays layer_NN_attenuation, layer_NN_transmittance
+  /// (and layer_NN_depth_moment, layer_NN_optical_depth with those channels), NN = 00 front, and
+  /// the L + 1 slab boundaries (view depths) as field data raf_layer_boundaries. The plain arrays
+  /// stay the RAF of the whole ray, which the layers compose to.
+  vtkSetClampMacro(DepthLayers, int, 1, 64);
+  vtkGetMacro(DepthLayers, int);
+  ///@}
+
+  ///@{
   /// Opacity modulation per bin (contract section 9): the optical depth of every sample in bin k
   /// is multiplied by factor k >= 0. No factors (the default) means no modulation; otherwise
   /// there must be one per bin. Used to render the ground truth of a modulated RAF.
@@ -298,6 +309,7 @@ protected:
   double OpacityUnitDistance = 1.0;
   bool PerBinColors = false;
   bool ComputeDepthMoment = false;
+  int DepthLayers = 1;
   bool ComputeOpticalDepth = false;
   int NumberOfThreads = 0;
   double MaximumOutputBytes = 8.0 * 1024.0 * 1024.0 * 1024.0;

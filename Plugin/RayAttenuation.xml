@@ -262,6 +262,13 @@
         <Documentation>Also output optical_depth Tau(k) = sum -ln(1 - alpha) per bin.</Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="DepthLayers" command="SetDepthLayers"
+                         label="Depth Layers"
+                         number_of_elements="1" default_values="1">
+        <IntRangeDomain name="range" min="1" max="64"/>
+        <Documentation>RAF mode: also output the interval RAF of each of L fixed view-depth slabs of the volume (arrays layer_NN_attenuation, layer_NN_transmittance and the chosen channels, NN = 00 at the front; boundaries in the field data raf_layer_boundaries). Composed front to back they give the plain RAF; opacity changes are reconstructed far more exactly from them (method "layered"). 1 = no layers.</Documentation>
+      </IntVectorProperty>
+
       <DoubleVectorProperty name="BinOpacityScales"
                             label="Bin Opacity Scales"
                             command="AddBinOpacityScale"

@@ -121,6 +121,10 @@ def parse_args(argv):
                    help="world units (default: half the smallest spacing)")
     g.add_argument("--unit-distance", type=float, default=1.0, help="opacity unit distance (default 1)")
     g.add_argument("--channels", default="", help="optional channels: depth,tau")
+    g.add_argument("--depth-layers", type=int, default=1, metavar="L",
+                   help="also keep the interval RAF of each of L fixed view-depth slabs of the "
+                        "volume (1..64; docs/format.md 'Depth layers'), which the 'layered' "
+                        "method modulates far more exactly; default 1 (none)")
     g.add_argument("--ground-truth", metavar="TF.json",
                    help="also render DVR with this preset's RGBPoints (and its Points, else --opacity)")
     g.add_argument("--ground-truth-per-bin", action="store_true",
@@ -217,7 +221,11 @@ def check_options(a):
             fail("--channels: unknown channel %r (use depth, tau)" % c)
         channels.append(CHANNELS[c])
     a.channel_list = tuple(dict.fromkeys(channels))
-    per_pixel = 4 * (a.bins * (1 + len(a.channel_list)) + 1)
+    if not 1 <= a.depth_layers <= 64:
+        fail("--depth-layers %d is outside 1..64" % a.depth_layers)
+    # the whole ray's RAF, and with layers one interval RAF per layer besides
+    copies = 1 if a.depth_layers == 1 else 1 + a.depth_layers
+    per_pixel = 4 * (a.bins * (1 + len(a.channel_list)) + 1) * copies
     need = per_pixel * w * h
     if need > MAX_BYTES:
         fail("--size %d %d with %d bins and %d channel(s) would need %.1f GiB of output "
@@ -363,7 +371,8 @@ def check_store_size(a, entries):
     """Refuse, before rendering, a run whose store (estimated as float32, ground truth included)
     would exceed --max-store-bytes."""
     w, h = a.size
-    per_pixel = 4 * (a.bins * (1 + len(a.channel_list)) + 1 + (4 if a.gt_tf else 0))
+    copies = 1 if a.depth_layers == 1 else 1 + a.depth_layers
+    per_pixel = 4 * ((a.bins * (1 + len(a.channel_list)) + 1) * copies + (4 if a.gt_tf else 0))
     need = float(entries) * w * h * per_pixel
     if need > a.max_store_bytes:
         fail("%d entr%s of %dx%d pixels with %d bins would make a store of about %.3g GiB, more "
@@ -519,7 +528,8 @@ def view_settings(a):
                 unit_distance=a.unit_distance,
                 opacity_nodes=a.opacity_tf.opacity_nodes if a.opacity_tf else None,
                 channels=a.channel_list, threads=a.threads, compositing=a.compositing,
-                boundary_exchange=a.boundary_exchange, max_samples_per_ray=a.max_samples_per_ray)
+                boundary_exchange=a.boundary_exchange, max_samples_per_ray=a.max_samples_per_ray,
+                depth_layers=a.depth_layers)
     if a.cameras:
         return [FilterSettings(camera=c, **base) for c in a.cameras]
     return [FilterSettings(azimuth=a.azimuth + 360.0 * v / a.views, **base) for v in range(a.views)]
@@ -565,7 +575,8 @@ def generate(a):
                 ground_truth = None
                 if g is not None:
                     gs = pvsupport.FilterSettings(**{**s.__dict__, "channels": (),
-                                                     "bin_opacity_scale": a.gt_scale})
+                                                     "bin_opacity_scale": a.gt_scale,
+                                                     "depth_layers": 1})
                     if a.gt_tf.opacity_nodes:
                         gs.opacity_nodes = a.gt_tf.opacity_nodes
                         pvsupport.configure(g, gs)
@@ -595,6 +606,11 @@ def generate(a):
                              depth_moment=result.get("depth_moment"),
                              optical_depth=result.get("optical_depth"),
                              meta=meta, ground_truth=ground_truth)
+                if result.get("layers"):
+                    # The entry's own arrays stay the filter's RAF of the whole ray, which the
+                    # layers compose to (docs/format.md, "Depth layers").
+                    entry.update(layers=result["layers"],
+                                 layer_boundaries=meta.pop("layer_boundaries"))
                 entry.update(encoding=a.encoding, encoding_params=a.encoding_params or None)
                 if writer is not None:
                     writer.add(**entry)

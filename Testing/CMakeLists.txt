@@ -17,6 +17,7 @@ include(GoogleTest)
 add_executable(rafCoreTests
   Cxx/rafAnalyticTests.cxx
   Cxx/rafCompositeTests.cxx
+  Cxx/rafDepthLayerTests.cxx
   Cxx/rafMarcherTests.cxx
   Cxx/rafScheduleTests.cxx
   Cxx/rafTestVectors.cxx

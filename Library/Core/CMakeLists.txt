@@ -3,6 +3,7 @@
 add_library(raf_core STATIC
   rafCamera.cxx
   rafCompositeSchedule.cxx
+  rafDepthSlabs.cxx
   rafFootprint.cxx
   rafImage.cxx
   rafClassification.cxx

@@ -1,6 +1,7 @@
 #include "rafRenderer.h"
 
 #include "rafClassification.h"
+#include "rafDepthSlabs.h"
 #include "rafMinMaxGrid.h"
 
 #include <algorithm>
@@ -159,13 +160,9 @@ constexpr double PrefetchAhead = 6.0;
 /// 0 for their whole value range are stepped over (the sample index still advances, so t_m is
 /// unchanged for the samples after them).
 template <typename T, typename Visit>
-std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray, Visit& visit)
+std::uint64_t marchSamples(const MarchContext& ctx, const T* data, const Ray& ray,
+  std::int64_t first, std::int64_t last, Visit& visit)
 {
-  std::int64_t first, last;
-  if (!sampleRange(ray, ctx.owner, ctx.dt, first, last))
-  {
-    return 0;
-  }
   double u0[3], di[3], du[3];
   for (int a = 0; a < 3; ++a)
   {
@@ -225,6 +222,25 @@ std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray, V
   }
   return static_cast<std::uint64_t>(last - first + 1);
 }
+
+template <typename T, typename Visit>
+std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray, Visit& visit)
+{
+  std::int64_t first, last;
+  if (!sampleRange(ray, ctx.owner, ctx.dt, first, last))
+  {
+    return 0;
+  }
+  return marchSamples(ctx, data, ray, first, last, visit);
+}
+
+class LayeredRafIntegrator;
+
+/// A layered RAF: the ray's owned samples split by depth slab (docs/conventions.md item 16), each
+/// run of one slab marched as a whole ray is, after telling the integrator which slab it is in.
+template <typename T>
+std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray,
+  LayeredRafIntegrator& visit);
 
 /// Accumulates F, T, D, Tau of one pixel in double, then stores them as float.
 class RafIntegrator
@@ -306,6 +322,148 @@ private:
   double F[MaxBins], D[MaxBins], Tau[MaxBins];
   double T = 1.0;
 };
+
+/// The RafIntegrator's RAF of the whole ray (the same operations in the same order, so the
+/// same floats as without layers) and, alongside, the interval RAF of each depth slab.
+class LayeredRafIntegrator
+{
+public:
+  LayeredRafIntegrator(const BinSpec& bins, const ClassificationTable& table, const RafTarget& target)
+    : Table(table)
+    , Target(target)
+    , Slabs(*target.slabs)
+    , N(bins.bins())
+    , L(target.slabs->count())
+    , WantD(target.depthMoment != nullptr)
+    , WantTau(target.opticalDepth != nullptr)
+    , LF(static_cast<std::size_t>(L) * N)
+    , LD(WantD ? static_cast<std::size_t>(L) * N : 0)
+    , LTau(WantTau ? static_cast<std::size_t>(L) * N : 0)
+    , LT(static_cast<std::size_t>(L))
+  {
+  }
+
+  const DepthSlabs& slabs() const { return this->Slabs; }
+
+  void begin()
+  {
+    std::fill(this->F, this->F + this->N, 0.0);
+    std::fill(this->D, this->D + this->N, 0.0);
+    std::fill(this->Tau, this->Tau + this->N, 0.0);
+    this->T = 1.0;
+    std::fill(this->LF.begin(), this->LF.end(), 0.0);
+    std::fill(this->LD.begin(), this->LD.end(), 0.0);
+    std::fill(this->LTau.begin(), this->LTau.end(), 0.0);
+    std::fill(this->LT.begin(), this->LT.end(), 1.0);
+    this->enter(0);
+  }
+
+  /// The samples that follow are in slab l.
+  void enter(int l)
+  {
+    const std::size_t base = static_cast<std::size_t>(l) * this->N;
+    this->CurF = this->LF.data() + base;
+    this->CurD = this->WantD ? this->LD.data() + base : nullptr;
+    this->CurTau = this->WantTau ? this->LTau.data() + base : nullptr;
+    this->CurT = &this->LT[static_cast<std::size_t>(l)];
+  }
+
+  void sample(double v, double t)
+  {
+    double alpha, tau = 0.0;
+    int k;
+    if (!this->Table.classify(v, this->WantTau, alpha, tau, k))
+    {
+      return;
+    }
+    const double w = alpha * this->T;
+    const double wl = alpha * *this->CurT;
+    this->F[k] += w;
+    this->CurF[k] += wl;
+    if (this->WantD)
+    {
+      this->D[k] += w * t;
+      this->CurD[k] += wl * t;
+    }
+    if (this->WantTau)
+    {
+      this->Tau[k] += tau;
+      this->CurTau[k] += tau;
+    }
+    this->T *= 1.0 - alpha;
+    *this->CurT *= 1.0 - alpha;
+  }
+
+  void end(std::int64_t pixel)
+  {
+    store(this->Target, pixel, this->F, this->T, this->D, this->Tau);
+    for (int l = 0; l < this->L; ++l)
+    {
+      const std::size_t base = static_cast<std::size_t>(l) * this->N;
+      store(this->Target.layers[l], pixel, this->LF.data() + base, this->LT[static_cast<std::size_t>(l)],
+        this->WantD ? this->LD.data() + base : nullptr,
+        this->WantTau ? this->LTau.data() + base : nullptr);
+    }
+  }
+
+private:
+  void store(const RafTarget& to, std::int64_t pixel, const double* f, double t, const double* d,
+    const double* tau) const
+  {
+    const std::int64_t base = pixel * this->N;
+    for (int k = 0; k < this->N; ++k)
+    {
+      to.attenuation[base + k] = static_cast<float>(f[k]);
+    }
+    to.transmittance[pixel] = static_cast<float>(t);
+    if (this->WantD)
+    {
+      for (int k = 0; k < this->N; ++k)
+      {
+        to.depthMoment[base + k] = static_cast<float>(d[k]);
+      }
+    }
+    if (this->WantTau)
+    {
+      for (int k = 0; k < this->N; ++k)
+      {
+        to.opticalDepth[base + k] = static_cast<float>(tau[k]);
+      }
+    }
+  }
+
+  const ClassificationTable& Table;
+  const RafTarget& Target;
+  const DepthSlabs& Slabs;
+  const int N, L;
+  const bool WantD, WantTau;
+  double F[MaxBins], D[MaxBins], Tau[MaxBins];
+  double T = 1.0;
+  std::vector<double> LF, LD, LTau, LT; ///< L x N per slab (LT: L)
+  double *CurF = nullptr, *CurD = nullptr, *CurTau = nullptr, *CurT = nullptr;
+};
+
+template <typename T>
+std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray,
+  LayeredRafIntegrator& visit)
+{
+  std::int64_t first, last;
+  if (!sampleRange(ray, ctx.owner, ctx.dt, first, last))
+  {
+    return 0;
+  }
+  std::int64_t cut[MaxDepthLayers + 1];
+  visit.slabs().split(ray, ctx.dt, first, last, cut);
+  for (int l = 0; l < visit.slabs().count(); ++l)
+  {
+    if (cut[l] < cut[l + 1])
+    {
+      visit.enter(l);
+      marchSamples(ctx, data, ray, cut[l], cut[l + 1] - 1, visit);
+    }
+  }
+  return static_cast<std::uint64_t>(last - first + 1);
+}
 
 /// Front-to-back emission-absorption with premultiplied colour, over the same samples.
 class DvrIntegrator
@@ -397,6 +555,25 @@ std::uint64_t marchRows(const MarchContext& ctx, const T* data, bool bottomUp, i
     }
   }
   return taken;
+}
+
+void checkLayers(const RafTarget& target)
+{
+  if (!target.layers)
+  {
+    throw std::invalid_argument("a layered RAF target needs one target per depth layer");
+  }
+  for (int l = 0; l < target.slabs->count(); ++l)
+  {
+    const RafTarget& t = target.layers[l];
+    if (!t.attenuation || !t.transmittance || (target.depthMoment && !t.depthMoment) ||
+      (target.opticalDepth && !t.opticalDepth))
+    {
+      std::ostringstream msg;
+      msg << "depth layer " << l << " of the RAF target lacks an array of the target's channels";
+      throw std::invalid_argument(msg.str());
+    }
+  }
 }
 
 void checkRows(const RayCamera& camera, int rowBegin, int rowEnd, int colBegin, int& colEnd)
@@ -554,6 +731,18 @@ std::uint64_t Renderer::renderRaf(const BinSpec& bins, const RafTarget& target, 
   this->checkBinScale(bins);
   const std::shared_ptr<const ClassificationTable> table = this->table(bins);
   const MarchContext ctx(this->Camera, this->Block, this->Sampling.sampleDistance, *table, *this->Cache->minmax);
+  if (target.slabs && target.slabs->count() > 1)
+  {
+    checkLayers(target);
+    LayeredRafIntegrator integrator(bins, *table, target);
+    return this->dispatch(rowBegin, rowEnd,
+      [&](auto tag, int r0, int r1) -> std::uint64_t
+      {
+        using T = decltype(tag);
+        return marchRows(ctx, static_cast<const T*>(this->Block.values), target.bottomUp, r0, r1,
+          colBegin, colEnd, integrator);
+      });
+  }
   RafIntegrator integrator(bins, *table, target);
   return this->dispatch(rowBegin, rowEnd,
     [&](auto tag, int r0, int r1) -> std::uint64_t

@@ -18,6 +18,7 @@ namespace raf
 {
 class ClassificationTable;
 class ColorTable;
+class DepthSlabs;
 
 enum class ScalarType
 {
@@ -60,6 +61,13 @@ struct RafTarget
   float* depthMoment = nullptr;   ///< D, W*H*N, optional
   float* opticalDepth = nullptr;  ///< Tau, W*H*N, optional
   bool bottomUp = false;
+  /// Depth layers (docs/conventions.md item 16): with `slabs` of count L > 1, `layers` points to
+  /// L targets (the same channels and orientation) that receive the interval RAF of each slab's
+  /// samples, T counted from the slab's first sample; the arrays above still receive the RAF of
+  /// the whole ray, computed exactly as without layers. A layer a ray does not reach is written
+  /// as the identity (F = D = Tau = 0, T = 1), like every touched pixel.
+  const DepthSlabs* slabs = nullptr;
+  const RafTarget* layers = nullptr;
 };
 
 struct DvrTarget

@@ -1,5 +1,7 @@
 #include "rafDistributedRaf.h"
 
+#include "rafDepthSlabs.h"
+
 #include "rafFootprint.h"
 #include "rafMpiErrors.h"
 #include "rafPieceLayout.h"
@@ -362,9 +364,17 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         msg << "number of bins " << req.bins << " is outside 1.." << MaxBins;
         throw std::invalid_argument(msg.str());
       }
+      if (req.depthLayers < 1 || req.depthLayers > MaxDepthLayers)
+      {
+        std::ostringstream msg;
+        msg << "depth layers " << req.depthLayers << " is outside 1.." << MaxDepthLayers;
+        throw std::invalid_argument(msg.str());
+      }
       const double channels = 1.0 + (req.depthMoment ? 1 : 0) + (req.opticalDepth ? 1 : 0);
+      // the whole ray's RAF, and with layers one interval RAF per layer besides
+      const double copies = req.dvr || req.depthLayers == 1 ? 1.0 : 1.0 + req.depthLayers;
       validateImageSize(req.width, req.height,
-        4.0 * (req.dvr ? 4.0 : req.bins * channels + 1.0), req.maximumOutputBytes);
+        4.0 * (req.dvr ? 4.0 : copies * (req.bins * channels + 1.0)), req.maximumOutputBytes);
       if (req.customRange)
       {
         BinSpec(req.bins, req.range[0], req.range[1]);
@@ -604,6 +614,23 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   }
 
   RafImage image(req.width, req.height, N, !req.dvr && req.depthMoment, !req.dvr && req.opticalDepth);
+  // Depth layers: fixed slabs of the whole box, the same on every rank (camera and box are)
+  const int layerCount = req.dvr ? 1 : req.depthLayers;
+  const DepthSlabs slabs = layerCount > 1 ? DepthSlabs(result.camera, global, layerCount) : DepthSlabs();
+  std::vector<RafImage> layerImages;
+  std::vector<RafTarget> layerTargets;
+  for (int l = 0; l < (layerCount > 1 ? layerCount : 0); ++l)
+  {
+    layerImages.emplace_back(req.width, req.height, N, req.depthMoment, req.opticalDepth);
+  }
+  for (RafImage& li : layerImages)
+  {
+    layerTargets.push_back(li.target(false));
+  }
+  if (layerCount > 1)
+  {
+    result.layerBoundaries = slabs.boundaries();
+  }
   PixelRect rect;
   const Clock::time_point samplingStart = Clock::now();
   agree(attempt(
@@ -637,7 +664,12 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
           color = ColorFunction::perBin(std::move(table));
         }
       }
-      const RafTarget rafTarget = image.target(false);
+      RafTarget rafTarget = image.target(false);
+      if (layerCount > 1)
+      {
+        rafTarget.slabs = &slabs;
+        rafTarget.layers = layerTargets.data();
+      }
       DvrTarget dvrTarget;
       dvrTarget.rgb = image.attenuation.data();
       dvrTarget.transmittance = image.transmittance.data();
@@ -667,6 +699,14 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
     result.piece.rows = { 0, req.height };
     result.piece.valid = rect;
     result.piece.image = std::move(image);
+    for (RafImage& li : layerImages)
+    {
+      RafPiece p;
+      p.rows = result.piece.rows;
+      p.valid = rect;
+      p.image = std::move(li);
+      result.layers.push_back(std::move(p));
+    }
     result.totalSamples = result.localSamples;
   }
   else
@@ -677,6 +717,15 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
     compositor.SetSynchronousSends(req.synchronousSends);
     result.piece = compositor.composite(schedule, order, std::move(image), rect);
     result.composite = compositor.stats();
+    // Each depth layer over the ranks in the same visibility order: every rank's samples of a
+    // slab are an interval of that slab's samples, so this is the serial layer
+    for (RafImage& li : layerImages)
+    {
+      result.layers.push_back(compositor.composite(schedule, order, std::move(li), rect));
+      result.composite.messagesSent += compositor.stats().messagesSent;
+      result.composite.bytesSent += compositor.stats().bytesSent;
+      result.composite.seconds += compositor.stats().seconds;
+    }
     unsigned long long local = result.localSamples, total = 0;
     MPI_Allreduce(&local, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
     result.totalSamples = total;

@@ -51,6 +51,9 @@ struct RafRequest
   std::vector<std::array<double, 2>> opacity;
   std::vector<double> binOpacityScale;
   bool depthMoment = false, opticalDepth = false;
+  /// Depth layers L (docs/conventions.md item 16): L > 1 also gives the interval RAF of each of L
+  /// fixed view-depth slabs of the whole volume's box (RAF only; 1 = none).
+  int depthLayers = 1;
   /// DVR colour: piecewise (x, r, g, b) points; empty = white.
   std::vector<double> colorX;
   std::vector<ColorFunction::RGB> colorRGB;
@@ -99,6 +102,10 @@ struct RafTimings
 struct RafResult
 {
   RafPiece piece;            ///< this rank's rows of the final image; DVR: rgb in `attenuation` (3)
+  /// With depthLayers L > 1: the same rows of each layer's interval RAF (front first), each
+  /// composited over the ranks on its own, and the L + 1 view depths bounding the slabs.
+  std::vector<RafPiece> layers;
+  std::vector<double> layerBoundaries;
   double range[2] = { 0, 1 };
   CameraSpec camera;
   SamplingSettings sampling;

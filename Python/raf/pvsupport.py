@@ -103,6 +103,7 @@ class FilterSettings:
     compositing: str = "2-3 swap"   # or "direct send", "gather" (MPI runs)
     boundary_exchange: str = "automatic"  # or "off", "on"
     max_samples_per_ray: float = 1e6  # refuse rays that could take more samples (bounded work)
+    depth_layers: int = 1       # interval RAFs of L view-depth slabs besides the RAF (1 = none)
     extra: dict = field(default_factory=dict)
 
 
@@ -151,6 +152,7 @@ def configure(f, s, opacity=None):
     f.CompositeStrategy = COMPOSITING.index(s.compositing)
     f.BoundaryExchange = EXCHANGE.index(s.boundary_exchange)
     f.MaximumSamplesPerRay = float(s.max_samples_per_ray)
+    f.DepthLayers = int(s.depth_layers)
     return opacity
 
 
@@ -303,6 +305,21 @@ def image_result(image):
         a = _image_array(pd, name, width, height, comps, planar=name == "transmittance")
         if a is not None:
             out[name] = a
+    # Depth layers (the filter's DepthLayers > 1): one dict of arrays per layer, front first.
+    boundaries = _field(fd, "raf_layer_boundaries", required=False)
+    if boundaries:
+        layers = []
+        for l in range(len(boundaries) - 1):
+            prefix = "layer_%02d_" % l
+            layer = {}
+            for name, comps in (("attenuation", bins), ("depth_moment", bins),
+                                ("optical_depth", bins), ("transmittance", 1)):
+                a = _image_array(pd, prefix + name, width, height, comps,
+                                 planar=name == "transmittance")
+                if a is not None:
+                    layer[name] = a
+            layers.append(layer)
+        out["layers"] = layers
     cam = _field(fd, "raf_camera")
     dt, u = _field(fd, "raf_sampling")
     total, sampling, exchange, compositing = _field(fd, "raf_timings")
@@ -319,6 +336,7 @@ def image_result(image):
                    "parallel_scale": cam[11]},
         "sample_distance": dt,
         "unit_distance": u,
+        **({"layer_boundaries": list(boundaries)} if boundaries else {}),
         "opacity": [[op[i], op[i + 1]] for i in range(0, len(op), 2)],
         "timings": {
             "total_s": total,

@@ -346,6 +346,109 @@ INSTANTIATE_TEST_SUITE_P(AllStrategies, Distributed,
                                                                        : "Gather");
   });
 
+// Depth layers (docs/conventions.md item 16) over 1-8 ranks: each layer composited over the
+// ranks equals the serial layer, the layers composed front to back equal the unlayered serial RAF
+// within 1e-6, and the whole ray's RAF of a layered run is the unlayered run's.
+void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsigned seed)
+{
+  const Volume vol;
+  Case c{ "layered", shared, 0, camera, raf::CompositeStrategy::TwoThreeSwap };
+  raf::RafRequest plainReq = request(c);
+  raf::RafRequest req = plainReq;
+  req.depthLayers = layers;
+  raf::LocalBlock whole;
+  whole.type = raf::ScalarType::Float32;
+  whole.values = vol.values.data();
+  for (int a = 0; a < 3; ++a)
+  {
+    whole.grid.origin[a] = vol.origin[a];
+    whole.grid.spacing[a] = vol.spacing[a];
+  }
+  const raf::Extent we = vol.whole();
+  std::copy(we.begin(), we.end(), whole.grid.extent);
+  whole.whole = we;
+  const raf::RafResult plain = raf::computeDistributedRaf(MPI_COMM_NULL, whole, plainReq, raf::threadPool(1));
+  const raf::RafResult serial = raf::computeDistributedRaf(MPI_COMM_NULL, whole, req, raf::threadPool(1));
+  ASSERT_EQ(serial.layers.size(), static_cast<std::size_t>(layers));
+  ASSERT_EQ(serial.layerBoundaries.size(), static_cast<std::size_t>(layers + 1));
+  EXPECT_EQ(serial.piece.image.attenuation, plain.piece.image.attenuation);
+  EXPECT_EQ(serial.piece.image.transmittance, plain.piece.image.transmittance);
+  EXPECT_EQ(serial.piece.image.depthMoment, plain.piece.image.depthMoment);
+  EXPECT_EQ(serial.piece.image.opticalDepth, plain.piece.image.opticalDepth);
+  EXPECT_TRUE(plain.layers.empty() && plain.layerBoundaries.empty());
+
+  const std::vector<raf::Extent> parts = decompose(we, Size, shared, seed);
+  std::vector<float> values;
+  raf::LocalBlock mine;
+  mine.type = raf::ScalarType::Float32;
+  mine.whole = we;
+  for (int a = 0; a < 3; ++a)
+  {
+    mine.grid.origin[a] = vol.origin[a];
+    mine.grid.spacing[a] = vol.spacing[a];
+  }
+  if (Rank < static_cast<int>(parts.size()))
+  {
+    const raf::Extent& e = parts[static_cast<std::size_t>(Rank)];
+    values = vol.sub(e);
+    mine.values = values.data();
+    std::copy(e.begin(), e.end(), mine.grid.extent);
+  }
+  else
+  {
+    mine.empty = true;
+  }
+  const raf::RafResult got = raf::computeDistributedRaf(MPI_COMM_WORLD, mine, req, raf::threadPool(2));
+  ASSERT_EQ(got.layers.size(), static_cast<std::size_t>(layers));
+  EXPECT_EQ(got.layerBoundaries, serial.layerBoundaries);
+  const raf::RowSpan rows = got.piece.rows;
+  const std::size_t N = static_cast<std::size_t>(req.bins), W = static_cast<std::size_t>(req.width);
+  const std::size_t at = static_cast<std::size_t>(rows.begin) * W, px = static_cast<std::size_t>(rows.size()) * W;
+  raf::RafImage composed(req.width, rows.size(), req.bins, true, true);
+  for (int l = 0; l < layers; ++l)
+  {
+    const raf::RafPiece& gl = got.layers[static_cast<std::size_t>(l)];
+    const raf::RafImage& sl = serial.layers[static_cast<std::size_t>(l)].image;
+    EXPECT_EQ(gl.rows.begin, rows.begin);
+    EXPECT_EQ(gl.rows.end, rows.end);
+    EXPECT_LT(maxDiff(sl.attenuation, gl.image.attenuation, at * N, px * N), 1e-6) << "layer " << l;
+    EXPECT_LT(maxDiff(sl.transmittance, gl.image.transmittance, at, px), 1e-6) << "layer " << l;
+    EXPECT_LT(maxDiff(sl.depthMoment, gl.image.depthMoment, at * N, px * N), 1e-6) << "layer " << l;
+    EXPECT_LT(maxDiff(sl.opticalDepth, gl.image.opticalDepth, at * N, px * N), 1e-6) << "layer " << l;
+    raf::compositeOver(composed, gl.image);
+  }
+  // the layers composed to one: the unlayered serial RAF
+  EXPECT_LT(maxDiff(plain.piece.image.attenuation, composed.attenuation, at * N, px * N), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.transmittance, composed.transmittance, at, px), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.depthMoment, composed.depthMoment, at * N, px * N), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.opticalDepth, composed.opticalDepth, at * N, px * N), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.attenuation, got.piece.image.attenuation, at * N, px * N), 1e-6);
+  EXPECT_EQ(got.totalSamples, plain.totalSamples);
+  // at least two layers hold samples somewhere (the slabs do split the rays)
+  int used = 0;
+  for (const raf::RafPiece& l : serial.layers)
+  {
+    used += std::any_of(l.image.transmittance.begin(), l.image.transmittance.end(),
+      [](float t) { return t < 0.999f; }) ? 1 : 0;
+  }
+  EXPECT_GE(used, 2);
+}
+
+TEST(DepthLayers, PerspectiveSharedPiecesFourLayers)
+{
+  runLayeredCase(perspective({ 4.0, 5.0, 9.0 }, Center, { 0, 1, 0 }), true, 4, 31);
+}
+
+TEST(DepthLayers, ParallelDisjointBlocksThreeLayers)
+{
+  runLayeredCase(parallel({ 0.4, -6.0, 3.2 }, Center, { 0.3, 0, 1 }, 1.6), false, 3, 32);
+}
+
+TEST(DepthLayers, EyeInsideTheVolumeEightLayers)
+{
+  runLayeredCase(perspective({ 0.15, 1.63, 2.9 }, { 1.0, 2.0, 3.5 }, { 0, 0, 1 }, 70), false, 8, 33);
+}
+
 // The compositor on its own, one object reused for several calls (buffers kept), against the
 // serial composition of every rank's image: synthetic IAFs with scattered identity pixels and
 // runs (the run-length encoding), identity outside a per-rank valid rectangle, a shuffled

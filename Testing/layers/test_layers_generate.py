@@ -1,0 +1,139 @@
+"""Depth layers from the renderer, end to end: ``raf_generate.py --depth-layers L`` (the filter's
+DepthLayers) on 1, 2, 3, 4 and 8 MPI processes against the serial store without layers.
+
+The truth is the unlayered serial store of the same volume and view: the stored layers composed
+front to back with the contract's operator must give it within 1e-6 (relative to values above 1),
+the entry's own arrays too, and every layer on P processes must be the serial layer (the slabs are
+fixed in space, so each process's samples of a slab are an interval of that slab's samples).
+For every encoding, the layered and unlayered stores are written again in that encoding
+(``raf.encode``): the layered entry's arrays equal the unlayered entry's within 1e-6 (the
+layered render computes the whole ray's RAF with the same operations, and the encoding sees the
+same floats), and its stored layers compose to the unlayered store within the encoding's loss.
+``auto`` then picks ``layered``. Runs in /usr/bin/python3 (pytest), starting pvbatch and mpiexec.
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "Python"))
+sys.path.insert(0, str(ROOT / "Testing"))
+import raf  # noqa: E402
+import volumes  # noqa: E402
+from raf import depthlayers, modulation  # noqa: E402
+
+VOLUME, RAW = volumes.analytic("blobs41")
+GENERATE = ROOT / "Python" / "raf_generate.py"
+PVBATCH = os.environ.get("RAF_PVBATCH", "pvbatch")
+MPIEXEC = os.environ.get("RAF_MPIEXEC", "mpiexec")
+ENV = dict(os.environ, PYTHONPATH=str(ROOT / "Python"), OMPI_ALLOW_RUN_AS_ROOT="1",
+           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+LAYERS = 4
+ARGS = [*RAW, "--bins", "6", "--size", "40", "32", "--azimuth", "35", "--elevation", "25",
+        "--channels", "depth,tau", "--threads", "1"]
+NAMES = ("attenuation", "transmittance", "depth_moment", "optical_depth")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
+
+
+def generate(out, processes=1, extra=()):
+    cmd = [PVBATCH, str(GENERATE), str(VOLUME), *ARGS, *extra, "-o", str(out)]
+    if processes > 1:
+        cmd = [MPIEXEC, "-np", str(processes), *cmd]
+    p = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=600)
+    if p.returncode != 0:
+        raise AssertionError("%s failed (%d):\n%s\n%s" % (cmd, p.returncode, p.stdout, p.stderr))
+    return raf.open(out).single()
+
+
+def close(got, want, what, tol=1e-6):
+    got, want = np.asarray(got, np.float64), np.asarray(want, np.float64)
+    assert got.shape == want.shape, what
+    err = np.max(np.abs(got - want) / np.maximum(1.0, np.abs(want)))
+    assert err <= tol, "%s: relative error %.3g > %g" % (what, err, tol)
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    d = tmp_path_factory.mktemp("serial")
+    plain = generate(d / "plain.raf")
+    layered = generate(d / "layered.raf", extra=["--depth-layers", str(LAYERS)])
+    return d, plain, layered
+
+
+def test_serial_layers_compose_to_the_unlayered_store(serial):
+    _, plain, layered = serial
+    assert plain.depth_layers == 1 and layered.depth_layers == LAYERS
+    assert tuple(layered.channels) == tuple(plain.channels) == ("depth_moment", "optical_depth")
+    # the entry's own arrays are the unlayered RAF, bit for bit (the same operations)
+    for n in NAMES:
+        np.testing.assert_array_equal(getattr(layered, n), getattr(plain, n), err_msg=n)
+    composed = depthlayers.compose(layered.layers)
+    for n in NAMES:
+        close(composed[n], getattr(plain, n), "composed " + n)
+    # the rays do cross several slabs: the layers are not one interval and identities
+    crossed = sum(bool((l.transmittance < 0.999).any()) for l in layered.layers)
+    assert crossed >= 3
+    # the boundaries are the box's view-depth slabs (docs/conventions.md item 16)
+    b = layered.layer_boundaries
+    n = int(RAW[1])
+    want = depthlayers.slab_boundaries(layered.meta["camera"], (0.0, 0.0, 0.0),
+                                       (n - 1.0, n - 1.0, n - 1.0), LAYERS)
+    np.testing.assert_allclose(b, want, rtol=1e-12)
+    # auto picks the layered method, and it reproduces the unmodulated image
+    assert modulation.check_method("auto", modulation.channels_of(layered)) == "layered"
+    img = raf.reconstruct(layered, "viridis", opacity_scale=1.0)
+    np.testing.assert_allclose(img, raf.reconstruct(plain, "viridis"), atol=1e-5)
+
+
+@pytest.mark.parametrize("processes", [2, 3, 4, 8])
+def test_layers_on_processes_equal_the_serial_layers(serial, processes, tmp_path):
+    _, plain, slayered = serial
+    got = generate(tmp_path / "p.raf", processes, ["--depth-layers", str(LAYERS)])
+    assert got.meta["compositing"]["processes"] == processes
+    assert got.depth_layers == LAYERS
+    np.testing.assert_allclose(got.layer_boundaries, slayered.layer_boundaries, rtol=1e-12)
+    for l, (g, s) in enumerate(zip(got.layers, slayered.layers)):
+        for n in NAMES:
+            close(getattr(g, n), getattr(s, n), "layer %d %s" % (l, n))
+    composed = depthlayers.compose(got.layers)
+    for n in NAMES:
+        close(composed[n], getattr(plain, n), "composed " + n)
+        close(getattr(got, n), getattr(plain, n), "entry " + n)
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_every_encoding_keeps_the_layers(serial, encoding, tmp_path):
+    d, _, _ = serial
+    plain = raf.encode(raf.open(d / "plain.raf"), tmp_path / "plain.raf", encoding).single()
+    layered = raf.encode(raf.open(d / "layered.raf"), tmp_path / "layered.raf", encoding).single()
+    assert layered.depth_layers == LAYERS and layered.encoding == encoding
+    for n in NAMES:
+        close(getattr(layered, n), getattr(plain, n), "%s entry %s" % (encoding, n))
+    composed = depthlayers.compose(layered.layers)
+    # within the loss of the encoding: exact for float32, the quantum for png16, the model's
+    # error (measured by the unlayered store's own loss against float32) otherwise
+    f32 = raf.open(d / "plain.raf").single()
+    for n in ("attenuation", "transmittance"):
+        own = np.max(np.abs(np.asarray(getattr(plain, n), np.float64)
+                            - np.asarray(getattr(f32, n), np.float64)))
+        tol = 1e-6 if encoding == "float32" else max(2e-4, 4.0 * own)
+        err = np.max(np.abs(composed[n] - np.asarray(getattr(f32, n), np.float64)))
+        assert err <= tol, "%s composed %s: %.3g > %.3g" % (encoding, n, err, tol)
+    assert modulation.check_method("auto", modulation.channels_of(layered)) == "layered"
+    img = raf.reconstruct(layered, "viridis", opacity_scale=0.5)
+    assert np.isfinite(img).all()
+
+
+def test_bad_depth_layers_refused(tmp_path):
+    for bad in ("0", "65"):
+        p = subprocess.run([PVBATCH, str(GENERATE), str(VOLUME), *ARGS, "--depth-layers", bad,
+                            "-o", str(tmp_path / "x.raf")], env=ENV, capture_output=True,
+                           text=True, timeout=300)
+        assert p.returncode == 2, p.stderr
+        assert "--depth-layers %s is outside 1..64" % bad in p.stderr
+        assert not (tmp_path / "x.raf").exists()
