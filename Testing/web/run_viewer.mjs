@@ -18,6 +18,10 @@
 //   waitfor text [timeout]    until the messages or the status contain text
 //   state                     record status, messages, method note, probe text
 //   probe   x y               move the probe to pixel (x, y) with the mouse
+//   drag    sel from to       press the mouse at from = [fx, fy] (fractions of the element's
+//                             box), move to to = [fx, fy] in a few steps, release
+//   viewer  [waitViews]       (after the view list shows angles, with waitViews) record page values: the editor's opacity points and factors,
+//                             the legend's text and bar colours, the view list's labels
 //   fps     sel from to frames   move a range slider through frames values, timing each redraw
 // The report holds one entry per step that returns something, plus console errors.
 import { createRequire } from "node:module";
@@ -96,6 +100,41 @@ try {
         r.text = await page.textContent("#probe-info");
         break;
       }
+      case "drag": {
+        const b = await page.$eval(st.sel, (c) => {
+          const r = c.getBoundingClientRect();
+          return { x: r.left, y: r.top, w: r.width, h: r.height };
+        });
+        const at = (f) => [b.x + f[0] * b.w, b.y + f[1] * b.h];
+        await page.mouse.move(...at(st.from));
+        await page.mouse.down();
+        for (let i = 1; i <= 5; i++) {
+          const f = [st.from[0] + ((st.to[0] - st.from[0]) * i) / 5, st.from[1] + ((st.to[1] - st.from[1]) * i) / 5];
+          await page.mouse.move(...at(f));
+        }
+        await page.mouse.up();
+        break;
+      }
+      case "viewer":
+        if (st.waitViews) {
+          await page.waitForFunction(() => document.getElementById("view").textContent.includes("φ"), null, { timeout: 30000, polling: 50 });
+        }
+        r.viewer = await page.evaluate(() => {
+          const s = window.rafViewer.state;
+          const bar = document.getElementById("legend-bar");
+          const g = bar.getContext("2d");
+          const px = (x) => Array.from(g.getImageData(x, bar.height >> 1, 1, 1).data.slice(0, 3));
+          return {
+            opacityPoints: s.opacityPoints, factors: Array.from(s.factors), tfMode: s.tfMode,
+            legend: document.getElementById("legend-text").textContent,
+            legendHidden: document.getElementById("legend").hidden,
+            legendFirst: px(0), legendLast: px(bar.width - 1),
+            views: Array.from(document.querySelectorAll("#view option")).map((o) => o.textContent),
+            opacityText: document.getElementById("opacity-points").value,
+            tfInfo: document.getElementById("tf-info").textContent,
+          };
+        });
+        break;
       case "pixels": {
         await idle();
         const px = await page.evaluate(() => {

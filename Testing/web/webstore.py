@@ -16,8 +16,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "Python"))
 import raf  # noqa: E402
 
 
-def synthetic_raf(width, height, bins, samples=40, phase=0.0, view=0):
-    """F, T, D, Tau (float64) of a width x height image with ``bins`` bins over [0, 1]."""
+def synthetic_raf(width, height, bins, samples=40, phase=0.0, view=0, layers=None):
+    """F, T, D, Tau (float64) of a width x height image with ``bins`` bins over [0, 1].
+
+    With ``layers`` = L, the list of the L interval RAFs (F, T, D, Tau) of equal slabs of the
+    ray's depth t in [0, 1] instead (docs/format.md, "Depth layers": each T counted from its
+    slab's first sample, depths from the ray origin); composed front to back they give the RAF.
+    """
+    if layers:
+        out = []
+        for l in range(layers):
+            out.append(_rays(width, height, bins, samples, phase, view,
+                             lambda t, l=l: int(t * layers) == l))
+        return out
+    return _rays(width, height, bins, samples, phase, view, lambda t: True)
+
+
+def _rays(width, height, bins, samples, phase, view, keep):
+    """The RAF of the samples whose depth t satisfies ``keep(t)``."""
     y, x = np.mgrid[0:height, 0:width]
     x = (x + 0.5) / width
     y = (y + 0.5) / height
@@ -31,6 +47,8 @@ def synthetic_raf(width, height, bins, samples=40, phase=0.0, view=0):
     a0 = 0.6 + 0.3 * view
     for i in range(samples):
         t = (i + 0.5) * dt
+        if not keep(t):
+            continue
         r2 = (x - 0.5) ** 2 + (y - 0.5) ** 2 + (t - 0.5) ** 2
         v = (0.95 * np.exp(-r2 / 0.06) + 0.25 * np.sin(6 * x + 4 * t + phase) * np.cos(5 * y - 3 * t)
              + 0.2)
@@ -59,14 +77,31 @@ def meta():
 
 
 def write(path, width=64, height=48, bins=16, steps=1, views=1, encoding="png16",
-          channels=True, samples=40):
-    """Write a synthetic store at ``path``; returns the opened raf.Store."""
+          channels=True, samples=40, layers=None, cameras=None, opacity=None):
+    """Write a synthetic store at ``path``; returns the opened raf.Store. ``layers`` = L > 1
+    writes depth-layered entries; ``cameras`` (one meta "camera" dict per view) replaces the
+    default camera; ``opacity`` the meta's opacity points."""
     entries = []
     for ts in range(steps):
         for v in range(views):
+            m = meta()
+            if opacity is not None:
+                m["opacity"] = opacity
+            if cameras:
+                m["camera"] = cameras[v]
+            if layers:
+                parts = synthetic_raf(width, height, bins, samples, phase=0.7 * ts, view=v,
+                                      layers=layers)
+                names = ("attenuation", "transmittance") + (
+                    ("depth_moment", "optical_depth") if channels else ())
+                e = dict(time_step=ts, time=0.5 * ts, view=v, meta=m,
+                         layers=[dict(zip(names, p)) for p in parts],
+                         layer_boundaries=[l / layers for l in range(layers + 1)])
+                entries.append(e)
+                continue
             F, T, D, Tau = synthetic_raf(width, height, bins, samples, phase=0.7 * ts, view=v)
             e = dict(time_step=ts, time=0.5 * ts, view=v, attenuation=F, transmittance=T,
-                     meta=meta())
+                     meta=m)
             if channels:
                 e.update(depth_moment=D, optical_depth=Tau)
             entries.append(e)

@@ -11,6 +11,7 @@ import { wireColours } from "./colours";
 import { wireFactors } from "./factors";
 import { wireProbe } from "./probe";
 import { wireTfEditor } from "./tfEditor";
+import { wireOpacityEditor } from "./opacityEditor";
 
 export function setStep(i: number): void {
   if (!state.steps.length) return;
@@ -96,6 +97,7 @@ export function wire(): void {
   el.download.onclick = download;
   wireProbe();
   wireTfEditor();
+  wireOpacityEditor();
 
   // shortcuts outside text fields
   document.addEventListener("keydown", (ev) => {

@@ -38,4 +38,11 @@ export const el = {
   methodInfo: $<HTMLDivElement>("method-info"),
   background: $<HTMLInputElement>("background"),
   storeInfo: $<HTMLPreElement>("store-info"),
+  tfMode: $<HTMLSelectElement>("tf-mode"),
+  opacityRow: $<HTMLDivElement>("opacity-row"),
+  opacityPoints: $<HTMLInputElement>("opacity-points"),
+  opacityHelp: $<HTMLDivElement>("opacity-help"),
+  legend: $<HTMLDivElement>("legend"),
+  legendBar: $<HTMLCanvasElement>("legend-bar"),
+  legendText: $<HTMLDivElement>("legend-text"),
 };

@@ -4,8 +4,10 @@ import { el } from "./dom";
 import { state, gpu } from "./viewerState";
 import { METHOD_IDS } from "./renderer";
 import { updateColors } from "./colours";
-import { effectiveFactors, resolvedMethod } from "./factors";
+import { effectiveFactors, innerMethod, resolvedMethod } from "./factors";
+import { layeredResult } from "./layered";
 import { drawTf } from "./tfEditor";
+import { drawLegend } from "./legend";
 import { drawProbe, placeMarker } from "./probe";
 
 let redrawQueued = false;
@@ -26,7 +28,16 @@ export function renderNow(): void {
   updateColors();
   const f = effectiveFactors();
   const m = resolvedMethod(f);
-  r.method = METHOD_IDS[m.name];
+  if (m.name === "layered") {
+    // computed by a worker; the layers method draws meanwhile
+    const res = layeredResult(s, f, innerMethod());
+    r.setModulated(res, res?.F, res?.T);
+    r.method = METHOD_IDS.layers;
+    if (!res) m.note = "layered: computing in a worker…; layers meanwhile";
+  } else {
+    r.setModulated(null);
+    r.method = METHOD_IDS[m.name];
+  }
   r.background = state.background;
   r.setBins(state.colors, f);
   r.render();
@@ -37,6 +48,7 @@ export function renderNow(): void {
     performance.mark("raf-first-image");
   }
   drawTf();
+  drawLegend();
   drawProbe();
   document.dispatchEvent(new CustomEvent("raf-rendered"));
 }

@@ -11,6 +11,8 @@ import { state, cache, gpu, budgetMB, Shown } from "./viewerState";
 import { setStatus, message, shownText, statusOfShown } from "./messages";
 import { syncFactorsText, updateMethodOptions } from "./factors";
 import { requestRedraw, fitCanvas } from "./drawing";
+import { resetOpacityCurve, setTfMode } from "./opacityEditor";
+import { viewAngles, viewLabel } from "./viewAngles";
 
 export function entriesOfStep(step: number): IndexEntry[] {
   return state.store ? state.store.entries.filter((e) => e.time_step === step) : [];
@@ -65,6 +67,26 @@ export function fillViews(): void {
   el.view.disabled = list.length < 2;
   const e = selectedEntry();
   el.timeLabel.textContent = e ? `${e.time_step} (t = ${e.time})` : "–";
+  if (list.length > 1) void labelViews(list);
+}
+
+/** The metas the view labels were computed from, by entry path (for the open store). */
+const labelMetas = new Map<string, Promise<EntryMeta>>();
+
+/** Put each view's angles (phi, theta) into the view list once they are known. */
+async function labelViews(list: IndexEntry[]): Promise<void> {
+  const store = state.store!;
+  const meta = (e: IndexEntry) => {
+    const key = `${store.base}${e.path}`;
+    if (!labelMetas.has(key)) labelMetas.set(key, fetchMeta(store, e));
+    return labelMetas.get(key)!;
+  };
+  const angles = await viewAngles(store.csv, list, meta);
+  if (state.store !== store) return;
+  for (const o of Array.from(el.view.options)) {
+    const i = list.findIndex((e) => String(e.view) === o.value);
+    if (i >= 0) o.textContent = viewLabel(list[i], angles[i]);
+  }
 }
 
 export function budgetCheck(m: EntryMeta): { channels: boolean; error: string | null; note: string | null } {
@@ -80,10 +102,11 @@ export function budgetCheck(m: EntryMeta): { channels: boolean; error: string | 
   const full = estimateBytes(m, true);
   if (full <= budget) return { channels: true, error: null, note: null };
   const bare = estimateBytes(m, false);
-  if (bare <= budget && m.channels.length) {
+  const extras = [...m.channels, ...(m.layers && m.layers.count > 1 ? ["the depth layers"] : [])];
+  if (bare <= budget && extras.length) {
     return {
       channels: false, error: null,
-      note: `${m.where}: ${dims} needs ${describeBytes(full)} with its depth channels, more than the ${describeBytes(budget)} this viewer allows itself here; loaded without ${m.channels.join(" and ")} (${describeBytes(bare)}), so only the layers method is available`,
+      note: `${m.where}: ${dims} needs ${describeBytes(full)} with its depth channels, more than the ${describeBytes(budget)} this viewer allows itself here; loaded without ${extras.join(" and ")} (${describeBytes(bare)}), so only the layers method is available`,
     };
   }
   return {
@@ -161,7 +184,11 @@ export async function showSelected(): Promise<void> {
       load.channels.catch(() => undefined);
       return;
     }
-    const s: Shown = { ...loaded, order: null, orderState: "none", channelsPending: check.channels && meta.channels.length > 0 };
+    const hasLayers = !!meta.layers && meta.layers.count > 1;
+    const s: Shown = {
+      ...loaded, order: null, orderState: "none", layers: null,
+      channelsPending: check.channels && (meta.channels.length > 0 || hasLayers),
+    };
     shown = s;
     remember(key, s);
     display(s);
@@ -189,6 +216,7 @@ export async function showSelected(): Promise<void> {
 export function attachChannels(s: Shown, ch: Channels): void {
   s.D = ch.D;
   s.Tau = ch.Tau;
+  s.layers = ch.layers;
   s.bytes += ch.bytes;
   s.channelsPending = false;
   ch.warnings.forEach((w) => message(w, "warn"));
@@ -209,11 +237,14 @@ export function display(s: Shown): void {
   el.progressBox.hidden = true;
   if (s.order) r.setOrder(s.order);
   state.shown = s;
-  if (!previous || previous.meta.bins !== s.meta.bins) {
+  const newBins = !previous || previous.meta.bins !== s.meta.bins;
+  if (newBins) {
     state.factors = new Float64Array(s.meta.bins).fill(1);
     state.selectedBin = 0;
     syncFactorsText();
   }
+  if (newBins || JSON.stringify(previous!.meta.opacity) !== JSON.stringify(s.meta.opacity)) resetOpacityCurve();
+  if (state.tfMode === "opacity") setTfMode("opacity"); // the factors against this entry's opacity
   if (state.probe && (state.probe.x >= s.meta.width || state.probe.y >= s.meta.height)) state.probe = null;
   el.download.disabled = false;
   updateMethodOptions();

@@ -3,24 +3,33 @@
 
 import { el } from "./dom";
 import { state } from "./viewerState";
-import { bestMethod, Method, METHOD_HELP, METHOD_NEEDS } from "./modulate";
+import { bestMethod, bestSingleMethod, Method, METHOD_HELP, METHOD_NEEDS } from "./modulate";
 import { requestRedraw } from "./drawing";
+import { applyOpacityCurve, resetOpacityCurve } from "./opacityEditor";
 
 export function loadedChannels(): string[] {
   const s = state.shown;
   if (!s) return [];
-  return [...(s.D ? ["depth_moment"] : []), ...(s.Tau ? ["optical_depth"] : [])];
+  return [...(s.D ? ["depth_moment"] : []), ...(s.Tau ? ["optical_depth"] : []), ...(s.layers ? ["depth_layers"] : [])];
+}
+
+/** The channels the shown entry will have once loaded (the pseudo-channel depth_layers
+ * for more than one depth layer, as raf.modulation.channels_of). */
+function promisedChannels(): string[] {
+  const m = state.shown!.meta;
+  return [...m.channels, ...(m.layers && m.layers.count > 1 ? ["depth_layers"] : [])];
 }
 
 export function updateMethodOptions(): void {
   // while the channels load, the methods that will have them stay selectable
-  const ch = state.shown?.channelsPending ? state.shown.meta.channels : loadedChannels();
+  const ch = state.shown?.channelsPending ? promisedChannels() : loadedChannels();
   for (const o of Array.from(el.method.options)) {
     if (o.value === "auto") continue;
     const need = METHOD_NEEDS[o.value as Method];
     const missing = need.filter((c) => !ch.includes(c));
-    o.disabled = missing.length > 0 || (need.length > 0 && state.shown?.orderState === "failed");
-    o.textContent = o.value + (missing.length ? ` (needs ${missing.join(" and ")})` : "");
+    const ordered = need.length > 0 && o.value !== "layered";
+    o.disabled = missing.length > 0 || (ordered && state.shown?.orderState === "failed");
+    o.textContent = o.value + (missing.length ? ` (needs ${missing.map((c) => c.replace("_", " ")).join(" and ")})` : "");
   }
   if (state.method !== "auto" && el.method.selectedOptions[0]?.disabled) {
     state.method = "auto";
@@ -34,12 +43,20 @@ export function effectiveFactors(): Float64Array {
   return s;
 }
 
+/** The single-layer method that ``layered`` applies to each layer of the shown entry. */
+export function innerMethod(): Method {
+  return bestSingleMethod(loadedChannels());
+}
+
 export function resolvedMethod(s: Float64Array): { name: "plain" | Method; note: string } {
   if (s.every((v) => v === 1)) return { name: "plain", note: "factors all 1: the stored image, I = Σ C(k) F(k) + T B" };
   const pending = !!state.shown?.channelsPending;
-  const wanted: Method = state.method === "auto" ? bestMethod(pending ? state.shown!.meta.channels : loadedChannels()) : state.method;
+  const wanted: Method = state.method === "auto" ? bestMethod(pending ? promisedChannels() : loadedChannels()) : state.method;
   if (wanted !== "layers" && pending) {
     return { name: "layers", note: `${wanted} needs the depth channels, still loading; layers meanwhile` };
+  }
+  if (wanted === "layered") {
+    return { name: "layered", note: `layered (${innerMethod()} in each of ${state.shown!.layers!.length} depth layers): ${METHOD_HELP.layered}` };
   }
   if (wanted !== "layers" && state.shown?.orderState !== "ready") {
     return { name: "layers", note: `${wanted} needs the depth order, still being computed; layers meanwhile` };
@@ -104,6 +121,8 @@ export function wireFactors(): void {
     el.gain.value = "0";
     state.gain = 1;
     el.gainLabel.textContent = "1";
+    resetOpacityCurve();
+    if (state.tfMode === "opacity") applyOpacityCurve();
     syncFactorsText();
     requestRedraw();
   };

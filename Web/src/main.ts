@@ -11,6 +11,7 @@ import { message, setStatus } from "./messages";
 import { open } from "./entries";
 import { renderNow } from "./drawing";
 import { wire } from "./controls";
+import { layeredSettled } from "./layered";
 
 function workerUrl(): string {
   const script = document.currentScript as HTMLScriptElement | null;
@@ -43,7 +44,8 @@ function start(): void {
   renderNow,
   finish: () => gpu.renderer?.finish(),
   readPixels: () => gpu.renderer?.readPixels(),
-  idle: () => !state.loading && (!state.shown || (!state.shown.channelsPending && state.shown.orderState !== "pending")),
+  idle: () => !state.loading && !state.layeredPending &&
+    (!state.shown || (!state.shown.channelsPending && state.shown.orderState !== "pending")) && layeredSettled(),
   budgetMB,
 };
 

@@ -1,23 +1,26 @@
 // The opacity modulation methods for one pixel on the CPU, in double precision: a direct port of
-// raf.layers and raf.consistent, used by the pixel probe (the image itself is computed by the
-// same formulas in the fragment shader, renderer.ts).
+// raf.layers, raf.consistent and raf.depthlayers, used by the pixel probe and, for method
+// layered, by the workers (the other methods' images come from the same formulas in the
+// fragment shader, renderer.ts).
 
-export type Method = "layers" | "depth" | "consistent";
+export type Method = "layers" | "depth" | "consistent" | "layered";
 
 export const METHOD_NEEDS: Record<Method, string[]> = {
   layers: [],
   depth: ["depth_moment"],
   consistent: ["depth_moment", "optical_depth"],
+  layered: ["depth_layers"],
 };
 
 export const METHOD_HELP: Record<Method, string> = {
   layers: "bins as layers in ascending scalar order (baseline; F and T only)",
   depth: "bins as layers in mean-depth order D/F; exact T' with optical_depth",
   consistent: "mean-depth layers reconciled with Tau, model residual carried over",
+  layered: "each depth layer modulated with the best single-layer method, layers composed exactly",
 };
 
 export function bestMethod(channels: string[]): Method {
-  for (const m of ["consistent", "depth", "layers"] as Method[]) {
+  for (const m of ["layered", "consistent", "depth", "layers"] as Method[]) {
     if (METHOD_NEEDS[m].every((c) => channels.includes(c))) return m;
   }
   return "layers";
@@ -98,4 +101,34 @@ export function modulatePixel(F: number[], T: number, D: number[] | null, Tau: n
     out[k] = Math.max(0, M[r] + w * (F[k] - M1[r]));
   });
   return { F: out, T: exactT(Tau!, s) };
+}
+
+/** The best single-interval method for ``channels``: the one ``layered`` applies to each
+ * depth layer (raf.modulation.best_single_method). */
+export function bestSingleMethod(channels: string[]): Method {
+  for (const m of ["consistent", "depth", "layers"] as Method[]) {
+    if (METHOD_NEEDS[m].every((c) => channels.includes(c))) return m;
+  }
+  return "layers";
+}
+
+/** One pixel's depth layers, front first. */
+export interface PixelLayer { F: number[]; T: number; D: number[] | null; Tau: number[] | null }
+
+/** Method ``layered`` on one pixel (raf.depthlayers.modulate_blocks): each layer modulated with
+ * ``inner``, the modulated layers composed front to back, F' = F'_f + T'_f F'_b, T' = T'_f T'_b. */
+export function modulateLayers(layers: PixelLayer[], s: number[], inner: Method): { F: number[]; T: number } {
+  let F: number[] | null = null;
+  let T = 1;
+  for (const l of layers) {
+    const r = modulatePixel(l.F, l.T, l.D, l.Tau, s, inner);
+    if (!F) {
+      F = r.F.slice();
+      T = r.T;
+    } else {
+      for (let k = 0; k < F.length; k++) F[k] += T * r.F[k];
+      T *= r.T;
+    }
+  }
+  return { F: F!, T };
 }

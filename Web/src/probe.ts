@@ -3,9 +3,10 @@
 import { el } from "./dom";
 import { state, gpu, Shown } from "./viewerState";
 import { toHex } from "./tf";
-import { modulatePixel } from "./modulate";
+import { modulateLayers, modulatePixel, PixelLayer } from "./modulate";
 import { planeValue } from "./order";
-import { effectiveFactors, resolvedMethod } from "./factors";
+import type { Planes } from "./protocol";
+import { effectiveFactors, innerMethod, resolvedMethod } from "./factors";
 
 // pixel probe
 export function probeValues(s: Shown, x: number, y: number) {
@@ -18,6 +19,13 @@ export function probeValues(s: Shown, x: number, y: number) {
   const D = s.D ? Array.from({ length: n }, (_, k) => planeValue(s.D!, k, i)) : null;
   const Tau = s.Tau ? Array.from({ length: n }, (_, k) => planeValue(s.Tau!, k, i)) : null;
   return { F, T, D, Tau };
+}
+
+/** Pixel ``i`` of every depth layer of ``s`` (front first). */
+function layerValues(s: Shown, i: number): PixelLayer[] {
+  const n = s.meta.bins;
+  const all = (p: Planes | null) => (p ? Array.from({ length: n }, (_, k) => planeValue(p, k, i)) : null);
+  return s.layers!.map((l) => ({ F: all(l.F)!, T: planeValue(l.T, 0, i), D: all(l.D), Tau: all(l.Tau) }));
 }
 
 export function drawProbe(): void {
@@ -43,7 +51,10 @@ export function drawProbe(): void {
   const n = s.meta.bins;
   const f = effectiveFactors();
   const m = resolvedMethod(f);
-  const mod = m.name === "plain" ? null : modulatePixel(v.F, v.T, v.D, v.Tau, Array.from(f), m.name);
+  const i = y * s.meta.width + x;
+  const mod = m.name === "plain" ? null
+    : m.name === "layered" ? modulateLayers(layerValues(s, i), Array.from(f), innerMethod())
+      : modulatePixel(v.F, v.T, v.D, v.Tau, Array.from(f), m.name);
   const w = c.width;
   const h = c.height;
   const top = 6 * dpr;

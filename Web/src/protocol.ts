@@ -14,11 +14,44 @@ export interface Planes {
 export type WorkerRequest =
   | { type: "png"; id: number; url: string; width: number; height: number; bits: number; posinf: boolean }
   | { type: "f32"; id: number; url: string; shape: number[]; allowPosinf: boolean }
-  | { type: "order"; id: number; F: Planes; D: Planes; pixels: number };
+  | { type: "order"; id: number; F: Planes; D: Planes; pixels: number }
+  | ModelRequest
+  | LayeredRequest;
+
+/** One quantised PNG plane of a model or log record. */
+export interface CodeFile { url: string; bits: number; offset: number; scale: number; posinf: boolean }
+
+/** Planes that the worker decodes to float32 (``decoders.ts``): one png16-log plane, or all of
+ * a gmm / gmm-fixed / kde record of F. */
+export interface ModelRequest {
+  type: "model";
+  id: number;
+  encoding: "png16-log" | "gmm" | "gmm-fixed" | "kde";
+  width: number;
+  height: number;
+  bins: number;
+  files: CodeFile[]; // log: the plane; gmm: K weights, K means (, K sigmas); kde: M estimates
+  count?: string; // gmm: the count image
+  components?: number;
+  sigma?: number; // gmm-fixed
+  bandwidth?: number; // kde
+}
+
+/** Method ``layered``: every depth layer modulated with ``inner``, the results composed. */
+export interface LayeredRequest {
+  type: "layered";
+  id: number;
+  layers: { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null }[];
+  factors: number[];
+  inner: "layers" | "depth" | "consistent";
+  pixels: number;
+}
 
 export type WorkerReply =
   | { type: "png"; id: number; ok: true; codes: Uint8Array | Uint16Array; sum: number; inf: number }
   | { type: "f32"; id: number; ok: true; planes: Float32Array[]; sums: number[] }
   | { type: "order"; id: number; ok: true; order: Uint8Array[]; F: Planes; D: Planes }
+  | { type: "model"; id: number; ok: true; planes: Float32Array[]; sums: number[] }
+  | { type: "layered"; id: number; ok: true; F: Float32Array[]; T: Float32Array }
   | { type: "progress"; id: number; done: number }
   | { type: string; id: number; ok: false; error: string };

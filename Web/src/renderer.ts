@@ -296,6 +296,8 @@ export class Renderer {
   private ubo: WebGLBuffer;
   private block = new Float32Array(0);
   private entry: GpuEntry | null = null;
+  /** F' and T' computed elsewhere (method layered), drawn instead of the entry while set. */
+  private modulated: { source: object; F: WebGLTexture; T: WebGLTexture } | null = null;
   private vao: WebGLVertexArrayObject;
   method = 0;
   background: [number, number, number] = [0, 0, 0];
@@ -448,8 +450,31 @@ export class Renderer {
     this.selectProgram();
   }
 
+  /** Draw the given F' (N float32 planes) and T' instead of modulating the entry in the shader
+   * (null: back to the entry). ``source`` identifies the result, so it is uploaded once. */
+  setModulated(source: object | null, F?: Float32Array[], T?: Float32Array): void {
+    const e = this.entry;
+    if (this.modulated && this.modulated.source === source) return;
+    this.dropModulated();
+    if (!source || !e || !F || !T) return;
+    this.modulated = {
+      source, F: this.packedTexture(F, "f32", e.width, e.height), T: this.texture2D(T, "f32", e.width, e.height),
+    };
+  }
+
+  private dropModulated(): void {
+    if (!this.modulated) return;
+    this.gl.deleteTexture(this.modulated.F);
+    this.gl.deleteTexture(this.modulated.T);
+    this.modulated = null;
+  }
+
   private selectProgram(): void {
     const e = this.entry!;
+    if (this.modulated) {
+      this.program = this.compile([e.bins, "f32", "f32", null, false, 0].join(":"), fragmentSource(e.bins, "f32", "f32", null, false, 0));
+      return;
+    }
     const tau = e.Tau ? e.Tau.kind : null;
     const m = this.method;
     const key = [e.bins, e.F.kind, e.T.kind, tau, this.hasOrder, m].join(":");
@@ -470,6 +495,7 @@ export class Renderer {
 
   release(): void {
     const gl = this.gl;
+    this.dropModulated();
     for (const t of this.textures) gl.deleteTexture(t);
     if (this.orderTex) gl.deleteTexture(this.orderTex);
     this.textures = [];
@@ -496,14 +522,16 @@ export class Renderer {
       gl.bindTexture(target, tex);
       gl.uniform1i(gl.getUniformLocation(p, name), i);
     };
-    unit("uF", 1, gl.TEXTURE_2D_ARRAY, this.textures[0]);
-    unit("uTT", 2, gl.TEXTURE_2D, this.textures[1]);
-    if (e.Tau) unit("uTau", 3, gl.TEXTURE_2D_ARRAY, this.textures[2]);
-    if (this.hasOrder) unit("uOrder", 4, gl.TEXTURE_2D_ARRAY, this.orderTex);
+    const mod = this.modulated;
+    unit("uF", 1, gl.TEXTURE_2D_ARRAY, mod ? mod.F : this.textures[0]);
+    unit("uTT", 2, gl.TEXTURE_2D, mod ? mod.T : this.textures[1]);
+    if (e.Tau && !mod) unit("uTau", 3, gl.TEXTURE_2D_ARRAY, this.textures[2]);
+    if (this.hasOrder && !mod) unit("uOrder", 4, gl.TEXTURE_2D_ARRAY, this.orderTex);
     gl.uniform1i(gl.getUniformLocation(p, "uHeight"), e.height);
     gl.uniform3f(gl.getUniformLocation(p, "uBackground"), ...this.background);
-    const tStep = e.T.kind === "f32" ? 1 : e.T.scale[0] / e.T.qf;
-    gl.uniform2f(gl.getUniformLocation(p, "uT"), e.T.kind === "f32" ? 0 : e.T.offset[0], tStep);
+    const tFloat = mod || e.T.kind === "f32";
+    const tStep = tFloat ? 1 : e.T.scale[0] / e.T.qf;
+    gl.uniform2f(gl.getUniformLocation(p, "uT"), tFloat ? 0 : e.T.offset[0], tStep);
     gl.uniform1f(gl.getUniformLocation(p, "uTauInf"), e.Tau && e.Tau.posinf ? e.Tau.qf + 1 : -1);
     gl.viewport(0, 0, e.width, e.height);
     gl.bindVertexArray(this.vao);

@@ -1,9 +1,9 @@
 // Reading a RAF store over HTTP (docs/format.md): raf.json, data.csv, each entry's meta.json,
-// and the payloads (float32, png16, png8), with the checks the format asks of a reader. Every
+// and the payloads (every encoding of docs/format.md, depth layers included), with the checks the format asks of a reader. Every
 // error names the file and the entry, like the Python reader.
 
 import { Cancelled, WorkerPool } from "./pool";
-import type { Planes, WorkerReply } from "./protocol";
+import type { ModelRequest, Planes, WorkerReply } from "./protocol";
 
 export class StoreError extends Error {}
 
@@ -20,6 +20,8 @@ export interface CsvRow {
   view: number;
   FILE: string;
   FILE_meta: string;
+  phi?: number; // Cinema view angles, when data.csv has them
+  theta?: number;
 }
 
 export interface StoreIndex {
@@ -29,9 +31,13 @@ export interface StoreIndex {
   notes: string[];
 }
 
+export interface ModelSet { bits: number; files: string[]; offset: number[]; scale: number[] }
+
 export interface PlaneRecord {
-  encoding: "float32" | "png16" | "png8";
+  encoding: "float32" | "png16" | "png8" | "png16-log" | "gmm" | "gmm-fixed" | "kde";
   shape: number[];
+  /** gmm / gmm-fixed (weight, mean[, sigma] sets) and kde (the estimate set) */
+  model?: { components?: number; count?: string; sets: ModelSet[]; sigma?: number; bandwidth?: number };
   file?: string;
   files?: string[];
   bits?: number;
@@ -53,6 +59,14 @@ export interface EntryMeta {
   arrays: Record<string, PlaneRecord>;
   opacity: [number, number][] | null;
   groundTruthPng: string | null;
+  layers: DepthLayers | null;
+}
+
+/** The depth layers of an entry: L interval RAFs, front first, in the entry's encoding. */
+export interface DepthLayers {
+  count: number;
+  boundaries: number[];
+  arrays: Record<string, PlaneRecord>[];
 }
 
 export interface LoadedEntry {
@@ -67,8 +81,8 @@ export interface LoadedEntry {
 }
 
 const FLOAT32_MAX = 3.4028235e38;
-const SUPPORTED = ["float32", "png16", "png8"];
-const KNOWN = ["float32", "png16", "png8", "gmm", "gmm-fixed", "kde"];
+const KNOWN = ["float32", "png16", "png8", "png16-log", "gmm", "gmm-fixed", "kde"];
+const MODELS = ["gmm", "gmm-fixed", "kde"];
 
 function isInt(v: unknown): v is number {
   return typeof v === "number" && Number.isInteger(v);
@@ -125,9 +139,16 @@ function parseCsv(text: string): CsvRow[] {
     return i;
   };
   const ci = { time: col("time"), ts: col("time_step"), view: col("view"), file: col("FILE"), meta: col("FILE_meta") };
+  const phi = head.indexOf("phi");
+  const theta = head.indexOf("theta");
   return lines.slice(1).map((l) => {
     const f = l.split(",");
-    return { time: f[ci.time], time_step: Number(f[ci.ts]), view: Number(f[ci.view]), FILE: f[ci.file] || "", FILE_meta: f[ci.meta] || "" };
+    const row: CsvRow = { time: f[ci.time], time_step: Number(f[ci.ts]), view: Number(f[ci.view]), FILE: f[ci.file] || "", FILE_meta: f[ci.meta] || "" };
+    if (phi >= 0 && theta >= 0 && f[phi] !== undefined && f[phi] !== "" && f[theta] !== "") {
+      row.phi = Number(f[phi]);
+      row.theta = Number(f[theta]);
+    }
+    return row;
   });
 }
 
@@ -184,10 +205,6 @@ export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<E
   if (raw.format_version !== 1 && raw.format_version !== 2) throw bad(`format_version ${JSON.stringify(raw.format_version)} is not one this viewer knows (1, 2)`);
   const encoding = (raw.encoding as string) || "float32";
   if (!KNOWN.includes(encoding)) throw bad(`unknown encoding ${JSON.stringify(encoding)}`);
-  if (!SUPPORTED.includes(encoding)) {
-    throw bad(`encoding "${encoding}" is not read by the web viewer yet (it reads float32, png16 and png8); ` +
-      `convert the store with: python -m raf encode STORE --encoding png16 -o NEW`);
-  }
   const size = raw.size as unknown[];
   if (!Array.isArray(size) || size.length !== 2 || !isInt(size[0]) || !isInt(size[1]) || size[0] < 1 || size[1] < 1) throw bad('"size" must be [W, H]');
   const [width, height] = size as number[];
@@ -198,41 +215,133 @@ export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<E
   const channels = Array.isArray(raw.channels) ? (raw.channels as string[]) : [];
   const arraysRaw = raw.arrays as Record<string, Record<string, unknown>>;
   if (!arraysRaw || typeof arraysRaw !== "object") throw bad('"arrays" is missing');
+  const names = ["attenuation", "transmittance", ...channels];
+  const version = raw.format_version as number;
+  const arrays = parseRecords(arraysRaw, names, "", width, height, bins, version, where);
+  const layers = parseLayers(raw.depth_layers, names, width, height, bins, version, where);
+  const opacity = Array.isArray(raw.opacity) ? (raw.opacity as [number, number][]) : null;
+  const gt = raw.ground_truth as Record<string, unknown> | undefined;
+  const groundTruthPng = gt && typeof gt.png === "string" ? safeRelative(gt.png, where, "ground_truth png") : null;
+  return {
+    entry, where, raw, width, height, bins, range: [range[0], range[1]], channels,
+    encoding, arrays, opacity, groundTruthPng, layers,
+  };
+}
+
+function checkLogRecord(r: Record<string, unknown>, n: number, where: string, name: string, mayInf: boolean) {
+  if (r.transform !== "log") throw new StoreError(`${where}: ${name}: encoding png16-log needs "transform": "log"`);
+  if (r.bits !== 16) throw new StoreError(`${where}: ${name}: "bits" must be 16, got ${JSON.stringify(r.bits)}`);
+  for (const key of ["files", "offset", "scale"]) {
+    const v = r[key];
+    if (!Array.isArray(v) || v.length !== n) throw new StoreError(`${where}: ${name}: "${key}" must be a list of ${n} (one per plane)`);
+  }
+  (r.files as unknown[]).forEach((f, i) => safeRelative(f, where, `${name} file ${i}`));
+  (r.offset as unknown[]).forEach((o, i) => {
+    const s = (r.scale as unknown[])[i];
+    if (!isNum(o) || !isNum(s)) throw new StoreError(`${where}: ${name}: offset and scale must be finite numbers (plane ${i})`);
+    if (s < 0 || o > Math.log(FLOAT32_MAX)) throw new StoreError(`${where}: ${name}: plane ${i}: scale must be >= 0 and offset at most ln(float32 max)`);
+  });
+  if (r.posinf !== undefined && typeof r.posinf !== "boolean") throw new StoreError(`${where}: ${name}: "posinf" must be true or false`);
+  if (r.posinf && !mayInf) throw new StoreError(`${where}: ${name}: only optical_depth may be "posinf"`);
+}
+
+/** A linear plane set inside a model record (gmm weight / mean / sigma, kde estimates). */
+function modelSet(r: unknown, n: number | null, where: string, name: string): ModelSet {
+  if (!r || typeof r !== "object") throw new StoreError(`${where}: ${name} must be an object with bits, files, offset and scale`);
+  const o = r as Record<string, unknown>;
+  if (n === null) {
+    if (!Array.isArray(o.files) || !o.files.length) throw new StoreError(`${where}: ${name}: "files" must be a non-empty list`);
+    n = o.files.length;
+  }
+  const bits = o.bits === 8 ? 8 : 16;
+  checkPlaneSet(o, n, bits, where, name, false);
+  return { bits, files: o.files as string[], offset: o.offset as number[], scale: o.scale as number[] };
+}
+
+/** The validated records of arrays ``names`` (files relative to the entry, under ``dir``). */
+function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names: string[], dir: string,
+  width: number, height: number, bins: number, version: number, where: string): Record<string, PlaneRecord> {
+  const bad = (msg: string) => new StoreError(`${where}: ${msg}`);
   const arrays: Record<string, PlaneRecord> = {};
-  for (const name of ["attenuation", "transmittance", ...channels]) {
+  for (const name of names) {
+    const label = dir ? `${dir}${name}` : name;
     const r = arraysRaw[name];
-    if (!r || typeof r !== "object") throw bad(`"arrays" has no record for ${name}`);
-    const enc = (r.encoding as string) || (raw.format_version === 1 ? "float32" : "");
-    if (!SUPPORTED.includes(enc)) throw bad(`${name}: encoding ${JSON.stringify(r.encoding)} is not read by the web viewer`);
+    if (!r || typeof r !== "object") throw bad(`"arrays" has no record for ${label}`);
+    const enc = (r.encoding as string) || (version === 1 ? "float32" : "");
+    if (!KNOWN.includes(enc)) throw bad(`${label}: unknown encoding ${JSON.stringify(r.encoding)}`);
     const planar = name !== "transmittance";
     const want = planar ? [height, width, bins] : [height, width];
     const shape = r.shape as number[];
     if (!Array.isArray(shape) || shape.length !== want.length || shape.some((v, i) => v !== want[i])) {
-      throw bad(`${name}: shape ${JSON.stringify(shape)}, expected [${want.join(", ")}]`);
+      throw bad(`${label}: shape ${JSON.stringify(shape)}, expected [${want.join(", ")}]`);
     }
+    if (MODELS.includes(enc) && name !== "attenuation") throw bad(`${label}: encoding ${enc} is for the attenuation only`);
     if (enc === "float32") {
-      if (r.dtype !== undefined && r.dtype !== "<f4") throw bad(`${name}: dtype ${JSON.stringify(r.dtype)} is not "<f4"`);
-      arrays[name] = { encoding: "float32", shape, file: safeRelative(r.file, where, `${name} file`) };
+      if (r.dtype !== undefined && r.dtype !== "<f4") throw bad(`${label}: dtype ${JSON.stringify(r.dtype)} is not "<f4"`);
+      arrays[name] = { encoding: "float32", shape, file: safeRelative(r.file, where, `${label} file`) };
+    } else if (enc === "png16-log") {
+      checkLogRecord(r, planar ? bins : 1, where, label, name === "optical_depth");
+      arrays[name] = {
+        encoding: "png16-log", shape, bits: 16, files: r.files as string[],
+        offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
+      };
+    } else if (enc === "kde") {
+      const h = r.bandwidth;
+      if (!isNum(h) || !(h > 0)) throw bad(`${label}: "bandwidth" must be a number > 0`);
+      const est = modelSet(r.estimates, null, where, `${label}.estimates`);
+      if (est.files.length > bins) throw bad(`${label}.estimates: ${est.files.length} estimates for ${bins} bins; at most one per bin`);
+      arrays[name] = { encoding: "kde", shape, model: { bandwidth: h, sets: [est] } };
+    } else if (enc === "gmm" || enc === "gmm-fixed") {
+      const k = r.components;
+      if (!isInt(k) || k < 1 || k > 32) throw bad(`${label}: "components" must be an integer in 1..32`);
+      const count = safeRelative(r.count, where, `${label} count`);
+      const sets = [modelSet(r.weight, k, where, `${label}.weight`), modelSet(r.mean, k, where, `${label}.mean`)];
+      if (Math.min(...sets[0].offset) < 0) throw bad(`${label}.weight: offsets must be >= 0 (weights are light)`);
+      let sigma: number | undefined;
+      if (enc === "gmm") {
+        sets.push(modelSet(r.sigma, k, where, `${label}.sigma`));
+        if (Math.min(...sets[2].offset) <= 0) throw bad(`${label}.sigma: offsets must be > 0`);
+      } else {
+        if (!isNum(r.sigma) || !(r.sigma > 0)) throw bad(`${label}.sigma must be a number > 0 in gmm-fixed`);
+        sigma = r.sigma;
+      }
+      arrays[name] = { encoding: enc, shape, model: { components: k, count, sets, sigma } };
     } else {
       const bits = enc === "png16" ? 16 : 8;
-      checkPlaneSet(r, planar ? bins : 1, bits, where, name, name === "optical_depth");
+      checkPlaneSet(r, planar ? bins : 1, bits, where, label, name === "optical_depth");
       arrays[name] = {
         encoding: enc as "png16" | "png8", shape, bits, files: r.files as string[],
         offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
       };
     }
   }
-  const opacity = Array.isArray(raw.opacity) ? (raw.opacity as [number, number][]) : null;
-  const gt = raw.ground_truth as Record<string, unknown> | undefined;
-  const groundTruthPng = gt && typeof gt.png === "string" ? safeRelative(gt.png, where, "ground_truth png") : null;
-  return {
-    entry, where, raw, width, height, bins, range: [range[0], range[1]], channels,
-    encoding, arrays, opacity, groundTruthPng,
-  };
+  return arrays;
 }
 
+/** The depth layers of an entry (docs/format.md, "Depth layers"); null without them. */
+function parseLayers(raw: unknown, names: string[], width: number, height: number, bins: number,
+  version: number, where: string): DepthLayers | null {
+  if (raw === undefined || raw === null) return null;
+  const bad = (msg: string) => new StoreError(`${where}: depth_layers: ${msg}`);
+  if (typeof raw !== "object") throw bad("must be an object");
+  const d = raw as Record<string, unknown>;
+  const count = d.count;
+  if (!isInt(count) || count < 1 || count > 64) throw bad('"count" must be an integer in 1..64');
+  const b = d.boundaries;
+  if (!Array.isArray(b) || b.length !== count + 1 || !b.every(isNum)) throw bad(`"boundaries" must be ${count + 1} finite numbers`);
+  if (b.some((v, i) => i > 0 && v < b[i - 1])) throw bad('"boundaries" must not decrease');
+  if (!Array.isArray(d.arrays) || d.arrays.length !== count) throw bad(`"arrays" must be a list of ${count} objects (one per layer)`);
+  const arrays = (d.arrays as unknown[]).map((a, l) => {
+    if (!a || typeof a !== "object") throw bad(`layer ${l} must be an object of array records`);
+    return parseRecords(a as Record<string, Record<string, unknown>>, names, `layer ${l} `, width, height, bins, version, where);
+  });
+  return { count, boundaries: b as number[], arrays };
+}
+
+/** Bytes per value in memory: the shader decodes png16 / png8 codes itself, the worker decodes
+ * the other encodings to float32. */
 function sampleBytes(r: PlaneRecord): number {
-  return r.encoding === "float32" ? 4 : r.bits === 16 ? 2 : 1;
+  return r.encoding === "png16" ? 2 : r.encoding === "png8" ? 1 : 4;
 }
 
 /** Memory the viewer needs for an entry (a CPU copy and a GPU copy of every plane, the depth
@@ -243,6 +352,13 @@ export function estimateBytes(m: EntryMeta, channels: boolean): number {
   if (channels) {
     for (const c of m.channels) b += 2 * px * m.bins * sampleBytes(m.arrays[c]);
     if (m.channels.includes("depth_moment")) b += 2 * px * m.bins;
+    // the depth layers: a CPU copy each (the method layered runs on the CPU), and F', T'
+    if (m.layers && m.layers.count > 1) {
+      for (const rec of m.layers.arrays) {
+        for (const [name, r] of Object.entries(rec)) b += px * (name === "transmittance" ? 1 : m.bins) * sampleBytes(r);
+      }
+      b += 2 * 4 * px * (m.bins + 1);
+    }
   }
   return b;
 }
@@ -253,8 +369,8 @@ export function describeBytes(b: number): string {
 }
 
 async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: EntryMeta, name: string,
-  tick: () => void): Promise<Planes> {
-  const r = m.arrays[name];
+  tick: () => void, records: Record<string, PlaneRecord> = m.arrays): Promise<Planes> {
+  const r = records[name];
   const dir = `${store.base}${m.entry.path}/`;
   const fail = (file: string, e: unknown): never => {
     if (e instanceof Cancelled) throw e;
@@ -270,6 +386,37 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
     tick();
     const f = reply as Extract<WorkerReply, { type: "f32"; ok: true }>;
     return { kind: "f32", planes: f.planes, offset: f.planes.map(() => 0), scale: f.planes.map(() => 1), qf: 1, posinf: false, sums: f.sums };
+  }
+  if (r.encoding !== "png16" && r.encoding !== "png8") {
+    // decoded to float32 in a worker: png16-log one job per plane, a model record in one job
+    const base = { type: "model" as const, encoding: r.encoding, width: m.width, height: m.height, bins: m.bins };
+    const jobs: { req: Omit<ModelRequest, "id">; file: string }[] = [];
+    if (r.encoding === "png16-log") {
+      r.files!.forEach((file, k) => jobs.push({
+        file, req: { ...base, files: [{ url: dir + file, bits: 16, offset: r.offset![k], scale: r.scale![k], posinf: !!r.posinf }] },
+      }));
+    } else {
+      const md = r.model!;
+      const files = md.sets.flatMap((s) => s.files.map((f, j) => ({ url: dir + f, bits: s.bits, offset: s.offset[j], scale: s.scale[j], posinf: false })));
+      jobs.push({
+        file: md.count || md.sets[0].files[0],
+        req: { ...base, files, count: md.count ? dir + md.count : undefined, components: md.components, sigma: md.sigma, bandwidth: md.bandwidth },
+      });
+    }
+    const parts = await Promise.all(jobs.map(async (j) => {
+      try {
+        const rep = (await pool.run(j.req, gen)) as Extract<WorkerReply, { type: "model"; ok: true }>;
+        tick();
+        return rep;
+      } catch (e) {
+        return fail(j.file, e);
+      }
+    }));
+    const planes = parts.flatMap((p) => p.planes);
+    return {
+      kind: "f32", planes, offset: planes.map(() => 0), scale: planes.map(() => 1), qf: 1, posinf: false,
+      sums: parts.flatMap((p) => p.sums),
+    };
   }
   const bits = r.bits!;
   const qf = (1 << bits) - (r.posinf ? 2 : 1);
@@ -290,13 +437,20 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
   };
 }
 
+/** Jobs (and progress ticks) of an array's loading. */
 function fileCount(r: PlaneRecord): number {
-  return r.encoding === "float32" ? 1 : r.files!.length;
+  if (r.encoding === "float32" || r.model) return 1;
+  return r.files!.length;
 }
+
+/** One depth layer's arrays (an interval RAF). */
+export interface LayerPlanes { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null }
 
 export interface Channels {
   D: Planes | null;
   Tau: Planes | null;
+  layers: LayerPlanes[] | null; // with more than one depth layer
+
   warnings: string[];
   bytes: number;
 }
@@ -316,11 +470,15 @@ export function loadEntry(pool: WorkerPool, gen: number, store: StoreIndex, m: E
   opts: { channels: boolean; onProgress?: (done: number, total: number) => void }): EntryLoad {
   const chNames = opts.channels ? m.channels : [];
   const names = ["attenuation", "transmittance", ...chNames];
-  const total = names.reduce((a, n) => a + fileCount(m.arrays[n]), 0);
+  const layerRecords = opts.channels && m.layers && m.layers.count > 1 ? m.layers.arrays : [];
+  const layerNames = ["attenuation", "transmittance", ...m.channels];
+  const total = names.reduce((a, n) => a + fileCount(m.arrays[n]), 0) +
+    layerRecords.reduce((a, rec) => a + layerNames.reduce((b, n) => b + fileCount(rec[n]), 0), 0);
   let done = 0;
   const tick = () => opts.onProgress?.(++done, total);
   const jobs = names.map((n) => loadArray(pool, gen, store, m, n, tick));
-  jobs.forEach((j) => j.catch(() => undefined)); // every rejection is handled below
+  const layerJobs = layerRecords.map((rec) => layerNames.map((n) => loadArray(pool, gen, store, m, n, tick, rec)));
+  [...jobs, ...layerJobs.flat()].forEach((j) => j.catch(() => undefined)); // every rejection is handled below
   const base = (async () => {
     const [F, T] = await Promise.all([jobs[0], jobs[1]]);
     const px = m.width * m.height;
@@ -344,7 +502,25 @@ export function loadEntry(pool: WorkerPool, gen: number, store: StoreIndex, m: E
     });
     const D = out.depth_moment || null;
     const Tau = out.optical_depth || null;
-    return { D, Tau, warnings, bytes: planeBytes(D) + planeBytes(Tau) };
+    let layers: LayerPlanes[] | null = null;
+    let bytes = planeBytes(D) + planeBytes(Tau);
+    if (layerJobs.length) {
+      try {
+        layers = [];
+        for (const lj of layerJobs) {
+          const got = await Promise.all(lj);
+          const l: Record<string, Planes> = {};
+          layerNames.forEach((n, i) => (l[n] = got[i]));
+          layers.push({ F: l.attenuation, T: l.transmittance, D: l.depth_moment || null, Tau: l.optical_depth || null });
+          bytes += got.reduce((a, p) => a + planeBytes(p), 0);
+        }
+      } catch (e) {
+        if (e instanceof Cancelled) throw e;
+        warnings.push(`${(e as Error).message} — the depth layers are left out (method layered is off)`);
+        layers = null;
+      }
+    }
+    return { D, Tau, layers, warnings, bytes };
   })();
   return { base, channels };
 }

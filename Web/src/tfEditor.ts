@@ -1,5 +1,6 @@
 // The transfer-function editor: bars of the mean attenuation per bin, the factor line painted
-// with the pointer or nudged with keys, and the colour strip with its draggable points.
+// with the pointer or nudged with keys (or, in opacity-curve mode, the points of a new opacity
+// function: opacityEditor.ts), and the colour strip with its draggable points.
 
 import { el } from "./dom";
 import { state } from "./viewerState";
@@ -7,6 +8,7 @@ import { toHex } from "./tf";
 import { effectiveFactors, formatFactor, setFactor, syncFactorsText } from "./factors";
 import { fillPoints, movePoint } from "./colours";
 import { requestRedraw } from "./drawing";
+import { drawOpacityCurve, opacityDrag, opacityInfo, opacityKey, opacityPointerDown } from "./opacityEditor";
 
 // transfer-function editor: histogram bars, factor dots, colour strip
 export const TF = { strip: 26, pad: 6, top: 8 };
@@ -52,26 +54,30 @@ export function drawTf(): void {
     g.fillRect(k * barW + 0.5, TF.top + plotH - bh, Math.max(1, barW - 1), bh);
     g.globalAlpha = 1;
   }
-  // s = 1 line
-  g.strokeStyle = "#888";
-  g.setLineDash([4 * dpr, 4 * dpr]);
-  g.beginPath();
   const y1 = TF.top + plotH * (1 - yOfFactor(1));
-  g.moveTo(0, y1);
-  g.lineTo(w, y1);
-  g.stroke();
-  g.setLineDash([]);
-  // factors
-  g.strokeStyle = "#fff";
-  g.lineWidth = 1.5 * dpr;
-  g.beginPath();
-  for (let k = 0; k < n; k++) {
-    const y = TF.top + plotH * (1 - yOfFactor(f[k]));
-    if (k === 0) g.moveTo(k * barW, y);
-    else g.lineTo(k * barW, y);
-    g.lineTo((k + 1) * barW, y);
+  if (state.tfMode === "opacity") {
+    drawOpacityCurve(g, { w, plotH, top: TF.top }, dpr);
+  } else {
+    // s = 1 line
+    g.strokeStyle = "#888";
+    g.setLineDash([4 * dpr, 4 * dpr]);
+    g.beginPath();
+    g.moveTo(0, y1);
+    g.lineTo(w, y1);
+    g.stroke();
+    g.setLineDash([]);
+    // factors
+    g.strokeStyle = "#fff";
+    g.lineWidth = 1.5 * dpr;
+    g.beginPath();
+    for (let k = 0; k < n; k++) {
+      const y = TF.top + plotH * (1 - yOfFactor(f[k]));
+      if (k === 0) g.moveTo(k * barW, y);
+      else g.lineTo(k * barW, y);
+      g.lineTo((k + 1) * barW, y);
+    }
+    g.stroke();
   }
-  g.stroke();
   // selected bin
   const sb = state.selectedBin;
   g.strokeStyle = "#5fa8ff";
@@ -99,13 +105,19 @@ export function drawTf(): void {
   }
   g.fillStyle = "#aaa";
   g.font = `${11 * dpr}px sans-serif`;
-  g.fillText("4", 2, TF.top + plotH * (1 - yOfFactor(4)) + 4 * dpr);
-  g.fillText("1", 2, y1 - 2);
-  g.fillText("0", 2, TF.top + plotH - 2);
+  if (state.tfMode === "opacity") {
+    g.fillText("opacity 1", 2, TF.top + 10 * dpr);
+    g.fillText("0", 2, TF.top + plotH - 2);
+  } else {
+    g.fillText("4", 2, TF.top + plotH * (1 - yOfFactor(4)) + 4 * dpr);
+    g.fillText("1", 2, y1 - 2);
+    g.fillText("0", 2, TF.top + plotH - 2);
+  }
   const [s0, s1] = s.meta.range;
   const lo = s0 + (sb * (s1 - s0)) / n;
   const hi = s0 + ((sb + 1) * (s1 - s0)) / n;
-  el.tfInfo.textContent = `bin ${sb}: [${lo.toPrecision(4)}, ${hi.toPrecision(4)}), mean F ${hist[sb].toPrecision(3)}, factor ${formatFactor(state.factors[sb])}` +
+  el.tfInfo.textContent = state.tfMode === "opacity" ? `bin ${sb}: [${lo.toPrecision(4)}, ${hi.toPrecision(4)}); ${opacityInfo(sb)}`
+    : `bin ${sb}: [${lo.toPrecision(4)}, ${hi.toPrecision(4)}), mean F ${hist[sb].toPrecision(3)}, factor ${formatFactor(state.factors[sb])}` +
     (state.gain !== 1 ? ` × ${formatFactor(state.gain)}` : "") + " (bars: √ of the mean attenuation per bin)";
 }
 
@@ -121,7 +133,13 @@ export function tfBinAt(ev: PointerEvent): { k: number; yFrac: number; strip: bo
 
 export function wireTfEditor(): void {
   // transfer-function editor: paint factors, drag colour points
-  let painting: { last: number; point: number | null } | null = null;
+  let painting: { last: number; point: number | null; curve?: number } | null = null;
+  const canvasXY = (ev: PointerEvent) => {
+    const rect = el.tf.getBoundingClientRect();
+    const g = tfGeom();
+    return { x: ((ev.clientX - rect.left) / rect.width) * g.w, y: ((ev.clientY - rect.top) / rect.height) * g.h,
+      geom: { w: g.w, plotH: g.plotH, top: TF.top } };
+  };
   el.tf.addEventListener("pointerdown", (ev) => {
     if (!state.shown) return;
     el.tf.setPointerCapture(ev.pointerId);
@@ -134,6 +152,13 @@ export function wireTfEditor(): void {
       state.selectedPoint = best;
       painting = { last: b.k, point: best };
       fillPoints();
+    } else if (state.tfMode === "opacity" && !b.strip) {
+      const p = canvasXY(ev);
+      state.selectedBin = b.k;
+      painting = { last: b.k, point: null, curve: opacityPointerDown(p.x, p.y, p.geom, window.devicePixelRatio || 1) };
+    } else if (state.tfMode === "opacity") {
+      painting = null;
+      state.selectedBin = b.k;
     } else {
       painting = { last: b.k, point: null };
       state.selectedBin = b.k;
@@ -145,6 +170,12 @@ export function wireTfEditor(): void {
   el.tf.addEventListener("pointermove", (ev) => {
     if (!painting) return;
     const b = tfBinAt(ev);
+    if (painting.curve !== undefined) {
+      const p = canvasXY(ev);
+      painting.curve = opacityDrag(painting.curve, p.x, p.y, p.geom);
+      state.selectedBin = b.k;
+      return;
+    }
     if (painting.point !== null) {
       movePoint(painting.point, b.xFrac);
       painting.point = state.selectedPoint;
@@ -162,6 +193,11 @@ export function wireTfEditor(): void {
   el.tf.addEventListener("pointerup", stop);
   el.tf.addEventListener("pointercancel", stop);
   el.tf.addEventListener("keydown", (ev) => {
+    if (state.tfMode === "opacity" && opacityKey(ev.key)) {
+      ev.preventDefault();
+      return;
+    }
+    if (state.tfMode === "opacity" && !["ArrowLeft", "ArrowRight", "Home", "End"].includes(ev.key)) return;
     const n = state.factors.length;
     const k = state.selectedBin;
     const nudge = (dy: number) => {

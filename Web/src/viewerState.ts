@@ -2,16 +2,18 @@
 // cache, and the GPU renderer and worker pool once they exist.
 
 import type { WorkerPool } from "./pool";
-import type { LoadedEntry, StoreIndex } from "./store";
+import type { LayerPlanes, LoadedEntry, StoreIndex } from "./store";
 import type { Renderer } from "./renderer";
 import { editablePoints } from "./tf";
 import type { Method } from "./modulate";
+import type { OpacityPoint } from "./opacityCurve";
 
 export interface Shown extends LoadedEntry {
   order: Uint8Array[] | null;
   orderState: "none" | "pending" | "ready" | "failed";
   ordering?: Promise<void>; // while its planes are in the worker
-  channelsPending: boolean; // depth_moment / optical_depth still loading
+  channelsPending: boolean; // depth_moment / optical_depth / depth layers still loading
+  layers: LayerPlanes[] | null; // the depth layers (entries with more than one)
 }
 
 export const params = new URLSearchParams(location.search);
@@ -45,6 +47,11 @@ export const state = {
   firstImageMs: null as number | null,
   lastError: null as string | null,
   colors: new Float64Array(3) as Float64Array,
+  layeredPending: false, // method layered computing in a worker
+  tfMode: "factors" as "factors" | "opacity", // what the histogram editor edits
+  opacityPoints: null as OpacityPoint[] | null, // the new opacity function (opacity mode)
+  selectedOpacity: 0,
+  opacityUnseen: [] as number[], // bins the new function makes visible where the RAF saw nothing
 };
 
 

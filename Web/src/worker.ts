@@ -2,8 +2,10 @@
 // the page stays responsive however large the store. Messages: see ``protocol.ts``.
 
 import { decodeGrayPng, PngError } from "./png";
-import { computeDepthOrder } from "./order";
-import type { WorkerRequest, WorkerReply } from "./protocol";
+import { computeDepthOrder, planeValue } from "./order";
+import { dequantize, dequantizeLog, evaluateGmm, evaluateKde } from "./decoders";
+import { modulateLayers, PixelLayer } from "./modulate";
+import type { CodeFile, LayeredRequest, ModelRequest, Planes, WorkerRequest, WorkerReply } from "./protocol";
 
 const aborts = new Map<number, AbortController>();
 
@@ -27,6 +29,57 @@ async function fetchBytes(url: string, id: number): Promise<Uint8Array> {
   } finally {
     aborts.delete(id);
   }
+}
+
+/** The codes of one gray PNG plane, its failures named by the file. */
+async function codesOf(url: string, id: number, width: number, height: number, bits: number): Promise<Uint8Array | Uint16Array> {
+  const bytes = await fetchBytes(url, id);
+  try {
+    return await decodeGrayPng(bytes, width, height, bits);
+  } catch (e) {
+    const name = url.replace(/^.*\/([^/]+\/[^/]+)$/, "$1");
+    if (e instanceof PngError) throw new Error(`${name}: ${e.message}`);
+    throw e;
+  }
+}
+
+async function decodeModel(msg: ModelRequest): Promise<Float32Array[]> {
+  const { width, height } = msg;
+  const plane = async (f: CodeFile) => dequantize(await codesOf(f.url, msg.id, width, height, f.bits), f.offset, f.scale, f.bits, f.posinf);
+  if (msg.encoding === "png16-log") {
+    const f = msg.files[0];
+    return [dequantizeLog(await codesOf(f.url, msg.id, width, height, f.bits), f.offset, f.scale, f.bits, f.posinf)];
+  }
+  if (msg.encoding === "kde") {
+    const est: Float64Array[] = [];
+    for (const f of msg.files) est.push(await plane(f));
+    return evaluateKde(est, msg.bins, msg.bandwidth!);
+  }
+  const k = msg.components!;
+  const count = (await codesOf(msg.count!, msg.id, width, height, 8)) as Uint8Array;
+  const values: Float64Array[] = [];
+  for (const f of msg.files) values.push(await plane(f));
+  const sigma = msg.encoding === "gmm" ? values.slice(2 * k, 3 * k) : msg.sigma!;
+  return evaluateGmm(count, values.slice(0, k), values.slice(k, 2 * k), sigma, msg.bins);
+}
+
+function modulateLayered(msg: LayeredRequest): { F: Float32Array[]; T: Float32Array } {
+  const n = msg.factors.length;
+  const px = msg.pixels;
+  const F = Array.from({ length: n }, () => new Float32Array(px));
+  const T = new Float32Array(px);
+  const values = (p: Planes | null, i: number) => (p ? Array.from({ length: n }, (_, k) => planeValue(p, k, i)) : null);
+  const step = Math.max(1, Math.floor(px / 20));
+  for (let i = 0; i < px; i++) {
+    const layers: PixelLayer[] = msg.layers.map((l) => ({
+      F: values(l.F, i)!, T: planeValue(l.T, 0, i), D: values(l.D, i), Tau: values(l.Tau, i),
+    }));
+    const r = modulateLayers(layers, msg.factors, msg.inner);
+    for (let k = 0; k < n; k++) F[k][i] = r.F[k];
+    T[i] = r.T;
+    if (i % step === 0) (self as unknown as Worker).postMessage({ type: "progress", id: msg.id, done: i / px });
+  }
+  return { F, T };
 }
 
 async function handle(msg: WorkerRequest): Promise<[WorkerReply, Transferable[]]> {
@@ -75,6 +128,19 @@ async function handle(msg: WorkerRequest): Promise<[WorkerReply, Transferable[]]
       }
     }
     return [{ type: "f32", id: msg.id, ok: true, planes, sums }, planes.map((p) => p.buffer)];
+  }
+  if (msg.type === "model") {
+    const planes = await decodeModel(msg);
+    const sums = planes.map((p) => {
+      let s = 0;
+      for (let i = 0; i < p.length; i++) if (p[i] !== Infinity) s += p[i];
+      return s;
+    });
+    return [{ type: "model", id: msg.id, ok: true, planes, sums }, planes.map((p) => p.buffer)];
+  }
+  if (msg.type === "layered") {
+    const r = modulateLayered(msg);
+    return [{ type: "layered", id: msg.id, ok: true, F: r.F, T: r.T }, [...r.F.map((p) => p.buffer), r.T.buffer]];
   }
   if (msg.type === "order") {
     const order = computeDepthOrder(msg.F, msg.D, msg.pixels, (done) => {
