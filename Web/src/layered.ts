@@ -1,11 +1,12 @@
 // Method layered (raf.depthlayers): each depth layer of the shown entry modulated with the best
-// single-layer method and the layers composed exactly. It runs in a worker on the CPU (in
-// double precision, like the probe), one job per set of factors; the image waits for the result
-// with the layers method meanwhile, then the renderer draws the returned F' and T'.
+// single-layer method and the layers composed exactly. It runs in the workers on the CPU (in
+// double precision, like the probe): for each set of factors one job per worker, each on a
+// band of pixels. The image is drawn with the layers method until the result is in, then the
+// renderer draws the returned F' and T'.
 
 import { state, gpu, Shown } from "./viewerState";
 import type { Method } from "./modulate";
-import type { WorkerReply } from "./protocol";
+import type { Planes, WorkerReply } from "./protocol";
 import { message } from "./messages";
 import { Cancelled } from "./pool";
 import { requestRedraw } from "./drawing";
@@ -28,12 +29,25 @@ export function layeredResult(s: Shown, f: Float64Array, inner: Method): Result 
   const job = { shown: s, key };
   running = job;
   state.layeredPending = true;
-  gpu.pool!.run({
-    type: "layered", layers: s.layers, factors: Array.from(f), inner: inner as "layers" | "depth" | "consistent",
-    pixels: s.meta.width * s.meta.height,
-  }, state.gen).then((reply) => {
-    const r = reply as Extract<WorkerReply, { type: "layered"; ok: true }>;
-    done = { shown: s, result: { key, F: r.F, T: r.T } };
+  // one job per worker, each on a band of pixels (its slices of the layers' planes)
+  const px = s.meta.width * s.meta.height;
+  const parts = Math.max(1, Math.min(gpu.pool!.size, Math.ceil(px / 4096)));
+  const bands = Array.from({ length: parts }, (_, i) => [Math.floor((i * px) / parts), Math.floor(((i + 1) * px) / parts)]);
+  const cut = (p: Planes | null, a: number, b: number): Planes | null => (p ? { ...p, planes: p.planes.map((q) => q.slice(a, b)) } : null);
+  const layers = s.layers;
+  Promise.all(bands.map(([a, b]) => gpu.pool!.run({
+    type: "layered", factors: Array.from(f), inner: inner as "layers" | "depth" | "consistent", pixels: b - a,
+    layers: layers.map((l) => ({ F: cut(l.F, a, b)!, T: cut(l.T, a, b)!, D: cut(l.D, a, b), Tau: cut(l.Tau, a, b) })),
+  }, state.gen))).then((replies) => {
+    const rs = replies as Extract<WorkerReply, { type: "layered"; ok: true }>[];
+    const F = Array.from({ length: s.meta.bins }, (_, k) => {
+      const out = new Float32Array(px);
+      rs.forEach((r, i) => out.set(r.F[k], bands[i][0]));
+      return out;
+    });
+    const T = new Float32Array(px);
+    rs.forEach((r, i) => T.set(r.T, bands[i][0]));
+    done = { shown: s, result: { key, F, T } };
   }).catch((e) => {
     if (e instanceof Cancelled) return; // another entry was chosen
     message(`${s.meta.where}: method layered failed (${(e as Error).message})`);

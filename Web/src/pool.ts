@@ -41,6 +41,11 @@ export class WorkerPool {
     }
   }
 
+  /** How many workers run at once. */
+  get size(): number {
+    return this.workers.length;
+  }
+
   run(req: Request, gen: number, transfer: Transferable[] = [],
     onProgress?: (done: number) => void): Promise<WorkerReply> {
     return new Promise((resolve, reject) => {
