@@ -151,7 +151,7 @@ void compositeInFront(int bins, std::int64_t count, float* F, float* T, float* D
 
 // Runs of non-identity pixels per row of r (gaps shorter than MinGap kept), then the channels of
 // the runs' pixels.
-void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, Buffer& out) const
+void MpiCompositor::pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const
 {
   out.resize(this->packedBytes(r));
   Header h{ r.x0, r.x1, r.y0, r.y1, 0 };
@@ -169,7 +169,7 @@ void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, Buffer& out) 
   std::size_t active = 0;
   for (int y = r.y0; y < r.y1; ++y)
   {
-    const std::size_t row = static_cast<std::size_t>(y - from.rows.begin) * W;
+    const std::size_t row = static_cast<std::size_t>(y - base) * W;
     int x = r.x0;
     while (x < r.x1)
     {
@@ -215,7 +215,7 @@ void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, Buffer& out) 
   {
     for (const Run& run : runs)
     {
-      const std::size_t at = (static_cast<std::size_t>(run.y - from.rows.begin) * W + run.x) * per;
+      const std::size_t at = (static_cast<std::size_t>(run.y - base) * W + run.x) * per;
       const std::size_t n = static_cast<std::size_t>(run.n) * per * sizeof(float);
       std::memcpy(p, v.data() + at, n);
       p += n;
@@ -235,7 +235,7 @@ void MpiCompositor::pack(const RafPiece& from, const PixelRect& r, Buffer& out) 
   (void)active;
 }
 
-void MpiCompositor::compositeMessage(RafPiece& into, const char* msg, bool inFront) const
+void MpiCompositor::compositeMessage(RafPiece& into, int base, const char* msg, bool inFront) const
 {
   Header h;
   std::memcpy(&h, msg, sizeof h);
@@ -267,7 +267,7 @@ void MpiCompositor::compositeMessage(RafPiece& into, const char* msg, bool inFro
     {
       throw std::runtime_error("compositing: a message's run lies outside its rectangle");
     }
-    const std::size_t local = static_cast<std::size_t>(run.y - into.rows.begin) * W + run.x;
+    const std::size_t local = static_cast<std::size_t>(run.y - base) * W + run.x;
     float* aF = into.image.attenuation.data() + local * N;
     float* aT = into.image.transmittance.data() + local;
     float* aD = this->Depth ? into.image.depthMoment.data() + local * N : nullptr;
@@ -289,7 +289,8 @@ void MpiCompositor::compositeMessage(RafPiece& into, const char* msg, bool inFro
   into.valid = unite(into.valid, r);
 }
 
-void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, const PixelRect& r)
+void MpiCompositor::startFrom(
+  RafPiece& next, const RowSpan& rows, const RafPiece& from, int fromBase, const PixelRect& r)
 {
   const int W = this->Width, N = this->Bins;
   RafImage& img = next.image;
@@ -339,10 +340,36 @@ void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const RafPiec
       continue;
     }
     identity(row, static_cast<std::size_t>(r.x0));
-    copy(row + r.x0, static_cast<std::size_t>(y - from.rows.begin) * W + r.x0,
+    copy(row + r.x0, static_cast<std::size_t>(y - fromBase) * W + r.x0,
       static_cast<std::size_t>(r.x1 - r.x0));
     identity(row + r.x1, static_cast<std::size_t>(W - r.x1));
   }
+}
+
+void MpiCompositor::compact(RafPiece& piece, int base) const
+{
+  const int W = this->Width, N = this->Bins;
+  const std::size_t px = static_cast<std::size_t>(W) * static_cast<std::size_t>(piece.rows.size());
+  const std::size_t skip = static_cast<std::size_t>(piece.rows.begin - base) * static_cast<std::size_t>(W);
+  RafImage& img = piece.image;
+  const auto front = [&](std::vector<float>& v, std::size_t per)
+  {
+    if (v.empty())
+    {
+      return;
+    }
+    // the destination lies before the source: a forward copy is safe
+    std::copy(v.begin() + static_cast<std::ptrdiff_t>(skip * per),
+      v.begin() + static_cast<std::ptrdiff_t>((skip + px) * per), v.begin());
+    v.resize(px * per);
+  };
+  front(img.attenuation, static_cast<std::size_t>(N));
+  front(img.transmittance, 1);
+  front(img.depthMoment, static_cast<std::size_t>(N));
+  front(img.opticalDepth, static_cast<std::size_t>(N));
+  img.width = W;
+  img.height = piece.rows.size();
+  img.bins = N;
 }
 
 RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::vector<int>& order,
@@ -381,6 +408,7 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
   current.rows = { 0, local.height };
   current.valid = clipRows(valid, current.rows);
   current.image = std::move(local);
+  int base = 0; // the image row of current's first storage row
   this->Stats = CompositeStats{};
 
   for (int s = 0; s < schedule.stages(); ++s)
@@ -423,7 +451,7 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     for (std::size_t i = 0; i < plan.sends.size(); ++i)
     {
       const Transfer& t = plan.sends[i];
-      this->pack(current, clipRows(current.valid, t.rows), this->SendBuffers[i]);
+      this->pack(current, base, clipRows(current.valid, t.rows), this->SendBuffers[i]);
       MPI_Request req;
       const int dest = order[static_cast<std::size_t>(t.peer)];
       Buffer& buf = this->SendBuffers[i];
@@ -446,7 +474,15 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       ++remaining[static_cast<std::size_t>(t.child)];
     }
     RafPiece next;
-    next.image = std::move(this->Spare);
+    int nextBase = plan.after.begin;
+    // In place: the new rows lie inside the rows held, all of them this process's own (the sends
+    // were packed above, so nothing reads the storage any more).
+    const bool inPlace = own && own->rows == plan.after && !plan.after.empty() &&
+      plan.after.begin >= current.rows.begin && plan.after.end <= current.rows.end;
+    if (!inPlace)
+    {
+      next.image = std::move(this->Spare);
+    }
     int lo = -1, hi = -1, seed = -1;
     const auto absorb = [&]()
     {
@@ -480,15 +516,25 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       }
       absorb();
     };
-    if (own)
+    if (inPlace)
     {
-      this->startFrom(next, plan.after, current, clipRows(current.valid, own->rows));
+      // outside the valid rectangle the rows are the identity already
+      next.image = std::move(current.image);
+      next.rows = plan.after;
+      next.valid = clipRows(current.valid, own->rows);
+      nextBase = base;
+      seed = own->child;
+      done(own->child);
+    }
+    else if (own)
+    {
+      this->startFrom(next, plan.after, current, base, clipRows(current.valid, own->rows));
       seed = own->child;
       done(own->child);
     }
     else
     {
-      this->startFrom(next, plan.after, current, PixelRect{});
+      this->startFrom(next, plan.after, current, base, PixelRect{});
     }
     std::vector<int> held;
     std::vector<MPI_Request> pending(this->Requests.begin(), this->Requests.begin() + receives);
@@ -515,7 +561,7 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
           {
             seed = c;
           }
-          this->compositeMessage(next, piece.msg, inFront);
+          this->compositeMessage(next, nextBase, piece.msg, inFront);
           held.erase(held.begin() + static_cast<std::ptrdiff_t>(i));
           done(c);
           progress = true;
@@ -530,8 +576,17 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     check(MPI_Waitall(static_cast<int>(this->Requests.size() - receives),
             this->Requests.data() + receives, MPI_STATUSES_IGNORE),
       "MPI_Waitall (sends)");
-    this->Spare = std::move(current.image);
+    if (!inPlace)
+    {
+      this->Spare = std::move(current.image);
+    }
     current = std::move(next);
+    base = nextBase;
+  }
+  if (base != current.rows.begin || current.image.height != current.rows.size())
+  {
+    // the result's rows to the front of the storage they were composited in
+    this->compact(current, base);
   }
   if (schedule.stages() == 0)
   {

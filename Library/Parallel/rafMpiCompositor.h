@@ -15,8 +15,12 @@
 // (identity gaps shorter than MinGap pixels are sent as they are, which is harmless: the identity
 // changes nothing it is composited with). Received pieces are composited as they arrive
 // (MPI_Waitany): a piece is composited as soon as its child is next to the children already
-// composited, behind them or in front of them (the operator is associative); the process's own
-// rows are copied in first, and only the rest of the new rows is set to the identity.
+// composited, behind them or in front of them (the operator is associative). When the rows a
+// process keeps lie inside the rows it held (every 2-3 swap stage of a power-of-two group, the
+// direct-send stage), the pieces are composited in place into the storage it already holds: its
+// own rows are neither copied nor reset (outside its valid rectangle they are the identity
+// already). Otherwise its own rows are copied into new storage and only the rest of the new rows
+// is set to the identity.
 #ifndef rafMpiCompositor_h
 #define rafMpiCompositor_h
 
@@ -112,13 +116,18 @@ private:
   };
 
   std::size_t packedBytes(const PixelRect& r) const;
-  void pack(const RafPiece& from, const PixelRect& r, Buffer& out) const;
-  /// The new piece of `rows`: the process's own rectangle `r` of `from` copied in, the identity
-  /// everywhere else (each value written once).
-  void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, const PixelRect& r);
+  /// Pieces keep their rows in storage whose first row is image row `base` (<= rows.begin): a
+  /// piece composited in place keeps the storage of the rows it held before.
+  void pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const;
+  /// The new piece of `rows` (base rows.begin): the process's own rectangle `r` of `from`
+  /// copied in, the identity everywhere else (each value written once).
+  void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, int fromBase,
+    const PixelRect& r);
   /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
   /// everything `into` holds.
-  void compositeMessage(RafPiece& into, const char* msg, bool inFront) const;
+  void compositeMessage(RafPiece& into, int base, const char* msg, bool inFront) const;
+  /// The piece's rows moved to the front of its storage (first row `base`), the rest cut off.
+  void compact(RafPiece& piece, int base) const;
 
   MPI_Comm Comm;
   int Rank = 0;
