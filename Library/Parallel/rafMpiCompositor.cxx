@@ -71,16 +71,31 @@ MpiCompositor::MpiCompositor(MPI_Comm comm)
   MPI_Comm_rank(comm, &this->Rank);
 }
 
-std::size_t MpiCompositor::packedBytes(const PixelRect& r) const
+MpiCompositor::Layout MpiCompositor::layout(const PixelRect& r) const
 {
   // the worst case: every pixel active, runs cut by gaps of MinGap pixels
   const std::size_t px = static_cast<std::size_t>(r.pixels());
   const std::size_t rows = r.empty() ? 0 : static_cast<std::size_t>(r.y1 - r.y0);
   const std::size_t width = r.empty() ? 0 : static_cast<std::size_t>(r.x1 - r.x0);
   const std::size_t runs = rows * (width / (MinGap + 1) + 1);
-  const std::size_t perPixel =
-    static_cast<std::size_t>(this->Bins) * (1 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0)) + 1;
-  return sizeof(Header) + runs * sizeof(Run) + px * perPixel * sizeof(float);
+  const auto align = [](std::size_t n) { return (n + 63) / 64 * 64; };
+  const std::size_t N = static_cast<std::size_t>(this->Bins);
+  Layout l;
+  std::size_t at = 0;
+  const std::size_t sizes[MaxSegments] = { sizeof(Header) + runs * sizeof(Run), px * N * sizeof(float),
+    px * sizeof(float), px * N * sizeof(float), px * N * sizeof(float) };
+  int k = 0;
+  for (int i = 0; i < MaxSegments; ++i)
+  {
+    if ((i == 3 && !this->Depth) || (i == 4 && !this->Tau))
+    {
+      continue;
+    }
+    l.at[k++] = at;
+    at += align(sizes[i]);
+  }
+  l.total = at;
+  return l;
 }
 
 namespace
@@ -150,17 +165,29 @@ void compositeInFront(int bins, std::int64_t count, float* F, float* T, float* D
 }
 
 // Runs of non-identity pixels per row of r (gaps shorter than MinGap kept), then the channels of
-// the runs' pixels.
-void MpiCompositor::pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const
+// the runs' pixels. A full-width rectangle whose runs cover most of it is sent as whole rows,
+// straight from the image: each channel is then one contiguous block, and copying it would cost
+// as much as the transfer (the identity pixels that travel with it change nothing).
+MpiCompositor::Segments MpiCompositor::pack(
+  const RafPiece& from, int base, const PixelRect& r, Buffer& out) const
 {
-  out.resize(this->packedBytes(r));
+  Segments seg;
+  const int C = this->segments();
+  const Layout l = this->layout(r);
+  out.resize(l.total);
   Header h{ r.x0, r.x1, r.y0, r.y1, 0 };
   if (r.empty())
   {
     h = Header{ 0, 0, 0, 0, 0 };
     std::memcpy(out.data(), &h, sizeof h);
-    out.resize(sizeof h);
-    return;
+    seg.data[0] = out.data();
+    seg.bytes[0] = sizeof h;
+    for (int i = 1; i < C; ++i)
+    {
+      seg.data[i] = out.data();
+      seg.bytes[i] = 0;
+    }
+    return seg;
   }
   const int W = this->Width, N = this->Bins;
   const RafImage& img = from.image;
@@ -202,63 +229,91 @@ void MpiCompositor::pack(const RafPiece& from, int base, const PixelRect& r, Buf
       active += static_cast<std::size_t>(end - begin);
     }
   }
+  const std::size_t px = static_cast<std::size_t>(r.pixels());
+  const bool wholeRows = r.x0 == 0 && r.x1 == W && !runs.empty() && 4 * active >= 3 * px;
+  if (wholeRows)
+  {
+    runs.clear();
+    for (int y = r.y0; y < r.y1; ++y)
+    {
+      runs.push_back(Run{ y, 0, W });
+    }
+    active = px;
+  }
   h.runs = static_cast<std::int32_t>(runs.size());
   char* p = out.data();
   std::memcpy(p, &h, sizeof h);
-  p += sizeof h;
   if (!runs.empty())
   {
-    std::memcpy(p, runs.data(), runs.size() * sizeof(Run));
+    std::memcpy(p + sizeof h, runs.data(), runs.size() * sizeof(Run));
   }
-  p += runs.size() * sizeof(Run);
-  auto copyRuns = [&](const std::vector<float>& v, int per)
+  seg.data[0] = p;
+  seg.bytes[0] = sizeof h + runs.size() * sizeof(Run);
+  const std::vector<float>* channels[4] = { &img.attenuation, &img.transmittance,
+    this->Depth ? &img.depthMoment : &img.opticalDepth, &img.opticalDepth };
+  const int per[4] = { N, 1, N, N };
+  for (int c = 0; c + 1 < C; ++c)
   {
+    const std::vector<float>& v = *channels[c];
+    const std::size_t n = active * static_cast<std::size_t>(per[c]) * sizeof(float);
+    seg.bytes[c + 1] = n;
+    if (wholeRows)
+    {
+      seg.data[c + 1] = v.data() + static_cast<std::size_t>(r.y0 - base) * W * per[c];
+      continue;
+    }
+    char* q = out.data() + l.at[c + 1];
+    seg.data[c + 1] = q;
     for (const Run& run : runs)
     {
-      const std::size_t at = (static_cast<std::size_t>(run.y - base) * W + run.x) * per;
-      const std::size_t n = static_cast<std::size_t>(run.n) * per * sizeof(float);
-      std::memcpy(p, v.data() + at, n);
-      p += n;
+      const std::size_t at = (static_cast<std::size_t>(run.y - base) * W + run.x) * per[c];
+      const std::size_t bytes = static_cast<std::size_t>(run.n) * per[c] * sizeof(float);
+      std::memcpy(q, v.data() + at, bytes);
+      q += bytes;
     }
-  };
-  copyRuns(img.attenuation, N);
-  copyRuns(img.transmittance, 1);
-  if (this->Depth)
-  {
-    copyRuns(img.depthMoment, N);
   }
-  if (this->Tau)
-  {
-    copyRuns(img.opticalDepth, N);
-  }
-  out.resize(static_cast<std::size_t>(p - out.data()));
-  (void)active;
+  return seg;
 }
 
-void MpiCompositor::compositeMessage(RafPiece& into, int base, const char* msg, bool inFront) const
+void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const
 {
   Header h;
-  std::memcpy(&h, msg, sizeof h);
+  if (msg.bytes[0] < sizeof h)
+  {
+    throw std::runtime_error("compositing: a message is shorter than its header");
+  }
+  std::memcpy(&h, msg.header, sizeof h);
   const PixelRect r{ h.x0, h.x1, h.y0, h.y1 };
   if (r.empty() || h.runs == 0)
   {
     return;
   }
-  if (r.x0 < 0 || r.x1 > this->Width || r.y0 < into.rows.begin || r.y1 > into.rows.end || h.runs < 0)
+  if (r.x0 < 0 || r.x1 > this->Width || r.y0 < into.rows.begin || r.y1 > into.rows.end || h.runs < 0 ||
+    msg.bytes[0] != sizeof h + static_cast<std::size_t>(h.runs) * sizeof(Run))
   {
     throw std::runtime_error("compositing: a message's rectangle lies outside the rows it is for");
   }
   const int W = this->Width, N = this->Bins;
-  const Run* runs = reinterpret_cast<const Run*>(msg + sizeof h);
+  const Run* runs = reinterpret_cast<const Run*>(msg.header + sizeof h);
   std::size_t active = 0;
   for (int i = 0; i < h.runs; ++i)
   {
-    active += static_cast<std::size_t>(runs[i].n);
+    active += static_cast<std::size_t>(std::max(0, runs[i].n));
   }
-  const float* F = reinterpret_cast<const float*>(msg + sizeof h + h.runs * sizeof(Run));
-  const float* T = F + active * N;
-  const float* D = this->Depth ? T + active : nullptr;
-  const float* Tau = this->Tau ? (D ? D + active * N : T + active) : nullptr;
+  const int C = this->segments();
+  const std::size_t per[4] = { static_cast<std::size_t>(N), 1, static_cast<std::size_t>(N),
+    static_cast<std::size_t>(N) };
+  for (int c = 0; c + 1 < C; ++c)
+  {
+    if (msg.bytes[c + 1] != active * per[c] * sizeof(float))
+    {
+      throw std::runtime_error("compositing: a message's channels do not match its runs");
+    }
+  }
+  const float* F = msg.channel[0];
+  const float* T = msg.channel[1];
+  const float* D = this->Depth ? msg.channel[2] : nullptr;
+  const float* Tau = this->Tau ? msg.channel[this->Depth ? 3 : 2] : nullptr;
   std::size_t at = 0;
   for (int i = 0; i < h.runs; ++i)
   {
@@ -417,7 +472,9 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     const int tag = stageTag(s);
     this->Requests.clear();
 
-    // 1. Receives first, each into a buffer large enough for its whole row span.
+    // 1. Receives first, each into a buffer large enough for its whole row span: 1 + C messages
+    // per piece, each into its own part of the buffer.
+    const int C = this->segments();
     std::vector<Piece> pieces;
     const Transfer* own = nullptr;
     for (const Transfer& t : plan.receives)
@@ -433,13 +490,26 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
         this->RecvBuffers.resize(k + 1);
       }
       Buffer& buf = this->RecvBuffers[k];
-      buf.resize(this->packedBytes({ 0, this->Width, t.rows.begin, t.rows.end }));
-      MPI_Request req;
-      check(MPI_Irecv(buf.data(), static_cast<int>(buf.size), MPI_BYTE,
-              order[static_cast<std::size_t>(t.peer)], tag, this->Comm, &req),
-        "MPI_Irecv");
-      this->Requests.push_back(req);
-      pieces.push_back(Piece{ buf.data(), t.child });
+      const PixelRect rows{ 0, this->Width, t.rows.begin, t.rows.end };
+      const Layout l = this->layout(rows);
+      buf.resize(l.total);
+      Piece piece{};
+      piece.header = buf.data();
+      piece.child = t.child;
+      for (int i = 0; i < C; ++i)
+      {
+        const std::size_t end = i + 1 < C ? l.at[i + 1] : l.total;
+        MPI_Request req;
+        check(MPI_Irecv(buf.data() + l.at[i], static_cast<int>(end - l.at[i]), MPI_BYTE,
+                order[static_cast<std::size_t>(t.peer)], tag, this->Comm, &req),
+          "MPI_Irecv");
+        this->Requests.push_back(req);
+        if (i > 0)
+        {
+          piece.channel[i - 1] = reinterpret_cast<const float*>(buf.data() + l.at[i]);
+        }
+      }
+      pieces.push_back(piece);
     }
     const std::size_t receives = this->Requests.size();
 
@@ -451,17 +521,23 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     for (std::size_t i = 0; i < plan.sends.size(); ++i)
     {
       const Transfer& t = plan.sends[i];
-      this->pack(current, base, clipRows(current.valid, t.rows), this->SendBuffers[i]);
-      MPI_Request req;
+      const Segments seg =
+        this->pack(current, base, clipRows(current.valid, t.rows), this->SendBuffers[i]);
       const int dest = order[static_cast<std::size_t>(t.peer)];
-      Buffer& buf = this->SendBuffers[i];
-      check(this->Synchronous
-          ? MPI_Issend(buf.data(), static_cast<int>(buf.size), MPI_BYTE, dest, tag, this->Comm, &req)
-          : MPI_Isend(buf.data(), static_cast<int>(buf.size), MPI_BYTE, dest, tag, this->Comm, &req),
-        "MPI_Isend");
-      this->Requests.push_back(req);
+      for (int m = 0; m < C; ++m)
+      {
+        // MPI's send buffers are const void* only since MPI 3
+        void* data = const_cast<void*>(seg.data[m]);
+        const int bytes = static_cast<int>(seg.bytes[m]);
+        MPI_Request req;
+        check(this->Synchronous
+            ? MPI_Issend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req)
+            : MPI_Isend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req),
+          "MPI_Isend");
+        this->Requests.push_back(req);
+        this->Stats.bytesSent += seg.bytes[m];
+      }
       this->Stats.messagesSent += 1;
-      this->Stats.bytesSent += buf.size;
     }
 
     // 3. The new piece: own rows copied in (the identity elsewhere), then the received pieces
@@ -541,9 +617,18 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     for (std::size_t left = receives; left > 0; --left)
     {
       int index = MPI_UNDEFINED;
-      check(MPI_Waitany(static_cast<int>(receives), pending.data(), &index, MPI_STATUS_IGNORE),
+      MPI_Status status;
+      check(MPI_Waitany(static_cast<int>(receives), pending.data(), &index, &status),
         "MPI_Waitany (receives)");
-      held.push_back(index);
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      Piece& arrived = pieces[static_cast<std::size_t>(index / C)];
+      arrived.bytes[index % C] = static_cast<std::size_t>(count);
+      if (++arrived.arrived < C)
+      {
+        continue;
+      }
+      held.push_back(index / C);
       for (bool progress = true; progress;)
       {
         progress = false;
@@ -561,7 +646,7 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
           {
             seed = c;
           }
-          this->compositeMessage(next, nextBase, piece.msg, inFront);
+          this->compositeMessage(next, nextBase, piece, inFront);
           held.erase(held.begin() + static_cast<std::ptrdiff_t>(i));
           done(c);
           progress = true;

@@ -96,8 +96,11 @@ private:
       this->size = n;
     }
   };
-  /// Message layout: Header, `runs` Run records, then F of the runs' pixels (N per pixel, in run
-  /// order), their T, D and Tau.
+  /// A transfer travels as 1 + C messages with the same tag (MPI keeps their order): the Header
+  /// with `runs` Run records, then one message per channel (F: N floats per pixel of the runs, in
+  /// run order; T; D and Tau when present). Channels are sent straight from the image when the
+  /// runs are whole rows (a dense full-width rectangle: one contiguous block per channel), and
+  /// from a packed copy otherwise.
   struct Header
   {
     std::int32_t x0, x1, y0, y1;
@@ -107,25 +110,45 @@ private:
   {
     std::int32_t y, x, n;
   };
-  /// One piece of a child for this process's new rows: a received message, or the process's own
-  /// rows (`msg` null).
+  static constexpr int MaxSegments = 5;
+  /// The 1 + C messages of one transfer: where their bytes are and how many.
+  struct Segments
+  {
+    const void* data[MaxSegments] = {};
+    std::size_t bytes[MaxSegments] = {};
+  };
+  /// Byte offsets of the header and of each channel in a buffer for rectangle r (the worst case
+  /// of runs and pixels), 64-byte aligned.
+  struct Layout
+  {
+    std::size_t at[MaxSegments] = {};
+    std::size_t total = 0;
+  };
+  /// One piece of a child for this process's new rows: a received transfer (its header and
+  /// channels and the bytes each message brought).
   struct Piece
   {
-    const char* msg;
+    const char* header;
+    const float* channel[MaxSegments - 1];
+    std::size_t bytes[MaxSegments];
     int child;
+    int arrived;
   };
 
-  std::size_t packedBytes(const PixelRect& r) const;
+  int segments() const { return 3 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0); }
+  Layout layout(const PixelRect& r) const;
   /// Pieces keep their rows in storage whose first row is image row `base` (<= rows.begin): a
   /// piece composited in place keeps the storage of the rows it held before.
-  void pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const;
+  /// The runs of `r` into `out`, and the messages to send: channels copied into `out`, or left
+  /// where they are in `from` when the runs are whole rows.
+  Segments pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const;
   /// The new piece of `rows` (base rows.begin): the process's own rectangle `r` of `from`
   /// copied in, the identity everywhere else (each value written once).
   void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, int fromBase,
     const PixelRect& r);
   /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
   /// everything `into` holds.
-  void compositeMessage(RafPiece& into, int base, const char* msg, bool inFront) const;
+  void compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const;
   /// The piece's rows moved to the front of its storage (first row `base`), the rest cut off.
   void compact(RafPiece& piece, int base) const;
 

@@ -453,11 +453,19 @@ TEST(DepthLayers, EyeInsideTheVolumeEightLayers)
 // serial composition of every rank's image: synthetic IAFs with scattered identity pixels and
 // runs (the run-length encoding), identity outside a per-rank valid rectangle, a shuffled
 // visibility order, all strategies, with and without the optional channels.
-raf::RafImage syntheticIaf(int W, int H, int N, bool channels, int rank, unsigned seed, raf::PixelRect& valid)
+// With `dense`, the rectangle spans the whole width and few of its pixels are the identity, so
+// the compositor sends its rows straight from the image.
+raf::RafImage syntheticIaf(int W, int H, int N, bool channels, int rank, unsigned seed,
+  raf::PixelRect& valid, bool dense = false)
 {
   std::mt19937 rng(seed * 131 + static_cast<unsigned>(rank));
   std::uniform_int_distribution<int> xs(0, W - 1), ys(0, H - 1);
   int x0 = xs(rng), x1 = xs(rng), y0 = ys(rng), y1 = ys(rng);
+  if (dense)
+  {
+    x0 = 0;
+    x1 = W - 1;
+  }
   valid = { std::min(x0, x1), std::max(x0, x1) + 1, std::min(y0, y1), std::max(y0, y1) + 1 };
   raf::RafImage img(W, H, N, channels, channels);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -466,7 +474,7 @@ raf::RafImage syntheticIaf(int W, int H, int N, bool channels, int rank, unsigne
     for (int x = valid.x0; x < valid.x1; ++x)
     {
       // identity in stripes and at random: gaps of every length around MinGap
-      if ((x / 5 + y) % 7 == 0 || u(rng) < 0.3)
+      if (dense ? u(rng) < 0.05 : ((x / 5 + y) % 7 == 0 || u(rng) < 0.3))
       {
         continue;
       }
@@ -496,10 +504,11 @@ TEST(Compositor, ReusedObjectEqualsSerialComposition)
   for (raf::CompositeStrategy strategy : { raf::CompositeStrategy::TwoThreeSwap,
          raf::CompositeStrategy::DirectSend, raf::CompositeStrategy::Gather })
   {
-    for (int variant = 0; variant < 3; ++variant, ++call)
+    for (int variant = 0; variant < 5; ++variant, ++call)
     {
       const int W = 37 + 13 * variant, H = 29 + 5 * variant, N = variant == 1 ? 1 : 5 + variant;
-      const bool channels = variant != 0;
+      const bool channels = variant != 0 && variant != 3;
+      const bool dense = variant >= 3;
       std::vector<int> order(static_cast<std::size_t>(Size));
       for (int q = 0; q < Size; ++q)
       {
@@ -512,10 +521,10 @@ TEST(Compositor, ReusedObjectEqualsSerialComposition)
       {
         raf::PixelRect v;
         raf::compositeOver(serial,
-          syntheticIaf(W, H, N, channels, order[static_cast<std::size_t>(q)], static_cast<unsigned>(call), v));
+          syntheticIaf(W, H, N, channels, order[static_cast<std::size_t>(q)], static_cast<unsigned>(call), v, dense));
       }
       raf::PixelRect valid;
-      raf::RafImage mine = syntheticIaf(W, H, N, channels, Rank, static_cast<unsigned>(call), valid);
+      raf::RafImage mine = syntheticIaf(W, H, N, channels, Rank, static_cast<unsigned>(call), valid, dense);
       const raf::CompositeSchedule schedule(strategy, Size, H);
       const raf::RafPiece piece = compositor.composite(schedule, order, std::move(mine), valid);
       ASSERT_EQ(piece.image.height, piece.rows.size());
