@@ -7,6 +7,7 @@
 add_library(raf_insitu SHARED
   src/rafInsitu.cxx
   src/rafInsituConfig.cxx
+  src/rafInsituKeys.cxx
   src/rafInsituNative.cxx)
 add_library(RAF::insitu ALIAS raf_insitu)
 set_target_properties(raf_insitu PROPERTIES

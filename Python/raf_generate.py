@@ -21,6 +21,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import raf  # noqa: E402  (after the path is set)
+from raf import options  # noqa: E402
 from raf.errors import RafError  # noqa: E402
 
 RAW_TYPES = {  # --dtype -> (ParaView ImageReader DataScalarType, bytes)
@@ -33,9 +34,7 @@ RAW_TYPES = {  # --dtype -> (ParaView ImageReader DataScalarType, bytes)
     "float32": ("float", 4),
     "float64": ("double", 8),
 }
-CHANNELS = {"depth": "depth_moment", "depth_moment": "depth_moment",
-            "tau": "optical_depth", "optical_depth": "optical_depth"}
-MAX_BYTES = 8 * 1024 ** 3  # the filter's default MaximumOutputBytes
+MAX_BYTES = options.MAX_OUTPUT_BYTES  # the filter's default MaximumOutputBytes
 
 
 #: A negative number as pvbatch passes it: its command line turns "-20" into "--20" (it takes any
@@ -67,6 +66,27 @@ class OneLineParser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+#: The options of the command line, grouped for --help: every one a key of the project's
+#: options table (Python/raf/options.json, docs/options.md), which gives its flags, type,
+#: choices, default and help.
+OPTION_GROUPS = [
+    (None, ["output", "overwrite", "append", "encoding", "encoding_param"]),
+    ("raw input", ["dims", "dtype", "spacing", "origin"]),
+    ("what to bin", ["array", "component", "cell_to_point", "bins", "range"]),
+    ("image and camera", ["size", "camera", "azimuth", "elevation", "zoom", "parallel", "views"]),
+    ("sampling and transfer functions", ["opacity", "tf_range", "sample_distance",
+                                         "unit_distance", "channels", "depth_layers",
+                                         "ground_truth",
+                                         "ground_truth_per_bin", "ground_truth_opacity_scale",
+                                         "background"]),
+    ("time and threads", ["time_step", "threads"]),
+    ("MPI runs (mpiexec -np P pvbatch ...)", ["compositing"]),
+    ("limits on work (docs/conventions.md; refused before rendering)",
+     ["max_samples_per_ray", "max_store_bytes"]),
+    ("MPI runs, continued", ["boundary_exchange"]),
+]
+
+
 def parse_args(argv):
     p = OneLineParser(
         prog="raf_generate.py",
@@ -74,85 +94,25 @@ def parse_args(argv):
     p.add_argument("input", help="volume file: anything ParaView opens, .raw with --dims/--dtype, "
                                  "or a ParaView source: source:NAME[:PROPERTY=JSON...], e.g. "
                                  "source:Wavelet:WholeExtent=[-20,20,-20,20,-20,20]")
-    p.add_argument("-o", "--output", required=True, help="store directory to create")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing store")
-    p.add_argument("--append", action="store_true",
-                   help="add the entries to an existing store instead of creating one")
-    p.add_argument("--encoding", default="float32",
-                   choices=["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log"],
-                   help="payload encoding (docs/format.md; default float32, lossless; png16-log "
-                        "is compact and stays within 2/255 of float32 under opacity modulation)")
-    p.add_argument("--encoding-param", action="append", default=[], metavar="KEY=VALUE",
-                   help="encoding parameter, e.g. estimates=8 for kde or components=3 for gmm "
-                        "(repeatable)")
-    g = p.add_argument_group("raw input")
-    g.add_argument("--dims", type=int, nargs=3, metavar=("X", "Y", "Z"))
-    g.add_argument("--dtype", choices=sorted(RAW_TYPES))
-    g.add_argument("--spacing", type=float, nargs=3, default=[1.0, 1.0, 1.0])
-    g.add_argument("--origin", type=float, nargs=3, default=[0.0, 0.0, 0.0])
-    g = p.add_argument_group("what to bin")
-    g.add_argument("--array", help="point array (default: the active scalars)")
-    g.add_argument("--component", default="0",
-                   help="component of a vector array, or 'magnitude' (default 0)")
-    g.add_argument("--cell-to-point", action="store_true",
-                   help="convert cell data to point data first")
-    g.add_argument("--bins", type=int, default=16, help="number of bins, 1..256 (default 16)")
-    g.add_argument("--range", type=float, nargs=2, metavar=("S0", "S1"),
-                   help="bin range (default: the global finite range of the array)")
-    g = p.add_argument_group("image and camera")
-    g.add_argument("--size", type=int, nargs=2, default=[512, 512], metavar=("W", "H"))
-    g.add_argument("--camera", metavar="CAMERA.json|CAMERA.pvcc",
-                   help="VTK camera fields (position, focal_point, view_up, view_angle, "
-                        "parallel_projection, parallel_scale): one object, or a list (one view "
-                        "each); or a ParaView camera file (.pvcc, the view's Save Camera)")
-    g.add_argument("--azimuth", type=float, default=0.0, help="degrees, relative to the default view")
-    g.add_argument("--elevation", type=float, default=0.0, help="degrees, relative to the default view")
-    g.add_argument("--zoom", type=float, default=1.0, help="> 0, relative to the default view")
-    g.add_argument("--parallel", action="store_true", help="parallel projection (default view)")
-    g.add_argument("--views", type=int, default=1,
-                   help="number of views around the default view's up axis (azimuth steps of 360/N)")
-    g = p.add_argument_group("sampling and transfer functions")
-    g.add_argument("--opacity", metavar="TF.json", help="ParaView preset with opacity 'Points'")
-    g.add_argument("--tf-range", choices=("bins", "preset"), default="bins",
-                   help="presets (--opacity, --ground-truth) are rescaled to the bin range (the "
-                        "--range, or the data range) as ParaView's preset dialog does (bins, the "
-                        "default), or used with their own values (preset)")
-    g.add_argument("--sample-distance", type=float, default=0.0,
-                   help="world units (default: half the smallest spacing)")
-    g.add_argument("--unit-distance", type=float, default=1.0, help="opacity unit distance (default 1)")
-    g.add_argument("--channels", default="", help="optional channels: depth,tau")
-    g.add_argument("--depth-layers", type=int, default=1, metavar="L",
-                   help="also keep the interval RAF of each of L fixed view-depth slabs of the "
-                        "volume (1..64; docs/format.md 'Depth layers'), which the 'layered' "
-                        "method modulates far more exactly; default 1 (none)")
-    g.add_argument("--ground-truth", metavar="TF.json",
-                   help="also render DVR with this preset's RGBPoints (and its Points, else --opacity)")
-    g.add_argument("--ground-truth-per-bin", action="store_true",
-                   help="ground truth with the colour of each sample's bin centre")
-    g.add_argument("--ground-truth-opacity-scale", metavar="S|S0,S1,...",
-                   help="ground truth with opacity modulation: one factor for every bin, or one "
-                        "per bin (contract section 9: alpha' = 1 - (1 - alpha)^s)")
-    g.add_argument("--background", type=float, nargs=3, default=[0.0, 0.0, 0.0],
-                   metavar=("R", "G", "B"), help="ground-truth background colour, 0..1")
-    g = p.add_argument_group("time and threads")
-    g.add_argument("--time-step", default="0",
-                   help="time step indices of a time series: 'all', or a comma list (default 0)")
-    g.add_argument("--threads", type=int, default=0, help="threads per process (default: all)")
-    g = p.add_argument_group("MPI runs (mpiexec -np P pvbatch ...)")
-    g.add_argument("--compositing", choices=["2-3 swap", "direct send", "gather"],
-                   default="2-3 swap", help="how the processes' partial RAFs are composited")
-    g = p.add_argument_group("limits on work (docs/conventions.md; refused before rendering)")
-    g.add_argument("--max-samples-per-ray", type=float, default=1e6, metavar="N",
-                   help="most samples a ray may take: the volume's diagonal over the sample "
-                        "distance (default 1e6)")
-    g.add_argument("--max-store-bytes", type=float, default=64 * 1024 ** 3, metavar="B",
-                   help="largest store the run may write, estimated as float32 before "
-                        "rendering: entries x pixels x (bins x arrays + 1) x 4 bytes "
-                        "(default 64 GiB)")
-    g = p.add_argument_group("MPI runs, continued")
-    g.add_argument("--boundary-exchange", choices=["automatic", "off", "on"], default="automatic",
-                   help="exchange boundary points between pieces that do not share them")
+    for title, keys in OPTION_GROUPS:
+        g = p if title is None else p.add_argument_group(title)
+        for key in keys:
+            options.add_argument(g, key)
     return p.parse_args(restore_negative_numbers(argv))
+
+
+def check_table_keys(a):
+    """Every option against the options table: type, range, allowed values (the one message
+    of raf.options.check, naming the option); what is special about an option follows in
+    check_options."""
+    if isinstance(a.component, str) and re.fullmatch(r"[-+]?\d+", a.component.strip()):
+        a.component = int(a.component)
+    for key in options.GENERATE_KEYS:
+        if options.KEYS[key]["type"] in ("key_value", "opacity", "path", "string"):
+            continue  # files and texts: checked where they are read
+        value = getattr(a, key)
+        if value is not None:
+            setattr(a, key, options.check(key, value, label=options.flags(key)[-1]))
 
 
 def fail(message):
@@ -210,19 +170,9 @@ def check_options(a):
         a.source = (parts[1], props)
     elif not os.path.exists(a.input):
         fail("input %s does not exist" % a.input)
-    if not 1 <= a.bins <= 256:
-        fail("--bins %d is outside 1..256" % a.bins)
+    check_table_keys(a)
     w, h = a.size
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        fail("--size %d %d: each side must be 1..16384 pixels" % (w, h))
-    channels = []
-    for c in filter(None, (s.strip() for s in a.channels.split(","))):
-        if c not in CHANNELS:
-            fail("--channels: unknown channel %r (use depth, tau)" % c)
-        channels.append(CHANNELS[c])
-    a.channel_list = tuple(dict.fromkeys(channels))
-    if not 1 <= a.depth_layers <= 64:
-        fail("--depth-layers %d is outside 1..64" % a.depth_layers)
+    a.channel_list = tuple(a.channels)
     # the whole ray's RAF, and with layers one interval RAF per layer besides
     copies = 1 if a.depth_layers == 1 else 1 + a.depth_layers
     per_pixel = 4 * (a.bins * (1 + len(a.channel_list)) + 1) * copies
@@ -231,35 +181,7 @@ def check_options(a):
         fail("--size %d %d with %d bins and %d channel(s) would need %.1f GiB of output "
              "(%d bytes per pixel); the limit is %.0f GiB"
              % (w, h, a.bins, len(a.channel_list), need / 1024 ** 3, per_pixel, MAX_BYTES / 1024 ** 3))
-    if a.range is not None:
-        s0, s1 = a.range
-        if not (math.isfinite(s0) and math.isfinite(s1) and s0 < s1):
-            fail("--range %g %g is empty or inverted: it needs S0 < S1" % (s0, s1))
-    if not (a.sample_distance >= 0 and math.isfinite(a.sample_distance)):
-        fail("--sample-distance must be a positive number (or 0 for the default)")
-    if not (a.unit_distance > 0 and math.isfinite(a.unit_distance)):
-        fail("--unit-distance must be a positive number")
-    if not (a.zoom > 0 and math.isfinite(a.zoom)):
-        fail("--zoom must be a positive number")
-    if a.views < 1:
-        fail("--views must be at least 1")
-    if not (a.max_samples_per_ray >= 1 and math.isfinite(a.max_samples_per_ray)):
-        fail("--max-samples-per-ray must be a finite number >= 1")
-    if not (a.max_store_bytes > 0 and math.isfinite(a.max_store_bytes)):
-        fail("--max-store-bytes must be a positive number")
-    if a.threads < 0:
-        fail("--threads must be 0 (all) or more")
-    if not all(0.0 <= c <= 1.0 for c in a.background):
-        fail("--background colour components must lie in 0..1")
-    if a.component == "magnitude":
-        a.component_index = -1
-    else:
-        try:
-            a.component_index = int(a.component)
-        except ValueError:
-            fail("--component must be an integer or 'magnitude', got %r" % a.component)
-        if a.component_index < 0:
-            fail("--component must be >= 0 (or 'magnitude')")
+    a.component_index = -1 if a.component == "magnitude" else a.component
 
     if a.input.lower().endswith((".pvsm", ".pvcc", ".py")) and not a.source:
         fail("input %s is a ParaView %s, not a volume: give the volume file itself (a .pvcc "
@@ -315,10 +237,6 @@ def check_options(a):
     if a.dims or a.dtype or a.input.lower().endswith(".raw"):
         if not (a.dims and a.dtype):
             fail("raw input %s needs --dims X Y Z and --dtype" % a.input)
-        if min(a.dims) < 2:
-            fail("--dims %s: a volume needs at least 2 points per axis" % " ".join(map(str, a.dims)))
-        if not all(s > 0 and math.isfinite(s) for s in a.spacing):
-            fail("--spacing must be positive on every axis")
         size = os.path.getsize(a.input)
         want = a.dims[0] * a.dims[1] * a.dims[2] * RAW_TYPES[a.dtype][1]
         if size != want:

@@ -1,14 +1,20 @@
-// The configuration of the in-situ adaptor: the same keys, defaults and rules as the Catalyst
-// script's (Python/catalyst/raf_catalyst_support.py), checked completely at initialize.
+// The configuration of the in-situ adaptor: the keys of the options table
+// (Python/raf/options.json, checked by rafInsituKeys.cxx with the same rules and messages as
+// the Catalyst script's Python/catalyst/raf_catalyst_support.py), checked completely at
+// initialize.
 #include "rafInsituInternal.h"
 
 #include "rafEncodings.h"
+#include "rafInsituKeys.h"
+#include "rafOptions.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <sys/stat.h>
@@ -25,19 +31,6 @@ namespace
 const char* const EnvConfig = "RAF_CATALYST_CONFIG";
 const char* const EnvPrefix = "RAF_CATALYST_";
 
-const std::vector<std::string>& knownKeys()
-{
-  static const std::vector<std::string> keys = { "mode", "script", "channel", "array",
-    "component", "bins", "size", "range", "cameras", "views", "azimuth", "elevation", "zoom",
-    "parallel", "opacity", "sample_distance", "unit_distance", "channels", "encoding",
-    "encoding_params", "output", "overwrite", "frequency", "start", "threads", "compositing",
-    "boundary_exchange", "separate_phases", "report", "pieces_as_given", "sampling_dimensions" };
-  return keys;
-}
-
-const std::vector<std::string> Encodings = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
-  "png16-log" };
-
 std::string shortText(const Json& v)
 {
   std::string s = v.dump();
@@ -46,11 +39,6 @@ std::string shortText(const Json& v)
     s = s.substr(0, 77) + "...";
   }
   return s;
-}
-
-bool isInt(const Json& v)
-{
-  return v.is_number_integer();
 }
 
 bool isNumber(const Json& v)
@@ -422,12 +410,8 @@ Config readConfig(const std::string& specIn)
   std::vector<std::string> unknown;
   for (auto it = doc.begin(); it != doc.end(); ++it)
   {
-    bool ok = false;
-    for (const auto& k : knownKeys())
-    {
-      ok = ok || k == it.key();
-    }
-    if (!ok)
+    const auto& known = configKeys();
+    if (std::find(known.begin(), known.end(), it.key()) == known.end())
     {
       unknown.push_back("'" + it.key() + "'");
     }
@@ -439,7 +423,7 @@ Config readConfig(const std::string& specIn)
     {
       u += (u.empty() ? "" : ", ") + s;
     }
-    std::vector<std::string> sorted = knownKeys();
+    std::vector<std::string> sorted = configKeys();
     std::sort(sorted.begin(), sorted.end());
     for (const auto& s : sorted)
     {
@@ -447,194 +431,84 @@ Config readConfig(const std::string& specIn)
     }
     fail(RAF_INSITU_ERROR_CONFIG, where + ": unknown key(s) " + u + "; known keys: " + k);
   }
-  auto get = [&](const char* key) -> Json { return doc.contains(key) ? doc[key] : Json(); };
-  auto has = [&](const char* key) { return doc.contains(key) && !doc[key].is_null(); };
 
-  if (has("mode"))
+  // Every key of the table: type, range, allowed values and default checked by checkKey (one
+  // message naming the key and the file), then stored. What is special about a key, or about
+  // keys together, follows the loop.
+  std::map<std::string, Json> v;
+  for (const auto& key : configKeys())
   {
-    const Json m = get("mode");
-    if (!m.is_string() || (m != "catalyst" && m != "native"))
-    {
-      bad(where, "mode", "'catalyst' or 'native'", m);
-    }
-    c.mode = m.get<std::string>();
+    v[key] = checkKey(key, doc.contains(key) ? doc[key] : Json(), where);
   }
-  if (has("channel"))
+  auto text = [&](const char* key) { return v[key].is_null() ? std::string() : v[key].get<std::string>(); };
+  c.mode = text("mode");
+  c.channel = text("channel");
+  c.array = text("array");
+  c.component = v["component"] == "magnitude" ? -1
+    : static_cast<int>(std::min<long long>(v["component"].get<long long>(), 1 << 30));
+  c.bins = v["bins"].get<int>();
+  c.width = v["size"][0].get<int>();
+  c.height = v["size"][1].get<int>();
+  for (const auto& name : v["channels"])
   {
-    const Json v = get("channel");
-    if (!v.is_string() || v.get<std::string>().empty())
-    {
-      bad(where, "channel", "a non-empty string", v);
-    }
-    c.channel = v.get<std::string>();
+    (name == "depth_moment" ? c.depthMoment : c.opticalDepth) = true;
   }
-  if (has("array"))
+  c.customRange = !v["range"].is_null();
+  if (c.customRange)
   {
-    const Json v = get("array");
-    if (!v.is_string() || v.get<std::string>().empty())
-    {
-      bad(where, "array", "a point array name (or null for the first array)", v);
-    }
-    c.array = v.get<std::string>();
+    c.range[0] = v["range"][0].get<double>();
+    c.range[1] = v["range"][1].get<double>();
   }
-  if (has("component"))
-  {
-    const Json v = get("component");
-    if (v == "magnitude")
-    {
-      c.component = -1;
-    }
-    else if (isInt(v) && v.get<long long>() >= 0 && v.get<long long>() < 1000000)
-    {
-      c.component = v.get<int>();
-    }
-    else
-    {
-      bad(where, "component", "an integer >= 0 or 'magnitude'", v);
-    }
-  }
-  if (has("bins"))
-  {
-    const Json v = get("bins");
-    if (!isInt(v) || v.get<long long>() < 1 || v.get<long long>() > 256)
-    {
-      bad(where, "bins", "an integer in 1..256", v);
-    }
-    c.bins = v.get<int>();
-  }
-  if (has("size"))
-  {
-    const Json v = get("size");
-    if (!v.is_array() || v.size() != 2 || !isInt(v[0]) || !isInt(v[1]) || v[0].get<long long>() < 1 ||
-      v[1].get<long long>() < 1 || v[0].get<long long>() > 16384 || v[1].get<long long>() > 16384)
-    {
-      bad(where, "size", "[W, H], each 1..16384 pixels", v);
-    }
-    c.width = v[0].get<int>();
-    c.height = v[1].get<int>();
-  }
-  if (has("channels"))
-  {
-    Json v = get("channels");
-    std::vector<std::string> names;
-    if (v.is_string())
-    {
-      std::stringstream ss(v.get<std::string>());
-      std::string item;
-      while (std::getline(ss, item, ','))
-      {
-        const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
-        if (b != std::string::npos)
-        {
-          names.push_back(item.substr(b, e - b + 1));
-        }
-      }
-    }
-    else if (v.is_array())
-    {
-      for (const auto& s : v)
-      {
-        if (!s.is_string())
-        {
-          bad(where, "channels", "a list of 'depth_moment', 'optical_depth'", v);
-        }
-        names.push_back(s.get<std::string>());
-      }
-    }
-    else
-    {
-      bad(where, "channels", "a list of 'depth_moment', 'optical_depth'", v);
-    }
-    for (const auto& s : names)
-    {
-      if (s == "depth" || s == "depth_moment")
-      {
-        c.depthMoment = true;
-      }
-      else if (s == "tau" || s == "optical_depth")
-      {
-        c.opticalDepth = true;
-      }
-      else
-      {
-        fail(RAF_INSITU_ERROR_CONFIG, where + ": 'channels': unknown channel '" + s +
-            "' (use depth_moment, optical_depth)");
-      }
-    }
-  }
+  const double azimuth = v["azimuth"].get<double>();
+  c.elevation = v["elevation"].get<double>();
+  c.zoom = v["zoom"].get<double>();
+  c.parallel = v["parallel"].get<bool>();
+  c.sampleDistance = v["sample_distance"].get<double>();
+  c.unitDistance = v["unit_distance"].get<double>();
+  c.encoding = text("encoding");
+  c.encodingParams = v["encoding_params"];
+  c.overwrite = v["overwrite"].get<bool>();
+  c.separatePhases = v["separate_phases"].get<bool>();
+  c.report = v["report"].get<bool>();
+  c.piecesAsGiven = v["pieces_as_given"].get<bool>();
+  c.frequency = v["frequency"].get<std::int64_t>();
+  c.start = v["start"].get<std::int64_t>();
+  c.threads = v["threads"].get<int>();
+  c.strategy = v["compositing"] == "direct send" ? CompositeStrategy::DirectSend
+    : v["compositing"] == "gather"               ? CompositeStrategy::Gather
+                                                 : CompositeStrategy::TwoThreeSwap;
+  c.exchange = v["boundary_exchange"] == "off" ? BoundaryExchangeMode::Off
+    : v["boundary_exchange"] == "on"           ? BoundaryExchangeMode::On
+                                               : BoundaryExchangeMode::Automatic;
+  // sampling_dimensions: the Catalyst path only (the native path's block is already image
+  // data); checked here, read by the pipeline script from the configuration.
+
+  // The output of one step in memory.
   {
     const double perPixel =
       4.0 * (c.bins * (1 + (c.depthMoment ? 1 : 0) + (c.opticalDepth ? 1 : 0)) + 1);
     const double need = perPixel * c.width * c.height;
-    if (need > 8.0 * 1024 * 1024 * 1024)
+    if (need > options::MaxOutputBytes)
     {
       std::ostringstream m;
       m << where << ": 'size' " << c.width << " x " << c.height << " with " << c.bins
-        << " bins would need " << need / (1024.0 * 1024 * 1024)
-        << " GiB of output; the limit is 8 GiB";
+        << " bins would need " << need / (1024.0 * 1024 * 1024) << " GiB of output; the limit is "
+        << options::MaxOutputBytes / (1024.0 * 1024 * 1024) << " GiB";
       fail(RAF_INSITU_ERROR_CONFIG, m.str());
     }
   }
-  if (has("range"))
+  // Views: explicit cameras, or `views` azimuths around the default view.
+  const int views = v["views"].get<int>();
+  if (!v["cameras"].is_null())
   {
-    const Json v = get("range");
-    if (!v.is_array() || v.size() != 2 || !isNumber(v[0]) || !isNumber(v[1]) ||
-      !(v[0].get<double>() < v[1].get<double>()))
-    {
-      bad(where, "range", "[s0, s1] with finite s0 < s1 (or null for automatic)", v);
-    }
-    c.customRange = true;
-    c.range[0] = v[0].get<double>();
-    c.range[1] = v[1].get<double>();
-  }
-  double azimuth = 0.0;
-  for (const char* key : { "azimuth", "elevation" })
-  {
-    if (has(key))
-    {
-      if (!isNumber(get(key)))
-      {
-        bad(where, key, "a finite number (degrees)", get(key));
-      }
-      (std::string(key) == "azimuth" ? azimuth : c.elevation) = get(key).get<double>();
-    }
-  }
-  if (has("zoom"))
-  {
-    if (!isNumber(get("zoom")) || !(get("zoom").get<double>() > 0))
-    {
-      bad(where, "zoom", "a number > 0", get("zoom"));
-    }
-    c.zoom = get("zoom").get<double>();
-  }
-  if (has("parallel"))
-  {
-    if (!get("parallel").is_boolean())
-    {
-      bad(where, "parallel", "true or false", get("parallel"));
-    }
-    c.parallel = get("parallel").get<bool>();
-  }
-  int views = 1;
-  if (has("views"))
-  {
-    const Json v = get("views");
-    if (!isInt(v) || v.get<long long>() < 1 || v.get<long long>() > 100000)
-    {
-      bad(where, "views", "an integer >= 1", v);
-    }
-    views = v.get<int>();
-  }
-  if (has("cameras"))
-  {
-    Json cams = get("cameras");
+    Json cams = v["cameras"];
     if (cams.is_object())
     {
       cams = Json::array({ cams });
     }
     if (!cams.is_array() || cams.empty())
     {
-      bad(where, "cameras", "a non-empty list of camera objects", get("cameras"));
+      bad(where, "cameras", wanted("cameras"), v["cameras"]);
     }
     if (views != 1)
     {
@@ -643,24 +517,25 @@ Config readConfig(const std::string& specIn)
     }
     for (std::size_t i = 0; i < cams.size(); ++i)
     {
-      View v;
-      v.explicitCamera = true;
-      v.camera = checkCamera(cams[i], where + ": 'cameras'[" + std::to_string(i) + "]");
-      c.views.push_back(v);
+      View view;
+      view.explicitCamera = true;
+      view.camera = checkCamera(cams[i], where + ": 'cameras'[" + std::to_string(i) + "]");
+      c.views.push_back(view);
     }
   }
   else
   {
-    for (int v = 0; v < views; ++v)
+    for (int i = 0; i < views; ++i)
     {
       View view;
-      view.azimuth = azimuth + 360.0 * v / views;
+      view.azimuth = azimuth + 360.0 * i / views;
       c.views.push_back(view);
     }
   }
-  if (has("opacity"))
+  // Opacity: a ParaView preset file, or [v, a] points.
+  if (!v["opacity"].is_null())
   {
-    const Json op = get("opacity");
+    const Json op = v["opacity"];
     if (op.is_string())
     {
       loadOpacityFile(op.get<std::string>(), where, c);
@@ -685,7 +560,7 @@ Config readConfig(const std::string& specIn)
     }
     else
     {
-      bad(where, "opacity", "a ParaView preset file or a list of [v, a] points", op);
+      bad(where, "opacity", wanted("opacity"), op);
     }
     for (std::size_t i = 0; i + 1 < c.opacity.size(); ++i)
     {
@@ -693,50 +568,11 @@ Config readConfig(const std::string& specIn)
         c.opacityNeedsResampling || c.opacity[i][2] != 0.5 || c.opacity[i][3] != 0.0;
     }
   }
-  if (has("sample_distance"))
-  {
-    const Json v = get("sample_distance");
-    if (!isNumber(v) || v.get<double>() < 0)
-    {
-      bad(where, "sample_distance", "a number >= 0 (0: half the smallest spacing)", v);
-    }
-    c.sampleDistance = v.get<double>();
-  }
-  if (has("unit_distance"))
-  {
-    const Json v = get("unit_distance");
-    if (!isNumber(v) || !(v.get<double>() > 0))
-    {
-      bad(where, "unit_distance", "a number > 0", v);
-    }
-    c.unitDistance = v.get<double>();
-  }
-  if (has("encoding"))
-  {
-    const Json v = get("encoding");
-    bool ok = false;
-    for (const auto& e : Encodings)
-    {
-      ok = ok || (v.is_string() && v.get<std::string>() == e);
-    }
-    if (!ok)
-    {
-      bad(where, "encoding", "one of float32, png16, png8, gmm, gmm-fixed, kde, png16-log", v);
-    }
-    c.encoding = v.get<std::string>();
-  }
-  if (has("encoding_params"))
-  {
-    c.encodingParams = get("encoding_params");
-  }
   checkEncodingParams(c, where);
+  // Output: the store directory, in a writable directory, a store if it exists.
   {
-    const Json v = has("output") ? get("output") : Json("insitu.raf");
-    if (!v.is_string() || v.get<std::string>().empty())
-    {
-      bad(where, "output", "the path of the store directory", v);
-    }
-    c.output = absolute(v.get<std::string>());
+    const std::string given = text("output");
+    c.output = absolute(given);
     while (c.output.size() > 1 && c.output.back() == '/')
     {
       c.output.pop_back();
@@ -744,13 +580,13 @@ Config readConfig(const std::string& specIn)
     const std::string parent = dirName(c.output);
     if (!dirExists(parent))
     {
-      fail(RAF_INSITU_ERROR_CONFIG, where + ": 'output' " + v.get<std::string>() +
-          ": directory " + parent + " does not exist");
+      fail(RAF_INSITU_ERROR_CONFIG,
+        where + ": 'output' " + given + ": directory " + parent + " does not exist");
     }
     if (::access(parent.c_str(), W_OK) != 0)
     {
-      fail(RAF_INSITU_ERROR_CONFIG, where + ": 'output' " + v.get<std::string>() +
-          ": directory " + parent + " is not writable");
+      fail(RAF_INSITU_ERROR_CONFIG,
+        where + ": 'output' " + given + ": directory " + parent + " is not writable");
     }
     if (exists(c.output) && !fileExists(c.output + "/raf.json"))
     {
@@ -758,110 +594,9 @@ Config readConfig(const std::string& specIn)
         where + ": 'output' " + c.output + " exists and is not a RAF store");
     }
   }
-  for (const char* key : { "overwrite", "separate_phases", "report", "pieces_as_given" })
-  {
-    if (has(key))
-    {
-      if (!get(key).is_boolean())
-      {
-        bad(where, key, "true or false", get(key));
-      }
-      const bool b = get(key).get<bool>();
-      const std::string k = key;
-      (k == "overwrite"       ? c.overwrite
-          : k == "report"        ? c.report
-          : k == "pieces_as_given" ? c.piecesAsGiven
-                                 : c.separatePhases) = b;
-    }
-  }
-  if (has("sampling_dimensions"))
-  {
-    // Catalyst path only (the native path's block is already image data).
-    const Json v = get("sampling_dimensions");
-    bool ok = v.is_array() && v.size() == 3;
-    for (std::size_t i = 0; ok && i < 3; ++i)
-    {
-      ok = v[i].is_number_integer() && v[i].get<long long>() >= 0 && v[i].get<long long>() <= 4096;
-    }
-    if (!ok)
-    {
-      bad(where, "sampling_dimensions", "[nx, ny, nz], each 0..4096 (0: automatic)", v);
-    }
-  }
-  if (has("frequency"))
-  {
-    const Json v = get("frequency");
-    if (!isInt(v) || v.get<long long>() < 1)
-    {
-      bad(where, "frequency", "an integer >= 1", v);
-    }
-    c.frequency = v.get<std::int64_t>();
-  }
-  if (has("start"))
-  {
-    const Json v = get("start");
-    if (!isInt(v) || v.get<long long>() < 0)
-    {
-      bad(where, "start", "an integer >= 0", v);
-    }
-    c.start = v.get<std::int64_t>();
-  }
-  if (has("threads"))
-  {
-    const Json v = get("threads");
-    if (!isInt(v) || v.get<long long>() < 0 || v.get<long long>() > 4096)
-    {
-      bad(where, "threads", "an integer >= 0 (0: all cores)", v);
-    }
-    c.threads = v.get<int>();
-  }
-  if (has("compositing"))
-  {
-    const Json v = get("compositing");
-    if (v == "2-3 swap")
-    {
-      c.strategy = CompositeStrategy::TwoThreeSwap;
-    }
-    else if (v == "direct send")
-    {
-      c.strategy = CompositeStrategy::DirectSend;
-    }
-    else if (v == "gather")
-    {
-      c.strategy = CompositeStrategy::Gather;
-    }
-    else
-    {
-      bad(where, "compositing", "one of 2-3 swap, direct send, gather", v);
-    }
-  }
-  if (has("boundary_exchange"))
-  {
-    const Json v = get("boundary_exchange");
-    if (v == "automatic")
-    {
-      c.exchange = BoundaryExchangeMode::Automatic;
-    }
-    else if (v == "off")
-    {
-      c.exchange = BoundaryExchangeMode::Off;
-    }
-    else if (v == "on")
-    {
-      c.exchange = BoundaryExchangeMode::On;
-    }
-    else
-    {
-      bad(where, "boundary_exchange", "one of automatic, off, on", v);
-    }
-  }
-  if (has("script") && !get("script").is_string())
-  {
-    bad(where, "script", "a path", get("script"));
-  }
   if (c.mode == "catalyst")
   {
-    c.script = findScript(get("script"), where, libraryDirectory());
+    c.script = findScript(v["script"], where, libraryDirectory());
   }
   else if (c.opacityNeedsResampling)
   {

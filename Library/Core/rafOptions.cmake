@@ -25,3 +25,10 @@ endforeach ()
 
 set(raf_options_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 configure_file("${CMAKE_CURRENT_LIST_DIR}/rafOptions.h.in" "${raf_options_dir}/rafOptions.h" @ONLY)
+
+# rafOptionsTable.h: the whole table as text, for the readers that loop over its keys (the
+# in-situ configuration, Adaptor/src/rafInsituKeys.cxx). A raw string literal: the table holds
+# no ")raf_options_json" to end it early.
+set(RAF_OPTIONS_JSON "${raf_options}")
+configure_file("${CMAKE_CURRENT_LIST_DIR}/rafOptionsTable.h.in" "${raf_options_dir}/rafOptionsTable.h"
+  @ONLY)

@@ -22,47 +22,18 @@ import shutil
 import sys
 import time
 
-#: Every key, with its default. The C++ adaptor (Adaptor/src/rafInsituConfig.cxx) accepts the
-#: same keys with the same meaning.
-DEFAULTS = {
-    "mode": "catalyst",          # C++ adaptor only: "catalyst" or "native"
-    "script": None,              # C++ adaptor only: the pipeline script for mode "catalyst"
-    "channel": "input",          # Catalyst channel (input registration name)
-    "array": None,               # point array; None = the first point array of the channel
-    "component": 0,              # component of a vector array, or "magnitude"
-    "bins": 16,
-    "size": [512, 512],
-    "range": None,               # [s0, s1]; None = the global finite range of every step
-    "cameras": None,             # list of VTK camera objects: one view each
-    "views": 1,                  # without cameras: N azimuths around the default view
-    "azimuth": 0.0,
-    "elevation": 0.0,
-    "zoom": 1.0,
-    "parallel": False,
-    "opacity": None,             # ParaView preset file with 'Points', or [[v, a], ...]
-    "sample_distance": 0.0,
-    "unit_distance": 1.0,
-    "channels": [],              # of "depth_moment" ("depth"), "optical_depth" ("tau")
-    "encoding": "float32",
-    "encoding_params": None,
-    "output": "insitu.raf",      # the store (a directory)
-    "overwrite": False,          # replace an existing store at the first step (else append)
-    "frequency": 1,              # every k-th step ...
-    "start": 0,                  # ... from this step on
-    "threads": 0,
-    "compositing": "2-3 swap",
-    "boundary_exchange": "automatic",
-    "separate_phases": False,    # C++ native path: barriers between phases (benchmarks)
-    "report": True,              # C++ adaptor: print Table 1 at finalize
-    "pieces_as_given": True,     # the filter takes the simulation's blocks as they are
-    "sampling_dimensions": [0, 0, 0],  # non-image channels: resampled image points per axis
-}
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
-CHANNELS = {"depth": "depth_moment", "depth_moment": "depth_moment",
-            "tau": "optical_depth", "optical_depth": "optical_depth"}
-COMPOSITING = ("2-3 swap", "direct send", "gather")
-EXCHANGE = ("automatic", "off", "on")
-MAX_OUTPUT_BYTES = 8 * 1024 ** 3
+#: Every key, with its default: the in-situ keys of the project's options table
+#: (Python/raf/options.json, docs/options.md), which the C++ adaptor
+#: (Adaptor/src/rafInsituConfig.cxx) reads with the same rules and messages.
+def _options():
+    try:
+        from raf import options
+    except ImportError:  # the script's directory first: Python/ holds the raf package
+        add_python_paths(os.path.dirname(os.path.abspath(__file__)))
+        from raf import options
+    return options
+
+
 ENV_CONFIG = "RAF_CATALYST_CONFIG"
 ENV_PREFIX = "RAF_CATALYST_"
 DEFAULT_FILE = "raf_pipeline.json"
@@ -75,10 +46,6 @@ def _error(message):
 
 def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _is_int(v):
-    return isinstance(v, int) and not isinstance(v, bool)
 
 
 def read_config(script_dir=None, environ=None):
@@ -126,74 +93,38 @@ class Config:
     """A validated configuration (attributes named as the keys)."""
 
     def __init__(self, doc, where="configuration"):
-        unknown = sorted(set(doc) - set(DEFAULTS))
+        options = _options()
+        known = options.INSITU_KEYS
+        unknown = sorted(set(doc) - set(known))
         if unknown:
             raise _error("%s: unknown key(s) %s; known keys: %s"
-                         % (where, ", ".join(map(repr, unknown)), ", ".join(sorted(DEFAULTS))))
-        c = dict(DEFAULTS)
-        c.update(doc)
+                         % (where, ", ".join(map(repr, unknown)), ", ".join(sorted(known))))
+        # Every key of the table: type, range, allowed values and default (one message naming
+        # the key and where the configuration came from); what is special about a key, or
+        # about keys together, follows.
+        c = {key: options.check(key, doc.get(key), where) for key in known}
         self.where = where
 
         def bad(key, wanted):
             return _error("%s: %r must be %s, got %r" % (where, key, wanted, c[key]))
 
-        if c["mode"] not in ("catalyst", "native"):
-            raise bad("mode", "'catalyst' or 'native'")
-        if c["script"] is not None and not isinstance(c["script"], str):
-            raise bad("script", "a path")
-        if not isinstance(c["channel"], str) or not c["channel"]:
-            raise bad("channel", "a non-empty string")
-        if c["array"] is not None and (not isinstance(c["array"], str) or not c["array"]):
-            raise bad("array", "a point array name (or null for the first array)")
         comp = c["component"]
-        if comp == "magnitude":
-            self.component_index = -1
-        elif _is_int(comp) and comp >= 0:
-            self.component_index = comp
-        else:
-            raise bad("component", "an integer >= 0 or 'magnitude'")
-        if not _is_int(c["bins"]) or not 1 <= c["bins"] <= 256:
-            raise bad("bins", "an integer in 1..256")
+        self.component_index = -1 if comp == "magnitude" else comp
         size = c["size"]
-        if (not isinstance(size, list) or len(size) != 2 or not all(_is_int(s) for s in size)
-                or not all(1 <= s <= 16384 for s in size)):
-            raise bad("size", "[W, H], each 1..16384 pixels")
-        channels = c["channels"]
-        if isinstance(channels, str):
-            channels = [s.strip() for s in channels.split(",") if s.strip()]
-        if not isinstance(channels, list) or not all(isinstance(s, str) for s in channels):
-            raise bad("channels", "a list of 'depth_moment', 'optical_depth'")
-        for s in channels:
-            if s not in CHANNELS:
-                raise _error("%s: 'channels': unknown channel %r (use depth_moment, optical_depth)"
-                             % (where, s))
-        self.channel_list = tuple(dict.fromkeys(CHANNELS[s] for s in channels))
+        self.channel_list = tuple(c["channels"])
         per_pixel = 4 * (c["bins"] * (1 + len(self.channel_list)) + 1)
-        if per_pixel * size[0] * size[1] > MAX_OUTPUT_BYTES:
+        if per_pixel * size[0] * size[1] > options.MAX_OUTPUT_BYTES:
             raise _error("%s: 'size' %d x %d with %d bins would need %.1f GiB of output; the "
-                         "limit is 8 GiB" % (where, size[0], size[1], c["bins"],
-                                             per_pixel * size[0] * size[1] / 1024 ** 3))
-        rng = c["range"]
-        if rng is not None:
-            if (not isinstance(rng, list) or len(rng) != 2 or not all(_is_number(v) for v in rng)
-                    or not rng[0] < rng[1]):
-                raise bad("range", "[s0, s1] with finite s0 < s1 (or null for automatic)")
-        for key in ("azimuth", "elevation"):
-            if not _is_number(c[key]):
-                raise bad(key, "a finite number (degrees)")
-        if not _is_number(c["zoom"]) or not c["zoom"] > 0:
-            raise bad("zoom", "a number > 0")
-        if not isinstance(c["parallel"], bool):
-            raise bad("parallel", "true or false")
-        if not _is_int(c["views"]) or c["views"] < 1:
-            raise bad("views", "an integer >= 1")
+                         "limit is %g GiB" % (where, size[0], size[1], c["bins"],
+                                              per_pixel * size[0] * size[1] / 1024 ** 3,
+                                              options.MAX_OUTPUT_BYTES / 1024 ** 3))
         cams = c["cameras"]
         self.camera_list = None
         if cams is not None:
             if isinstance(cams, dict):
                 cams = [cams]
             if not isinstance(cams, list) or not cams:
-                raise bad("cameras", "a non-empty list of camera objects")
+                raise bad("cameras", options.wanted("cameras"))
             if c["views"] != 1:
                 raise _error("%s: 'views' cannot be combined with 'cameras': list one camera "
                              "per view" % where)
@@ -225,37 +156,10 @@ class Config:
                 raise bad("opacity", "a non-empty list of [v, a] points")
             self.opacity_nodes = nodes
         elif op is not None:
-            raise bad("opacity", "a ParaView preset file or a list of [v, a] points")
-        if not _is_number(c["sample_distance"]) or c["sample_distance"] < 0:
-            raise bad("sample_distance", "a number >= 0 (0: half the smallest spacing)")
-        if not _is_number(c["unit_distance"]) or not c["unit_distance"] > 0:
-            raise bad("unit_distance", "a number > 0")
-        if c["encoding"] not in ENCODINGS:
-            raise bad("encoding", "one of %s" % ", ".join(ENCODINGS))
-        if c["encoding_params"] is not None and not isinstance(c["encoding_params"], dict):
-            raise bad("encoding_params", "an object")
+            raise bad("opacity", options.wanted("opacity"))
         from raf import encodings
         encodings.check_params(c["encoding"], c["encoding_params"], c["bins"],
                                "%s: 'encoding_params'" % where)
-        if not isinstance(c["output"], str) or not c["output"]:
-            raise bad("output", "the path of the store directory")
-        sd = c["sampling_dimensions"]
-        if (not isinstance(sd, list) or len(sd) != 3 or not all(_is_int(v) for v in sd)
-                or not all(0 <= v <= 4096 for v in sd)):
-            raise bad("sampling_dimensions", "[nx, ny, nz], each 0..4096 (0: automatic)")
-        for key in ("overwrite", "separate_phases", "report", "pieces_as_given"):
-            if not isinstance(c[key], bool):
-                raise bad(key, "true or false")
-        if not _is_int(c["frequency"]) or c["frequency"] < 1:
-            raise bad("frequency", "an integer >= 1")
-        if not _is_int(c["start"]) or c["start"] < 0:
-            raise bad("start", "an integer >= 0")
-        if not _is_int(c["threads"]) or c["threads"] < 0:
-            raise bad("threads", "an integer >= 0 (0: all cores)")
-        if c["compositing"] not in COMPOSITING:
-            raise bad("compositing", "one of %s" % ", ".join(COMPOSITING))
-        if c["boundary_exchange"] not in EXCHANGE:
-            raise bad("boundary_exchange", "one of %s" % ", ".join(EXCHANGE))
         for key, value in c.items():
             setattr(self, key, value)
         self.output = os.path.abspath(c["output"])

@@ -16,11 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from . import options
 from .errors import RafError
 
 #: Values of the filter's CompositeStrategy and BoundaryExchange properties, by index.
-COMPOSITING = ["2-3 swap", "direct send", "gather"]
-EXCHANGE = ["automatic", "off", "on"]
+COMPOSITING = options.KEYS["compositing"]["choices"]  # the filter's enumeration order
+EXCHANGE = options.KEYS["boundary_exchange"]["choices"]
 
 #: Where the build puts the plugin, relative to the source tree holding ``Python/raf``.
 _BUILD_PLUGIN = Path("build") / "lib" / "paraview-plugins" / "RAF" / "RAF.so"

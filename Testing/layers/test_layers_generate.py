@@ -135,5 +135,5 @@ def test_bad_depth_layers_refused(tmp_path):
                             "-o", str(tmp_path / "x.raf")], env=ENV, capture_output=True,
                            text=True, timeout=300)
         assert p.returncode == 2, p.stderr
-        assert "--depth-layers %s is outside 1..64" % bad in p.stderr
+        assert "--depth-layers must be an integer in 1..64, got %s" % bad in p.stderr
         assert not (tmp_path / "x.raf").exists()

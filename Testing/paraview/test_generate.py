@@ -174,12 +174,12 @@ def test_vti_input_and_magnitude(tmp_path):
 
 BAD = [
     # (arguments after INPUT, expected fragment of the message)
-    (["--bins", "0"], "outside 1..256"),
-    (["--bins", "257"], "outside 1..256"),
+    (["--bins", "0"], "--bins must be an integer in 1..256"),
+    (["--bins", "257"], "--bins must be an integer in 1..256"),
     (["--size", "0", "10"], "--size"),
     (["--size", "16384", "16384", "--bins", "256"], "GiB"),
-    (["--range", "5", "5"], "empty or inverted"),
-    (["--range", "9", "1"], "empty or inverted"),
+    (["--range", "5", "5"], "with s0 < s1"),
+    (["--range", "9", "1"], "with s0 < s1"),
     (["--opacity", "MALFORMED"], "bad.json: 'Points' has 3 numbers, not a multiple of 4"),
     (["--camera", "SAMEPOINT"], "position equals the focal point"),
     (["--camera", "PARALLELUP"], "parallel to the view direction"),
@@ -342,7 +342,7 @@ def test_bad_option_under_mpi_ends_the_job(tmp_path):
     p = run([VOLUME, *RAW, "--range", "1", "2", "--bins", "300", "-o", tmp_path / "x.raf"],
             mpi=3, check=False)
     assert p.returncode != 0
-    assert "outside 1..256" in p.stderr
+    assert "--bins must be an integer in 1..256" in p.stderr
     assert not (tmp_path / "x.raf").exists()
 
 

@@ -81,3 +81,194 @@ def test_insitu_config_encodings():
     cxx = (ROOT / "Adaptor" / "src" / "rafInsituConfig.cxx").read_text()
     for literal in re.findall(r"\{\s*(\"float32\"[^}]*)\}", cxx):
         assert re.findall(r'"([^"]+)"', literal) == TABLE["encodings"]["names"], literal
+
+
+# --- the option keys: every generator / filter / in-situ key, one entry each ---
+
+from raf.errors import RafError  # noqa: E402
+
+TYPES = {"bool", "int", "number", "ints", "numbers", "string", "path", "choice", "choice_list",
+         "object", "key_value", "cameras", "opacity"}
+
+
+@pytest.mark.parametrize("name", list(options.KEYS))
+def test_every_key_is_complete_and_its_default_is_one_of_its_values(name):
+    spec = options.KEYS[name]
+    assert spec["type"] in TYPES and spec.get("doc"), name
+    assert spec.get("insitu") or "generate" in spec or "filter" in spec, name
+    assert "default" in spec, name
+    if spec["default"] is None:
+        assert spec.get("nullable"), name
+    elif spec["type"] not in ("key_value", "cameras", "opacity"):
+        assert options.check(name, spec["default"]) == spec["default"], name
+    if "choices" in spec:
+        assert len(set(spec["choices"])) == len(spec["choices"]), name
+    if "min" in spec and "max" in spec:
+        assert spec["min"] <= spec["max"], name
+    options.wanted(name)
+
+
+def test_keys_take_the_limits_and_encodings_from_the_table():
+    assert (options.KEYS["bins"]["min"], options.KEYS["bins"]["max"]) == (
+        TABLE["limits"]["bins"]["min"], TABLE["limits"]["bins"]["max"])
+    assert options.KEYS["size"]["max"] == TABLE["limits"]["image_side"]["max"]
+    assert options.KEYS["encoding"]["choices"] == TABLE["encodings"]["names"]
+    assert options.KEYS["encoding"]["default"] == TABLE["encodings"]["default"]
+
+
+@pytest.mark.parametrize("name,value,message", [
+    ("bins", 0, "cfg: 'bins' must be an integer in 1..256, got 0"),
+    ("bins", 16.0, "cfg: 'bins' must be an integer in 1..256, got 16.0"),
+    ("bins", True, "cfg: 'bins' must be an integer in 1..256, got True"),
+    ("size", [64], "cfg: 'size' must be [W, H], each an integer in 1..16384 (pixels), got [64]"),
+    ("mode", "python", "cfg: 'mode' must be 'catalyst' or 'native', got 'python'"),
+    ("zoom", 0, "cfg: 'zoom' must be a number > 0, got 0"),
+    ("azimuth", float("nan"), "cfg: 'azimuth' must be a finite number (degrees), got nan"),
+    ("range", [1, 1], "cfg: 'range' must be [s0, s1] of finite numbers with s0 < s1 (or null: "
+                      "the global finite range of the array), got [1, 1]"),
+    ("channels", "depth,x", "cfg: 'channels' must be a list of 'depth_moment', "
+                            "'optical_depth' (or depth, tau), got 'depth,x'"),
+])
+def test_one_wording_for_every_bad_value(name, value, message):
+    with pytest.raises(RafError) as err:
+        options.check(name, value, "cfg")
+    assert str(err.value) == message
+
+
+def test_values_in_their_one_form():
+    assert options.check("channels", "depth, tau,depth") == ["depth_moment", "optical_depth"]
+    assert options.check("channels", ["optical_depth"]) == ["optical_depth"]
+    assert options.check("component", "magnitude") == "magnitude"
+    assert options.check("size", (3, 4)) == [3, 4]
+    assert options.check("range", None) is None
+    assert options.check("bins", None) == 16
+    with pytest.raises(RafError, match=r"^--bins must be an integer in 1..256, got 0$"):
+        options.check("bins", 0, label="--bins")
+
+
+def _generator():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("raf_generate", PYTHON_DIR / "raf_generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_generator_options_are_the_table_keys():
+    gen = _generator()
+    listed = [k for _, keys in gen.OPTION_GROUPS for k in keys]
+    assert sorted(listed) == sorted(options.GENERATE_KEYS)
+    assert options.KEYS["dtype"]["choices"] == sorted(gen.RAW_TYPES)
+    a = gen.parse_args(["in.vti", "-o", "out.raf"])
+    for key in options.GENERATE_KEYS:
+        spec = dict(options.KEYS[key], **options.KEYS[key]["generate"])
+        if key != "output":
+            assert getattr(a, key) == spec["default"], key
+    a = gen.parse_args(["in.vti", "-o", "o", "--size", "3", "4", "--channels", "tau",
+                        "--range", "-1", "2", "--parallel"])
+    assert (a.size, a.channels, a.range, a.parallel) == ([3, 4], "tau", [-1.0, 2.0], True)
+
+
+def test_catalyst_config_reads_the_table(tmp_path):
+    import sys
+    sys.path.insert(0, str(PYTHON_DIR / "catalyst"))
+    try:
+        import raf_catalyst_support as support
+    finally:
+        sys.path.pop(0)
+    c = support.Config({"output": str(tmp_path / "x.raf")}, "cfg")
+    for key in options.INSITU_KEYS:
+        if key not in ("output", "channels"):
+            assert getattr(c, key) == options.default(key), key
+    c = support.Config({"output": str(tmp_path / "x.raf"), "channels": "tau,depth"}, "cfg")
+    assert c.channel_list == ("optical_depth", "depth_moment")
+    for key in options.INSITU_KEYS:
+        spec = options.KEYS[key]
+        bad = "not-a-choice" if spec["type"] in ("choice", "choice_list") else {"x": 1}
+        if spec["type"] in ("object", "cameras", "opacity"):
+            continue
+        with pytest.raises(RafError) as err:
+            support.Config({"output": str(tmp_path / "x.raf"), key: bad}, "cfg")
+        assert str(err.value).startswith("cfg: '%s' must be %s, got" % (key, options.wanted(key)))
+
+
+def _xml_properties():
+    import xml.etree.ElementTree as ET
+    root = ET.parse(ROOT / "Plugin" / "RayAttenuation.xml").getroot()
+    return {p.get("name"): p for p in root.iter() if p.get("name") and p.tag.endswith("Property")}
+
+
+def _numbers(text):
+    return [float(x) for x in text.split()]
+
+
+@pytest.mark.parametrize("name", [n for n, s in options.KEYS.items() if "filter" in s])
+def test_paraview_property_has_the_default_and_domain_of_its_key(name):
+    """The server-manager XML cannot read the table: every property that sets a key has the
+    key's default and domain (range, or enumeration entries in the order of the choices),
+    unless the table says what differs and why."""
+    spec = options.KEYS[name]
+    flt = spec["filter"]
+    prop = _xml_properties()[flt["property"]]
+    default = flt.get("default", spec["default"])
+    values = prop.get("default_values")
+    if spec["type"] == "bool":
+        assert prop.find("BooleanDomain") is not None, name
+        assert int(values) == int(default), name
+    elif spec["type"] == "choice":
+        entries = [(int(e.get("value")), e.get("text").lower())
+                   for e in prop.find("EnumerationDomain").iter("Entry")]
+        labels = flt.get("labels", spec["choices"])
+        assert entries == [(i, c.lower()) for i, c in enumerate(labels)], name
+        assert int(values) == spec["choices"].index(default), name
+    else:
+        want = default if isinstance(default, list) else [default]
+        assert _numbers(values) == [float(v) for v in want], name
+        if "domain" in flt:  # a domain of its own (the array's components)
+            assert prop.find(flt["domain"]) is not None, name
+            return
+        domain = prop.find("IntRangeDomain")
+        if domain is None:
+            domain = prop.find("DoubleRangeDomain")
+        lo = flt.get("min", spec.get("min"))
+        if lo is None:
+            assert domain is None or domain.get("min") is None, name
+        else:
+            assert domain is not None and domain.get("min"), name
+            assert set(_numbers(domain.get("min"))) == {float(lo)}, name
+        if domain is not None and domain.get("max"):
+            assert set(_numbers(domain.get("max"))) == {float(spec["max"])}, name
+
+
+@pytest.mark.parametrize("path,what", [("docs/options.md", "markdown"),
+                                       ("Web/src/options.ts", "typescript")])
+def test_generated_files_are_current(path, what):
+    rendered = options.render_markdown() if what == "markdown" else options.render_typescript()
+    assert (ROOT / path).read_text() == rendered, (
+        "%s is not current: run (in Python/) /usr/bin/python3 -m raf.options %s > ../%s"
+        % (path, what, path))
+
+
+def test_insitu_doc_lists_every_key_with_the_tables_default():
+    """docs/insitu.md keeps its own table of the configuration (with more to say about each
+    key than the options table): the same keys, and the same defaults where it writes them as
+    JSON."""
+    text = (ROOT / "docs" / "insitu.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| `")]
+    listed = []
+    for row in rows:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        names = re.findall(r"`(\w+)`", cells[0])
+        if not all(n in options.KEYS for n in names):
+            continue
+        listed += names
+        literals = re.findall(r"`([^`]+)`", cells[1])
+        if len(literals) == 1 and len(names) > 1:
+            literals = [s.strip() for s in literals[0].split(",")]
+        for name, literal in zip(names, literals):
+            try:
+                value = json.loads(literal)
+            except ValueError:
+                continue
+            assert value == options.KEYS[name]["default"], (name, literal)
+    assert sorted(listed) == sorted(options.INSITU_KEYS)
