@@ -51,10 +51,20 @@ def test_paraview_xml_domains():
     assert size and (int(size[1]), int(size[2])) == (side, side)
 
 
-def test_web_viewer_bins_limit():
-    ts = (ROOT / "Web" / "src" / "store.ts").read_text()
-    found = re.findall(r"bins > (\d+)", ts)
-    assert found and all(int(v) == TABLE["limits"]["bins"]["max"] for v in found), found
+def test_web_viewer_takes_limits_and_encodings_from_the_generated_module():
+    """The viewer's limits and encodings come from Web/src/options.ts (rendered from the table,
+    checked current below): no number or encoding list of the table is restated in Web/src."""
+    for ts in sorted((ROOT / "Web" / "src").glob("*.ts")):
+        if ts.name == "options.ts":
+            continue
+        text = ts.read_text()
+        assert not re.search(r"bins [<>]=? ?\d", text), ts.name
+        for lst in re.findall(r"\[([^\]]*\"float32\"[^\]]*)\]", text):
+            names = re.findall(r'"([^"]+)"', lst)
+            assert not set(names) - {"float32", "png16", "png8"} or names == list(
+                options.ENCODINGS), (ts.name, names)
+    store = (ROOT / "Web" / "src" / "store.ts").read_text()
+    assert 'from "./options"' in store and "MAX_BINS" in store and "ENCODINGS" in store
 
 
 def _encoding_lists(text):

@@ -2,6 +2,7 @@
 // and the payloads (every encoding of docs/format.md, depth layers included), with the checks the format asks of a reader. Every
 // error names the file and the entry, like the Python reader.
 
+import { ENCODINGS, MAX_BINS, MIN_BINS } from "./options";
 import { Cancelled, WorkerPool } from "./pool";
 import type { ModelRequest, Planes, WorkerReply } from "./protocol";
 
@@ -81,7 +82,7 @@ export interface LoadedEntry {
 }
 
 const FLOAT32_MAX = 3.4028235e38;
-const KNOWN = ["float32", "png16", "png8", "png16-log", "gmm", "gmm-fixed", "kde"];
+const KNOWN: readonly string[] = ENCODINGS; // the project's options table
 const MODELS = ["gmm", "gmm-fixed", "kde"];
 
 function isInt(v: unknown): v is number {
@@ -209,7 +210,7 @@ export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<E
   if (!Array.isArray(size) || size.length !== 2 || !isInt(size[0]) || !isInt(size[1]) || size[0] < 1 || size[1] < 1) throw bad('"size" must be [W, H]');
   const [width, height] = size as number[];
   const bins = raw.bins;
-  if (!isInt(bins) || bins < 1 || bins > 256) throw bad('"bins" must be an integer in 1..256');
+  if (!isInt(bins) || bins < MIN_BINS || bins > MAX_BINS) throw bad(`"bins" must be an integer in ${MIN_BINS}..${MAX_BINS}`);
   const range = raw.range as number[];
   if (!Array.isArray(range) || range.length !== 2 || !isNum(range[0]) || !isNum(range[1]) || !(range[0] < range[1])) throw bad('"range" must be [s0, s1] with s0 < s1');
   const channels = Array.isArray(raw.channels) ? (raw.channels as string[]) : [];
