@@ -15,7 +15,7 @@ import pkgutil
 import sys
 
 from . import store as _store
-from . import argtypes
+from . import argtypes, options
 from .compare import difference, error_figures, heatmap
 from .errors import RafError
 from .image import to_uint8
@@ -135,7 +135,8 @@ def parser():
                         help="named colour map, rescaled to the store's range; one of: %s"
                              % ", ".join(colormap_names()))
     rec.add_argument("--background", nargs=3, type=argtypes.unit, metavar=("R", "G", "B"),
-                     default=(0.0, 0.0, 0.0), help="background colour in [0, 1] (default: black)")
+                     default=tuple(options.default("background")),
+                     help="background colour in [0, 1] (default: black)")
     rec.add_argument("--time-step", type=argtypes.nonnegative_int, metavar="T",
                      help="time step of the entry (needed when the store has several)")
     rec.add_argument("--view", type=argtypes.nonnegative_int, metavar="V",
@@ -149,7 +150,8 @@ def parser():
     rec.add_argument("--method", default="auto",
                      help="modulation method: auto (best the store's channels allow), "
                           "layers, depth or consistent (docs/exploration.md)")
-    rec.add_argument("--tf-range", choices=("bins", "preset"), default="bins",
+    rec.add_argument("--tf-range", choices=options.KEYS["tf_range"]["choices"],
+                     default=options.default("tf_range"),
                      help="preset values (--tf, --opacity): rescaled to the store's bin range as "
                           "ParaView applies presets (bins, the default), or as written (preset)")
     rec.add_argument("-o", "--output", required=True, metavar="OUT.png", help="image to write")
