@@ -28,79 +28,144 @@ export function bestMethod(channels: string[]): Method {
 
 const scaled = (tau: number, s: number) => (s === 0 ? 0 : s * tau);
 
-function layerDepths(F: number[], T: number): number[] {
-  const n = F.length;
-  const tau = new Array<number>(n);
+/** Scratch arrays for one bin count, so that the workers' per-pixel loops allocate nothing. */
+class Scratch {
+  order: Int32Array;
+  z: Float64Array;
+  Fs: Float64Array;
+  tau: Float64Array;
+  vis: Float64Array;
+  hid: Float64Array;
+  M: Float64Array;
+  M1: Float64Array;
+  constructor(n: number) {
+    this.order = new Int32Array(n);
+    this.z = new Float64Array(n);
+    this.Fs = new Float64Array(n);
+    this.tau = new Float64Array(n);
+    this.vis = new Float64Array(n);
+    this.hid = new Float64Array(n);
+    this.M = new Float64Array(n);
+    this.M1 = new Float64Array(n);
+  }
+}
+
+const scratches = new Map<number, Scratch>();
+function scratchFor(n: number): Scratch {
+  let s = scratches.get(n);
+  if (!s) scratches.set(n, (s = new Scratch(n)));
+  return s;
+}
+
+/** Optical depths of the layers ``Fs`` (front first) over transmittance T, into ``tau``. */
+function layerDepths(Fs: Float64Array, T: number, tau: Float64Array, n: number): void {
   let reach = T;
   for (let p = n - 1; p >= 0; p--) {
-    reach += F[p];
-    let a = reach > 0 ? F[p] / reach : 0;
+    reach += Fs[p];
+    let a = reach > 0 ? Fs[p] / reach : 0;
     a = Math.min(1, Math.max(0, a));
     tau[p] = -Math.log1p(-a);
   }
-  return tau;
 }
 
-function compose(tau: number[]): { F: number[]; T: number } {
-  let front = 0;
-  const F = tau.map((t) => {
-    const f = Math.exp(-front) * -Math.expm1(-t);
-    front += t;
-    return f;
-  });
-  return { F, T: Math.exp(-front) };
+/** The bins in order of mean depth D/F (stable; bins with F = 0 last), into ``s.order``. */
+function depthOrderInto(F: ArrayLike<number>, D: ArrayLike<number>, s: Scratch, n: number): void {
+  const z = s.z;
+  for (let k = 0; k < n; k++) {
+    z[k] = F[k] > 0 ? D[k] / F[k] : Infinity;
+    s.order[k] = k;
+  }
+  s.order.sort((a, b) => (z[a] < z[b] ? -1 : z[a] > z[b] ? 1 : a - b));
 }
 
 export function depthOrder(F: number[], D: number[]): number[] {
-  const z = F.map((f, k) => (f > 0 ? D[k] / f : Infinity));
-  return F.map((_, k) => k).sort((a, b) => (z[a] < z[b] ? -1 : z[a] > z[b] ? 1 : a - b));
+  const s = new Scratch(F.length);
+  depthOrderInto(F, D, s, F.length);
+  return Array.from(s.order);
 }
 
-function inOrder(F: number[], T: number, s: number[], order: number[]): { F: number[]; T: number } {
-  const Fs = order.map((k) => F[k]);
-  const tau = layerDepths(Fs, T);
-  const c = compose(tau.map((t, r) => scaled(t, s[order[r]])));
-  const out = new Array<number>(F.length);
-  order.forEach((k, r) => (out[k] = c.F[r]));
-  return { F: out, T: c.T };
+/** Layers met in ``s.order``, each scaled by its bin's factor and composed: F' into ``out``,
+ * returns T'. */
+function inOrder(F: ArrayLike<number>, T: number, f: ArrayLike<number>, s: Scratch, n: number, out: Float64Array): number {
+  const { order, Fs, tau } = s;
+  for (let r = 0; r < n; r++) Fs[r] = F[order[r]];
+  layerDepths(Fs, T, tau, n);
+  let front = 0;
+  for (let r = 0; r < n; r++) {
+    const t = scaled(tau[r], f[order[r]]);
+    out[order[r]] = Math.exp(-front) * -Math.expm1(-t);
+    front += t;
+  }
+  return Math.exp(-front);
 }
 
-function exactT(Tau: number[], s: number[]): number {
-  return Math.exp(-Tau.reduce((a, t, k) => a + scaled(t, s[k]), 0));
+function exactT(Tau: ArrayLike<number>, f: ArrayLike<number>, n: number): number {
+  let sum = 0;
+  for (let k = 0; k < n; k++) sum += scaled(Tau[k], f[k]);
+  return Math.exp(-sum);
+}
+
+/** The consistent model's layers (visible parts in depth order, then the hidden remainders)
+ * composed with factors ``f`` of the ordered bins (all 1 when ``ones``): M(r) into ``M``. */
+function model(s: Scratch, f: ArrayLike<number>, ones: boolean, n: number, M: Float64Array): void {
+  const { vis, hid, order } = s;
+  let front = 0;
+  for (let r = 0; r < n; r++) {
+    const x = ones ? vis[r] : scaled(vis[r], f[order[r]]);
+    M[r] = Math.exp(-front) * -Math.expm1(-x);
+    front += x;
+  }
+  for (let r = 0; r < n; r++) {
+    const y = ones ? hid[r] : scaled(hid[r], f[order[r]]);
+    M[r] += Math.exp(-front) * -Math.expm1(-y);
+    front += y;
+  }
+}
+
+/** (F', T') of one pixel under factors ``f`` with a single-layer ``method``, F' into ``out``;
+ * returns T'. D and Tau are needed as the method says (METHOD_NEEDS); ``depth`` uses Tau for
+ * an exact T' when given. */
+export function modulateInto(F: ArrayLike<number>, T: number, D: ArrayLike<number> | null, Tau: ArrayLike<number> | null,
+  f: ArrayLike<number>, method: Method, out: Float64Array): number {
+  const n = F.length;
+  const s = scratchFor(n);
+  if (method === "layers") {
+    for (let k = 0; k < n; k++) s.order[k] = k;
+    return inOrder(F, T, f, s, n, out);
+  }
+  depthOrderInto(F, D!, s, n);
+  if (method === "depth") {
+    const t = inOrder(F, T, f, s, n, out);
+    return Tau ? exactT(Tau, f, n) : t;
+  }
+  // consistent
+  const { order, Fs, tau, vis, hid, M, M1 } = s;
+  for (let r = 0; r < n; r++) Fs[r] = F[order[r]];
+  layerDepths(Fs, T, tau, n);
+  for (let r = 0; r < n; r++) {
+    const total = Tau![order[r]];
+    vis[r] = Math.min(tau[r], total);
+    hid[r] = vis[r] === total ? 0 : total - vis[r];
+  }
+  model(s, f, false, n, M);
+  model(s, f, true, n, M1);
+  for (let r = 0; r < n; r++) {
+    const k = order[r];
+    const t = Tau![k];
+    let own = t > 0 ? Math.expm1(-scaled(t, f[k])) / Math.expm1(-t) : f[k];
+    if (Number.isNaN(own)) own = 1;
+    const w = Math.min(1, own);
+    out[k] = Math.max(0, M[r] + w * (F[k] - M1[r]));
+  }
+  return exactT(Tau!, f, n);
 }
 
 /** (F', T') of one pixel under factors ``s`` with ``method``. */
 export function modulatePixel(F: number[], T: number, D: number[] | null, Tau: number[] | null,
   s: number[], method: Method): { F: number[]; T: number } {
-  const n = F.length;
-  if (method === "layers") return inOrder(F, T, s, F.map((_, k) => k));
-  const order = depthOrder(F, D!);
-  if (method === "depth") {
-    const r = inOrder(F, T, s, order);
-    if (Tau) r.T = exactT(Tau, s);
-    return r;
-  }
-  // consistent
-  const tau = layerDepths(order.map((k) => F[k]), T);
-  const total = order.map((k) => Tau![k]);
-  const vis = tau.map((t, r) => Math.min(t, total[r]));
-  const hid = vis.map((v, r) => (v === total[r] ? 0 : total[r] - v));
-  const ss = order.map((k) => s[k]);
-  const model = (f: number[]) => {
-    const c = compose([...vis.map((v, r) => scaled(v, f[r])), ...hid.map((h, r) => scaled(h, f[r]))]);
-    return vis.map((_, r) => c.F[r] + c.F[n + r]);
-  };
-  const M = model(ss);
-  const M1 = model(ss.map(() => 1));
-  const out = new Array<number>(n);
-  order.forEach((k, r) => {
-    const t = Tau![k];
-    let own = t > 0 ? Math.expm1(-scaled(t, s[k])) / Math.expm1(-t) : s[k];
-    if (Number.isNaN(own)) own = 1;
-    const w = Math.min(1, own);
-    out[k] = Math.max(0, M[r] + w * (F[k] - M1[r]));
-  });
-  return { F: out, T: exactT(Tau!, s) };
+  const out = new Float64Array(F.length);
+  const t = modulateInto(F, T, D, Tau, s, method, out);
+  return { F: Array.from(out), T: t };
 }
 
 /** The best single-interval method for ``channels``: the one ``layered`` applies to each
@@ -113,22 +178,25 @@ export function bestSingleMethod(channels: string[]): Method {
 }
 
 /** One pixel's depth layers, front first. */
-export interface PixelLayer { F: number[]; T: number; D: number[] | null; Tau: number[] | null }
+export interface PixelLayer { F: ArrayLike<number>; T: number; D: ArrayLike<number> | null; Tau: ArrayLike<number> | null }
 
 /** Method ``layered`` on one pixel (raf.depthlayers.modulate_blocks): each layer modulated with
- * ``inner``, the modulated layers composed front to back, F' = F'_f + T'_f F'_b, T' = T'_f T'_b. */
-export function modulateLayers(layers: PixelLayer[], s: number[], inner: Method): { F: number[]; T: number } {
-  let F: number[] | null = null;
+ * ``inner``, the modulated layers composed front to back, F' = F'_f + T'_f F'_b, T' = T'_f T'_b.
+ * F' goes into ``out`` (and ``one`` is scratch of the same length); returns T'. */
+export function modulateLayersInto(layers: PixelLayer[], s: ArrayLike<number>, inner: Method,
+  out: Float64Array, one: Float64Array): number {
   let T = 1;
-  for (const l of layers) {
-    const r = modulatePixel(l.F, l.T, l.D, l.Tau, s, inner);
-    if (!F) {
-      F = r.F.slice();
-      T = r.T;
-    } else {
-      for (let k = 0; k < F.length; k++) F[k] += T * r.F[k];
-      T *= r.T;
-    }
-  }
-  return { F: F!, T };
+  layers.forEach((l, i) => {
+    const t = modulateInto(l.F, l.T, l.D, l.Tau, s, inner, i === 0 ? out : one);
+    if (i > 0) for (let k = 0; k < out.length; k++) out[k] += T * one[k];
+    T = i === 0 ? t : T * t;
+  });
+  return T;
+}
+
+export function modulateLayers(layers: PixelLayer[], s: number[], inner: Method): { F: number[]; T: number } {
+  const n = layers[0].F.length;
+  const out = new Float64Array(n);
+  const T = modulateLayersInto(layers, s, inner, out, new Float64Array(n));
+  return { F: Array.from(out), T };
 }

@@ -4,7 +4,7 @@
 import { decodeGrayPng, PngError } from "./png";
 import { computeDepthOrder, planeValue } from "./order";
 import { dequantize, dequantizeLog, evaluateGmm, evaluateKde } from "./decoders";
-import { modulateLayers, PixelLayer } from "./modulate";
+import { modulateLayersInto, PixelLayer } from "./modulate";
 import type { CodeFile, LayeredRequest, ModelRequest, Planes, WorkerRequest, WorkerReply } from "./protocol";
 
 const aborts = new Map<number, AbortController>();
@@ -68,15 +68,27 @@ function modulateLayered(msg: LayeredRequest): { F: Float32Array[]; T: Float32Ar
   const px = msg.pixels;
   const F = Array.from({ length: n }, () => new Float32Array(px));
   const T = new Float32Array(px);
-  const values = (p: Planes | null, i: number) => (p ? Array.from({ length: n }, (_, k) => planeValue(p, k, i)) : null);
+  const s = Float64Array.from(msg.factors);
+  // one pixel's values of every layer, decoded as the Python reader decodes them
+  const layers: PixelLayer[] = msg.layers.map((l) => ({
+    F: new Float64Array(n), T: 0, D: l.D ? new Float64Array(n) : null, Tau: l.Tau ? new Float64Array(n) : null,
+  }));
+  const fill = (p: Planes, i: number, into: Float64Array) => {
+    for (let k = 0; k < n; k++) into[k] = planeValue(p, k, i);
+  };
+  const out = new Float64Array(n);
+  const one = new Float64Array(n);
   const step = Math.max(1, Math.floor(px / 20));
   for (let i = 0; i < px; i++) {
-    const layers: PixelLayer[] = msg.layers.map((l) => ({
-      F: values(l.F, i)!, T: planeValue(l.T, 0, i), D: values(l.D, i), Tau: values(l.Tau, i),
-    }));
-    const r = modulateLayers(layers, msg.factors, msg.inner);
-    for (let k = 0; k < n; k++) F[k][i] = r.F[k];
-    T[i] = r.T;
+    msg.layers.forEach((l, j) => {
+      const v = layers[j];
+      fill(l.F, i, v.F as Float64Array);
+      v.T = planeValue(l.T, 0, i);
+      if (l.D) fill(l.D, i, v.D as Float64Array);
+      if (l.Tau) fill(l.Tau, i, v.Tau as Float64Array);
+    });
+    T[i] = modulateLayersInto(layers, s, msg.inner, out, one);
+    for (let k = 0; k < n; k++) F[k][i] = out[k];
     if (i % step === 0) (self as unknown as Worker).postMessage({ type: "progress", id: msg.id, done: i / px });
   }
   return { F, T };
