@@ -1,6 +1,6 @@
 /**
  * Writing RAF stores (docs/format.md) atomically, and only from validated data, without VTK; the
- * C++ twin of Python/raf/writer.py (the two write the same files for the same data, up to the
+ * C++ twin of Python/raf/writer/ (the two write the same files for the same data, up to the
  * bytes zlib chooses inside PNGs).
  *
  *     raf::EntryData e;

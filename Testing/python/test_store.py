@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import raf
-import raf.writer
+import raf.atomic
+import raf.writer.entrydir
 from conftest import base_meta, entry_fields, listing
 
 
@@ -420,13 +421,13 @@ def test_store_writer_streams_entries(tmp_path):
 
 
 def test_failure_while_writing_a_file_leaves_no_partial_dir(tmp_path, monkeypatch):
-    real = raf.writer._write_new_file
+    real = raf.writer.entrydir.write_new_file
 
     def failing(path, data):
         if path.name == "meta.json":
             raise OSError(28, "No space left on device")
         real(path, data)
-    monkeypatch.setattr(raf.writer, "_write_new_file", failing)
+    monkeypatch.setattr(raf.writer.entrydir, "write_new_file", failing)
     with pytest.raises(raf.RafError, match="No space left on device"):
         raf.write_store(tmp_path / "s.raf", [entry_fields()])
     assert listing(tmp_path) == []
@@ -438,7 +439,7 @@ def test_failed_append_leaves_store_unchanged(series_path, monkeypatch):
 
     def failing(path, data):
         raise OSError(5, "Input/output error")
-    monkeypatch.setattr(raf.writer, "_write_new_file", failing)
+    monkeypatch.setattr(raf.writer.entrydir, "write_new_file", failing)
     with pytest.raises(raf.RafError, match="Input/output error"):
         raf.append_entry(series_path, **entry_fields(7, 0))
     assert (series_path / "raf.json").read_bytes() == before
@@ -451,7 +452,7 @@ def test_failed_index_update_removes_the_new_entry(series_path, monkeypatch):
 
     def failing(path, write):
         raise OSError(5, "Input/output error")
-    monkeypatch.setattr(raf.writer.atomic, "write_file", failing)
+    monkeypatch.setattr(raf.atomic, "write_file", failing)
     with pytest.raises(OSError):
         raf.append_entry(series_path, **entry_fields(7, 0))
     assert (series_path / "raf.json").read_bytes() == before
