@@ -7,14 +7,15 @@
 
 #include "rafBox.h"
 #include "rafCamera.h"
+#include "rafOptions.h"
 
 #include <cstdint>
 #include <vector>
 
 namespace raf
 {
-/// Most depth layers a RAF may have (raf.depthlayers.MAX_LAYERS in Python).
-constexpr int MaxDepthLayers = 64;
+/// Most depth layers a RAF may have (the options table; raf.depthlayers.MAX_LAYERS in Python).
+constexpr int MaxDepthLayers = options::MaxDepthLayers;
 
 class DepthSlabs
 {

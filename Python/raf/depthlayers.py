@@ -19,10 +19,11 @@ the back of a shell) usually falls into two intervals, whose order is then known
 
 import numpy as np
 
+from . import options
 from .errors import RafError
 
 #: Most depth layers an entry may hold.
-MAX_LAYERS = 64
+MAX_LAYERS = options.LIMITS["depth_layers"]["max"]
 
 #: The arrays of an interval, in the order of the format.
 ARRAYS = ("attenuation", "transmittance", "depth_moment", "optical_depth")

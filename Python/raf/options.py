@@ -284,7 +284,10 @@ def render_markdown():
         if "generate" in spec and "default" in spec["generate"]:
             gen += " (default `%s`)" % spec["generate"]["default"]
         flt = ""
-        if "filter" in spec:
+        if "filter" in spec and "per_choice" in spec["filter"]:
+            flt = ", ".join("`%s` (%s)" % (prop, choice)
+                            for choice, prop in spec["filter"]["per_choice"].items())
+        elif "filter" in spec:
             flt = "`%s`" % spec["filter"]["property"]
             extra = [k for k in ("default", "min") if k in spec["filter"]]
             if extra:

@@ -170,6 +170,8 @@ def test_generator_options_are_the_table_keys():
     assert sorted(listed) == sorted(options.GENERATE_KEYS)
     assert options.KEYS["dtype"]["choices"] == sorted(gen.RAW_TYPES)
     a = gen.parse_args(["in.vti", "-o", "out.raf"])
+    assert sorted(vars(a)) == sorted(set(options.GENERATE_KEYS) | {"input"}), (
+        "an option of raf_generate.py that is not a key of Python/raf/options.json")
     for key in options.GENERATE_KEYS:
         spec = dict(options.KEYS[key], **options.KEYS[key]["generate"])
         if key != "output":
@@ -219,6 +221,12 @@ def test_paraview_property_has_the_default_and_domain_of_its_key(name):
     unless the table says what differs and why."""
     spec = options.KEYS[name]
     flt = spec["filter"]
+    if "per_choice" in flt:  # one boolean property per allowed value, off by default
+        assert sorted(flt["per_choice"]) == sorted(spec["choices"]), name
+        for prop_name in flt["per_choice"].values():
+            prop = _xml_properties()[prop_name]
+            assert prop.find("BooleanDomain") is not None and prop.get("default_values") == "0"
+        return
     prop = _xml_properties()[flt["property"]]
     default = flt.get("default", spec["default"])
     values = prop.get("default_values")
@@ -282,3 +290,44 @@ def test_insitu_doc_lists_every_key_with_the_tables_default():
                 continue
             assert value == options.KEYS[name]["default"], (name, literal)
     assert sorted(listed) == sorted(options.INSITU_KEYS)
+
+
+def _header_defaults():
+    """The filter's member initialisers (``int NumberOfBins = 16;``), which C++ users of the
+    class get without the XML, and its clamps (``vtkSetClampMacro(DepthLayers, int, 1, 64)``)."""
+    text = (ROOT / "Filters" / "vtkRayAttenuationFunction.h").read_text()
+    inits = {}
+    for _, name, value in re.findall(r"\b(int|double|bool)\s+(\w+)\s*=\s*([^;]+);", text):
+        value = value.strip()
+        if value in ("true", "false"):
+            inits[name] = value == "true"
+        elif re.fullmatch(r"[\d.e+\-* ]+", value):
+            result = 1.0
+            for factor in value.split("*"):
+                result *= float(factor)
+            inits[name] = result
+        else:
+            inits[name] = value  # an enumerator: RAF, DEFAULT_VIEW, ...
+    clamps = {n: (float(lo), float(hi)) for n, lo, hi in re.findall(
+        r"vtkSetClampMacro\((\w+),\s*int,\s*([\d.]+),\s*([\d.]+)\)", text)}
+    return inits, clamps
+
+
+@pytest.mark.parametrize("name", [n for n, s in options.KEYS.items()
+                                  if "property" in s.get("filter", {})])
+def test_filter_class_defaults_and_clamps_are_the_keys(name):
+    inits, clamps = _header_defaults()
+    spec = options.KEYS[name]
+    prop = spec["filter"]["property"]
+    default = spec["filter"].get("default", spec["default"])
+    if prop in inits and not isinstance(inits[prop], str):
+        if spec["type"] == "choice":
+            default = spec["choices"].index(default)
+        assert inits[prop] == default, (name, prop, inits[prop])
+    if prop in clamps:
+        assert clamps[prop] == (spec["min"], spec["max"]), (name, prop)
+
+
+def test_filter_output_limit_is_the_tables():
+    inits, _ = _header_defaults()
+    assert inits["MaximumOutputBytes"] == options.MAX_OUTPUT_BYTES
