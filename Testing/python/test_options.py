@@ -331,3 +331,20 @@ def test_filter_class_defaults_and_clamps_are_the_keys(name):
 def test_filter_output_limit_is_the_tables():
     inits, _ = _header_defaults()
     assert inits["MaximumOutputBytes"] == options.MAX_OUTPUT_BYTES
+
+
+def test_filter_settings_defaults_are_the_keys():
+    """raf.pvsupport.FilterSettings (the generator's and the Catalyst script's settings of one
+    filter run) restates the filter defaults as dataclass fields: each field named as a key
+    has the key's default (a tuple for a list)."""
+    import dataclasses
+    from raf import pvsupport
+    fields = {f.name: f.default for f in dataclasses.fields(pvsupport.FilterSettings)}
+    compared = 0
+    for name, value in fields.items():
+        if name in options.KEYS and value is not dataclasses.MISSING:
+            want = options.KEYS[name].get("filter", {}).get("default", options.default(name))
+            got = list(value) if isinstance(value, tuple) else value
+            assert got == want, (name, value, want)
+            compared += 1
+    assert compared >= 15
