@@ -204,9 +204,9 @@ def test_catalyst_config_reads_the_table(tmp_path):
         assert str(err.value).startswith("cfg: '%s' must be %s, got" % (key, options.wanted(key)))
 
 
-def _xml_properties():
+def _xml_properties(name="RayAttenuation.xml"):
     import xml.etree.ElementTree as ET
-    root = ET.parse(ROOT / "Plugin" / "RayAttenuation.xml").getroot()
+    root = ET.parse(ROOT / "Plugin" / name).getroot()
     return {p.get("name"): p for p in root.iter() if p.get("name") and p.tag.endswith("Property")}
 
 
@@ -227,7 +227,11 @@ def test_paraview_property_has_the_default_and_domain_of_its_key(name):
             prop = _xml_properties()[prop_name]
             assert prop.find("BooleanDomain") is not None and prop.get("default_values") == "0"
         return
-    prop = _xml_properties()[flt["property"]]
+    for xml in flt.get("files", ["RayAttenuation.xml"]):
+        _check_property(name, spec, flt, _xml_properties(xml)[flt["property"]])
+
+
+def _check_property(name, spec, flt, prop):
     default = flt.get("default", spec["default"])
     values = prop.get("default_values")
     if spec["type"] == "bool":
