@@ -6,9 +6,14 @@
 # --- libraf_insitu: C API, configuration, block checks, the native (Python-free) path
 add_library(raf_insitu SHARED
   src/rafInsitu.cxx
+  src/rafInsituBlock.cxx
+  src/rafInsituCatalystLoader.cxx
   src/rafInsituConfig.cxx
+  src/rafInsituEntry.cxx
   src/rafInsituKeys.cxx
-  src/rafInsituNative.cxx)
+  src/rafInsituLayout.cxx
+  src/rafInsituNative.cxx
+  src/rafInsituReport.cxx)
 add_library(RAF::insitu ALIAS raf_insitu)
 set_target_properties(raf_insitu PROPERTIES
   EXPORT_NAME insitu
@@ -45,6 +50,7 @@ target_include_directories(raf_insitu_catalyst PRIVATE
 # Headers of the core only (no code of it is linked into the module).
 target_include_directories(raf_insitu_catalyst PRIVATE
   "$<TARGET_PROPERTY:raf_parallel,INTERFACE_INCLUDE_DIRECTORIES>"
+  "$<TARGET_PROPERTY:raf_io,INTERFACE_INCLUDE_DIRECTORIES>"
   "$<TARGET_PROPERTY:raf_core,INTERFACE_INCLUDE_DIRECTORIES>")
 target_link_libraries(raf_insitu_catalyst PRIVATE
   ParaView::Catalyst ParaView::PythonCatalyst VTK::CommonCore VTK::CommonDataModel

@@ -1,5 +1,7 @@
 #include "vtkRAFRecolor.h"
 
+#include "vtkRAFOutputFields.h"
+
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
@@ -55,20 +57,6 @@ const float* floats(vtkImageData* image, const char* name, int components, bool 
     throw std::invalid_argument(msg.str());
   }
   return f->GetPointer(0);
-}
-
-std::vector<double> field(vtkImageData* image, const char* name)
-{
-  vtkDataArray* a = vtkDataArray::SafeDownCast(image->GetFieldData()->GetAbstractArray(name));
-  std::vector<double> out;
-  if (a)
-  {
-    for (vtkIdType i = 0; i < a->GetNumberOfTuples() * a->GetNumberOfComponents(); ++i)
-    {
-      out.push_back(a->GetComponent(i / a->GetNumberOfComponents(), static_cast<int>(i % a->GetNumberOfComponents())));
-    }
-  }
-  return out;
 }
 
 /// Colour of a colour map at v, continuously for colour transfer functions (ParaView's colour
@@ -198,12 +186,12 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
   const float* T = floats(input, "transmittance", 1, true);
   const float* D = floats(input, "depth_moment", N, false);
   const float* Tau = floats(input, "optical_depth", N, false);
-  const std::vector<double> r = field(input, "raf_range");
-  if (r.size() != 2 || !(r[0] < r[1]))
+  const raf::OutputFields fields = vtkRAFOutputFields::Read(input->GetFieldData());
+  if (!vtkRAFOutputFields::HasRange(input->GetFieldData()) || !(fields.range[0] < fields.range[1]))
   {
     throw std::invalid_argument("the input has no valid field data 'raf_range' (the bin range)");
   }
-  const double range[2] = { r[0], r[1] };
+  const double range[2] = { fields.range[0], fields.range[1] };
   for (double b : this->Background)
   {
     if (!(b >= 0.0 && b <= 1.0))
@@ -243,12 +231,7 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
       throw std::invalid_argument("OpacityModulation is 'new opacity function' but no "
                                   "OpacityFunction with points is set");
     }
-    const std::vector<double> flat = field(input, "raf_opacity");
-    std::vector<std::array<double, 2>> old;
-    for (std::size_t i = 0; i + 1 < flat.size(); i += 2)
-    {
-      old.push_back({ flat[i], flat[i + 1] });
-    }
+    const std::vector<std::array<double, 2>>& old = fields.opacity;
     if (old.empty())
     {
       throw std::invalid_argument("the input has no field data 'raf_opacity' (the opacity the "

@@ -1,5 +1,7 @@
 #include "vtkRAFStoreReader.h"
 
+#include "vtkRAFOutputFields.h"
+
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -323,35 +325,19 @@ int vtkRAFStoreReader::RequestData(
     }
     vtkFieldData* fd = output->GetFieldData();
     const raf::EntryMeta meta = entry->describe();
-    addField(fd, "raf_bins", { static_cast<double>(entry->bins()) });
-    addField(fd, "raf_range", { entry->range()[0], entry->range()[1] });
-    addField(fd, "raf_image_size", { static_cast<double>(W), static_cast<double>(H) });
-    addField(fd, "raf_rows",
-      { static_cast<double>(H - 1 - ext[3]), static_cast<double>(H - ext[2]) });
-    if (meta.camera)
-    {
-      const raf::StoreCamera& c = *meta.camera;
-      addField(fd, "raf_camera",
-        { c.position[0], c.position[1], c.position[2], c.focalPoint[0], c.focalPoint[1],
-          c.focalPoint[2], c.viewUp[0], c.viewUp[1], c.viewUp[2], c.viewAngle,
-          c.parallelProjection ? 1.0 : 0.0, c.parallelScale });
-    }
+    raf::OutputFields fields;
+    fields.bins = entry->bins();
+    fields.range = { { entry->range()[0], entry->range()[1] } };
+    fields.imageSize = std::array<int, 2>{ { W, H } };
+    fields.rows = std::array<int, 2>{ { H - 1 - ext[3], H - ext[2] } };
+    fields.camera = meta.camera;
     if (meta.sampleDistance && meta.unitDistance)
     {
-      addField(fd, "raf_sampling", { *meta.sampleDistance, *meta.unitDistance });
+      fields.sampling = raf::OutputFields::Sampling{ *meta.sampleDistance, *meta.unitDistance };
     }
-    if (!meta.opacity.empty())
-    {
-      auto pts = vtkSmartPointer<vtkDoubleArray>::New();
-      pts->SetName("raf_opacity");
-      pts->SetNumberOfComponents(2);
-      for (const auto& p : meta.opacity)
-      {
-        pts->InsertNextTuple2(p[0], p[1]);
-      }
-      fd->AddArray(pts);
-    }
-    addString(fd, "raf_row_order", "bottom_to_top");
+    fields.opacity = meta.opacity;
+    vtkRAFOutputFields::Write(fd, fields);
+    // The entry's identity and its stored metadata, which only a store gives.
     addField(fd, "raf_time_step", { static_cast<double>(entry->timeStep()) });
     addField(fd, "raf_view", { static_cast<double>(entry->view()) });
     addField(fd, "raf_time", { entry->time() });

@@ -1,5 +1,7 @@
 #include "vtkRAFStoreWriter.h"
 
+#include "vtkRAFOutputFields.h"
+
 #include "vtkAlgorithmOutput.h"
 #include "vtkDataArray.h"
 #include "vtkDemandDrivenPipeline.h"
@@ -32,30 +34,6 @@ namespace
 {
 const char* const EncodingNames[] = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
   "png16-log" };
-
-/// Field-data array `name` as doubles (empty when absent).
-std::vector<double> field(vtkFieldData* fd, const char* name)
-{
-  std::vector<double> out;
-  vtkDataArray* a = fd ? fd->GetArray(name) : nullptr;
-  if (a)
-  {
-    for (vtkIdType t = 0; t < a->GetNumberOfTuples(); ++t)
-    {
-      for (int k = 0; k < a->GetNumberOfComponents(); ++k)
-      {
-        out.push_back(a->GetComponent(t, k));
-      }
-    }
-  }
-  return out;
-}
-
-std::string fieldString(vtkFieldData* fd, const char* name)
-{
-  auto* a = fd ? vtkStringArray::SafeDownCast(fd->GetAbstractArray(name)) : nullptr;
-  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
-}
 
 /// Point array `name` of `image` with its rows flipped into the store's order (row 0 on top);
 /// empty when absent. Throws when it has the wrong number of components.
@@ -95,11 +73,12 @@ std::vector<float> storeRows(vtkImageData* image, const char* name, int componen
   return out;
 }
 
-/// The entry's metadata from the image's field data (and from raf_meta when present).
+/// The entry's metadata from the image's field data (and from raf_meta when present): the one
+/// "filter result -> store entry" step, raf::entryMetaOf, as the in-situ adaptor takes it.
 raf::EntryMeta entryMeta(vtkFieldData* fd, const char* arrayName)
 {
   raf::EntryMeta m;
-  const std::string stored = fieldString(fd, "raf_meta");
+  const std::string stored = vtkRAFOutputFields::String(fd, "raf_meta");
   if (!stored.empty())
   {
     try
@@ -112,55 +91,12 @@ raf::EntryMeta entryMeta(vtkFieldData* fd, const char* arrayName)
       m = raf::EntryMeta();
     }
   }
-  const auto range = field(fd, "raf_range");
-  if (range.size() != 2)
+  if (!vtkRAFOutputFields::HasRange(fd))
   {
     throw std::invalid_argument("the input has no field data 'raf_range' (the bin range); write "
                                 "the output of the RayAttenuation filter or of vtkRAFStoreReader");
   }
-  m.range = { { range[0], range[1] } };
-  const auto cam = field(fd, "raf_camera");
-  if (cam.size() == 12)
-  {
-    raf::StoreCamera c;
-    for (int a = 0; a < 3; ++a)
-    {
-      c.position[a] = cam[a];
-      c.focalPoint[a] = cam[3 + a];
-      c.viewUp[a] = cam[6 + a];
-    }
-    c.viewAngle = cam[9];
-    c.parallelProjection = cam[10] != 0.0;
-    c.parallelScale = cam[11];
-    m.camera = c;
-  }
-  const auto sampling = field(fd, "raf_sampling");
-  if (sampling.size() == 2)
-  {
-    m.sampleDistance = sampling[0];
-    m.unitDistance = sampling[1];
-  }
-  const auto opacity = field(fd, "raf_opacity");
-  if (!opacity.empty())
-  {
-    m.opacity.clear();
-    for (std::size_t i = 0; i + 1 < opacity.size(); i += 2)
-    {
-      m.opacity.push_back({ { opacity[i], opacity[i + 1] } });
-    }
-  }
-  const auto timings = field(fd, "raf_timings");
-  const auto samples = field(fd, "raf_samples");
-  const auto threads = field(fd, "raf_threads");
-  if (timings.size() == 4 && samples.size() == 1 && threads.size() == 1)
-  {
-    const double perThread =
-      timings[1] > 0 && threads[0] > 0 ? samples[0] / timings[1] / threads[0] : 0.0;
-    m.timings = raf::Json{ { "total_s", timings[0] }, { "sampling_s", timings[1] },
-      { "samples", static_cast<long long>(samples[0]) },
-      { "threads", static_cast<int>(threads[0]) }, { "samples_per_second_per_thread", perThread },
-      { "exchange_s", timings[2] }, { "compositing_s", timings[3] } };
-  }
+  m = raf::entryMetaOf(vtkRAFOutputFields::Read(fd), m);
   if (arrayName && *arrayName)
   {
     m.array = arrayName;
@@ -301,7 +237,7 @@ int vtkRAFStoreWriter::WriteImage(vtkImageData* input, vtkInformation* inInfo)
         throw std::invalid_argument("the input image is empty");
       }
       vtkFieldData* fd = image->GetFieldData();
-      const std::string order = fieldString(fd, "raf_row_order");
+      const std::string order = vtkRAFOutputFields::String(fd, "raf_row_order");
       if (!order.empty() && order != "bottom_to_top")
       {
         throw std::invalid_argument("unexpected raf_row_order '" + order + "'");

@@ -30,10 +30,14 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 
+#include "vtkRAFOutputFields.h"
+
 #include "rafCamera.h"
 #include "rafDistributedRaf.h"
 #include "rafMpiErrors.h"
 #include "rafRenderer.h"
+#include "rafResultFields.h"
+#include "rafScalarField.h"
 #include "rafScalarRange.h"
 #include "rafTransferFunction.h"
 
@@ -129,12 +133,14 @@ bool coreType(int vtkType, raf::ScalarType& t)
 }
 
 /// The scalar the filter bins, as the core reads it: the array itself when it has one component
-/// in a contiguous layout (zero copy), otherwise the chosen component or the magnitude, copied.
+/// in a contiguous layout (zero copy), otherwise the chosen component or the magnitude, copied
+/// (raf::extractScalar, as the in-situ adaptor takes it from a simulation's memory).
 struct vtkRAFScalarField
 {
   raf::ScalarType type = raf::ScalarType::Float64;
   const void* values = nullptr;
-  std::vector<double> copy;
+  std::vector<unsigned char> storage;
+  std::vector<double> copy; ///< arrays without a standard memory layout, through GetComponent
   double finiteMin = std::numeric_limits<double>::infinity();
   double finiteMax = -std::numeric_limits<double>::infinity();
 };
@@ -156,9 +162,18 @@ void extractScalar(vtkDataArray* array, int component, vtkRAFScalarField& field)
         << "' has " << nc << " component(s) (use -1, or " << nc << ", for the magnitude)";
     throw std::invalid_argument(msg.str());
   }
-  if (nc == 1 && array->HasStandardMemoryLayout() && coreType(array->GetDataType(), field.type))
+  raf::ScalarType type;
+  if (array->HasStandardMemoryLayout() && coreType(array->GetDataType(), type))
   {
-    field.values = array->GetVoidPointer(0);
+    raf::ArrayView view;
+    view.type = type;
+    view.data = array->GetVoidPointer(0);
+    view.components = nc;
+    view.memory[0] = view.dims[0] = n;
+    view.memory[1] = view.dims[1] = view.memory[2] = view.dims[2] = 1;
+    const raf::ScalarField s = raf::extractScalar(view, component, field.storage);
+    field.type = s.type;
+    field.values = s.values;
   }
   else
   {
@@ -373,16 +388,6 @@ vtkSmartPointer<vtkFloatArray> newArray(const char* name, int components, vtkIdT
   return a;
 }
 
-void addField(vtkFieldData* fd, const char* name, std::initializer_list<double> values)
-{
-  auto a = vtkSmartPointer<vtkDoubleArray>::New();
-  a->SetName(name);
-  for (double v : values)
-  {
-    a->InsertNextValue(v);
-  }
-  fd->AddArray(a);
-}
 }
 
 vtkRayAttenuationFunction::vtkRayAttenuationFunction()
@@ -726,7 +731,6 @@ int vtkRayAttenuationFunction::Execute(
   pd->SetActiveScalars("transmittance");
 
   // --- what was computed, for writers and for the user
-  const auto& cam = res.camera;
   this->LastSampleCount = static_cast<double>(res.totalSamples);
   this->LastSamplingTime = res.timings.sampling;
   this->LastCompositingTime = res.timings.compositing;
@@ -734,50 +738,9 @@ int vtkRayAttenuationFunction::Execute(
   this->LastBytesSent = static_cast<double>(res.composite.bytesSent + res.exchange.bytesSent);
   this->LastNumberOfThreads = res.threads;
   this->LastTotalTime = seconds(start, Clock::now());
-  vtkFieldData* fd = output->GetFieldData();
-  addField(fd, "raf_bins", { static_cast<double>(request.bins) });
-  addField(fd, "raf_range", { res.range[0], res.range[1] });
-  addField(fd, "raf_camera",
-    { cam.position.x, cam.position.y, cam.position.z, cam.focalPoint.x, cam.focalPoint.y,
-      cam.focalPoint.z, cam.viewUp.x, cam.viewUp.y, cam.viewUp.z, cam.viewAngle,
-      cam.parallelProjection ? 1.0 : 0.0, cam.parallelScale });
-  addField(fd, "raf_sampling", { res.sampling.sampleDistance, res.sampling.unitDistance });
-  if (!res.layerBoundaries.empty())
-  {
-    {
-    auto b = vtkSmartPointer<vtkDoubleArray>::New();
-    b->SetName("raf_layer_boundaries");
-    for (double z : res.layerBoundaries)
-    {
-      b->InsertNextValue(z);
-    }
-    fd->AddArray(b);
-  }
-  }
-  addField(fd, "raf_samples", { static_cast<double>(res.totalSamples) });
-  addField(fd, "raf_timings",
-    { this->LastTotalTime, res.timings.sampling, res.timings.exchange, res.timings.compositing });
-  addField(fd, "raf_threads", { static_cast<double>(res.threads) });
-  addField(fd, "raf_rows", { static_cast<double>(rows.begin), static_cast<double>(rows.end) });
-  addField(fd, "raf_image_size", { static_cast<double>(W), static_cast<double>(H) });
-  addField(fd, "raf_compositing",
-    { static_cast<double>(request.strategy), static_cast<double>(res.composite.messagesSent),
-      static_cast<double>(res.composite.bytesSent), res.exchanged ? 1.0 : 0.0,
-      static_cast<double>(res.exchange.bytesSent) });
-  {
-    auto pts = vtkSmartPointer<vtkDoubleArray>::New();
-    pts->SetName("raf_opacity");
-    pts->SetNumberOfComponents(2);
-    for (const auto& p : res.opacity)
-    {
-      pts->InsertNextTuple2(p[0], p[1]);
-    }
-    fd->AddArray(pts);
-    auto order = vtkSmartPointer<vtkStringArray>::New();
-    order->SetName("raf_row_order");
-    order->InsertNextValue("bottom_to_top");
-    fd->AddArray(order);
-  }
+  // What was computed, as the one documented field-data struct (docs/fielddata.md).
+  vtkRAFOutputFields::Write(
+    output->GetFieldData(), raf::describeResult(res, request, this->LastTotalTime));
   return 1;
 }
 

@@ -462,7 +462,7 @@ def processes():
 
 def generate(a):
     from paraview import simple  # noqa: F401  (starts the ParaView session)
-    from raf import pvsupport
+    from raf import outputfields, pvsupport
 
     check_not_symmetric()
     check_options(a)
@@ -489,7 +489,7 @@ def generate(a):
                 t0 = time.perf_counter()
                 opacity = pvsupport.configure(f, s)
                 result = pvsupport.fetch_result(f, t if timed else None)
-                meta = result.pop("meta")
+                meta = result["meta"]
                 ground_truth = None
                 if g is not None:
                     gs = pvsupport.FilterSettings(**{**s.__dict__, "channels": (),
@@ -509,32 +509,18 @@ def generate(a):
                           "opacity": gres["meta"]["opacity"], "background": list(a.background)}
                     if a.gt_scale is not None:
                         ground_truth["opacity_scale"] = a.gt_scale
-                meta.pop("size")
-                meta.pop("bins")
-                meta["compositing"]["processes"] = processes()
-                meta.update(array=a.array,
-                            component="magnitude" if a.component_index < 0 else a.component_index,
-                            range_mode="custom" if a.range else "auto",
-                            source=source_meta,
-                            generator="raf_generate.py %s" % raf.__version__)
-                meta["timings"]["generate_s"] = time.perf_counter() - t0
-                entry = dict(time_step=step, time=t, view=view,
-                             attenuation=result["attenuation"],
-                             transmittance=result["transmittance"],
-                             depth_moment=result.get("depth_moment"),
-                             optical_depth=result.get("optical_depth"),
-                             meta=meta, ground_truth=ground_truth)
-                if result.get("layers"):
-                    # The entry's own arrays stay the filter's RAF of the whole ray, which the
-                    # layers compose to (docs/format.md, "Depth layers").
-                    entry.update(layers=result["layers"],
-                                 layer_boundaries=meta.pop("layer_boundaries"))
-                entry.update(encoding=a.encoding, encoding_params=a.encoding_params or None)
+                entry = outputfields.entry_from_result(
+                    result, time_step=step, time=t, view=view, array=a.array,
+                    component_index=a.component_index, custom_range=bool(a.range),
+                    source=source_meta, generator="raf_generate.py %s" % raf.__version__,
+                    processes=processes(), generate_s=time.perf_counter() - t0,
+                    encoding=a.encoding, encoding_params=a.encoding_params,
+                    ground_truth=ground_truth)
                 if writer is not None:
                     writer.add(**entry)
                 else:
                     raf.append_entry(a.output, **entry)
-                tm = meta["timings"]
+                tm = entry["meta"]["timings"]
                 print("raf_generate: step %d view %d: %dx%d, %d bins, %.3g samples in %.3f s on "
                       "%d thread(s) = %.3g samples/s/thread; filter %.3f s, entry %.3f s"
                       % (step, view, a.size[0], a.size[1], a.bins, tm["samples"], tm["sampling_s"],

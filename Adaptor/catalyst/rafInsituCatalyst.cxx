@@ -11,6 +11,7 @@
 #include "vtkPython.h" // first: Python.h must precede the system headers
 
 #include "rafInsituInternal.h"
+#include "rafOutputFields.h"
 
 #include "vtkAOSDataArrayTemplate.h"
 #include "vtkCPDataDescription.h"
@@ -127,14 +128,10 @@ vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p)
 class CatalystBackend : public Backend
 {
 public:
-  const char* name() const override { return "catalyst"; }
-
   void initialize(const Context& context) override
   {
     this->Ctx = context;
     const Config& c = *context.config;
-    // The script reads the same configuration: the effective one, as JSON text.
-    ::setenv("RAF_CATALYST_CONFIG", c.doc.dump().c_str(), 1);
     this->Processor = vtkSmartPointer<vtkCPProcessor>::New();
     MPI_Comm comm = context.comm;
     vtkMPICommunicatorOpaqueComm opaque(&comm);
@@ -143,13 +140,15 @@ public:
       fail(RAF_INSITU_ERROR_CATALYST, "vtkCPProcessor::Initialize failed (Catalyst can be "
                                       "initialized once per process)");
     }
+    // The configuration, validated here, goes to the script once, before it is imported (a
+    // Python call, not the environment): the script takes it instead of reading its own.
+    this->check(directoryOf(c.script));
     this->Pipeline = vtkSmartPointer<vtkCPPythonScriptV2Pipeline>::New();
     if (!this->Pipeline->Initialize(c.script.c_str()))
     {
       fail(RAF_INSITU_ERROR_CATALYST,
         "Catalyst could not prepare the pipeline script " + c.script + " (see its messages)");
     }
-    this->check(directoryOf(c.script));
     this->Processor->AddPipeline(this->Pipeline);
   }
 
@@ -183,7 +182,7 @@ public:
     idd->SetGrid(image);
     const int ok = this->Processor->CoProcess(dd);
     vtkFieldData* back = dd->GetUserData();
-    if (auto* err = back ? vtkStringArray::SafeDownCast(back->GetAbstractArray("raf_error")) : nullptr)
+    if (auto* err = back ? vtkStringArray::SafeDownCast(back->GetAbstractArray(PipelineFigures::ErrorName)) : nullptr)
     {
       if (err->GetNumberOfValues() > 0 && !err->GetValue(0).empty())
       {
@@ -191,18 +190,17 @@ public:
         localCode = RAF_INSITU_ERROR_CATALYST;
       }
     }
-    if (auto* fig = back ? vtkDoubleArray::SafeDownCast(back->GetArray("raf_figures")) : nullptr)
+    auto* fig = back ? vtkDoubleArray::SafeDownCast(back->GetArray(PipelineFigures::FieldName)) : nullptr;
+    if (fig && fig->GetNumberOfValues() >= PipelineFigures::Count)
     {
-      if (fig->GetNumberOfValues() >= 8)
-      {
-        f.exchange = fig->GetValue(0);
-        f.sampling = fig->GetValue(1);
-        f.compositing = fig->GetValue(2);
-        f.gather = fig->GetValue(3);
-        f.write = fig->GetValue(4);
-        f.bytes = fig->GetValue(6);
-        f.entries = this->Ctx.rank == 0 ? static_cast<int>(fig->GetValue(7)) : 0;
-      }
+      const PipelineFigures got = PipelineFigures::unpack(fig->GetPointer(0));
+      f.exchange = got.exchange;
+      f.sampling = got.sampling;
+      f.compositing = got.compositing;
+      f.gather = got.gather;
+      f.write = got.write;
+      f.bytes = got.bytes;
+      f.entries = this->Ctx.rank == 0 ? static_cast<int>(got.entries) : 0;
     }
     else if (localError.empty())
     {
@@ -218,8 +216,9 @@ public:
   }
 
 private:
-  /// What the script would find wrong at its first step, found now: the configuration (the
-  /// script's own checks), the raf package, the plugin.
+  /// Hands the effective configuration to the script's support module (adopted there once:
+  /// the script then uses it) and finds now what the script would find wrong at its first
+  /// step: the configuration, the raf package, the plugin.
   void check(const std::string& scriptDir)
   {
     vtkPythonInterpreter::Initialize();
@@ -227,6 +226,9 @@ private:
     PyObject* globals = PyDict_New();
     PyDict_SetItemString(globals, "__builtins__", PyEval_GetBuiltins());
     const std::string dir = Json(scriptDir).dump(); // a valid Python string literal
+    const Config& c = *this->Ctx.config;
+    const std::string text = Json(c.doc.dump()).dump();
+    const std::string where = Json(c.where).dump();
     const std::string code = "import sys\n"
                              "_d = " + dir + "\n"
                              "if _d not in sys.path:\n"
@@ -234,7 +236,7 @@ private:
                              "error = ''\n"
                              "try:\n"
                              "    import raf_catalyst_support as _s\n"
-                             "    _s.check(_d)\n"
+                             "    _s.check(_d, " + text + ", " + where + ")\n"
                              "except BaseException as e:\n"
                              "    error = '%s' % (e,) if type(e).__name__ == 'RafError' else "
                              "'%s: %s' % (type(e).__name__, e)\n";

@@ -1,10 +1,12 @@
-// Internals of the in-situ adaptor shared by the C API (rafInsitu.cxx), the native path
-// (rafInsituNative.cxx) and the Catalyst path (a separate module, rafInsituCatalyst.cxx, loaded
+// Internals of the in-situ adaptor shared by the C API (rafInsitu.cxx), its parts, the native
+// path (rafInsituNative.cxx) and the Catalyst path (a separate module, rafInsituCatalyst.cxx, loaded
 // only when a configuration asks for it, so that libraf_insitu never needs Python or VTK).
 #ifndef rafInsituInternal_h
 #define rafInsituInternal_h
 
 #include "raf_insitu.h"
+
+#include "rafInsituBlock.h"
 
 #include "rafCamera.h"
 #include "rafCompositeSchedule.h"
@@ -104,33 +106,6 @@ struct Config
 Config readConfig(const std::string& spec);
 
 
-/// This rank's part of a step, checked: the selected array, and (unless the rank is empty) its
-/// scalar over the block's own extent, contiguous (`values`, zero-copy when the layout allows).
-struct PreparedBlock
-{
-  const raf_insitu_block* block = nullptr;
-  bool empty = true;
-  int arrayIndex = -1;
-  std::string arrayName;
-  int components = 1;
-  int type = 0;                  ///< raf_insitu_type of the array
-  Extent extent{ { 0, -1, 0, -1, 0, -1 } };
-  Extent whole{ { 0, -1, 0, -1, 0, -1 } };
-  double origin[3] = { 0, 0, 0 }, spacing[3] = { 1, 1, 1 };
-  /// The selected array, x fastest over its memory box grown by `ghosts`: the simulation's
-  /// memory, or (a z-fastest block) `reordered`, the array without its ghosts, x fastest.
-  const void* arrayData = nullptr;
-  int ghosts[6] = { 0, 0, 0, 0, 0, 0 };
-  std::vector<unsigned char> reordered;
-  /// True when `arrayData` is exactly the extent (no ghosts): zero-copy for VTK.
-  bool contiguous = false;
-  /// The binned scalar (component or magnitude), contiguous over `extent`, for the core.
-  ScalarType scalarType = ScalarType::Float32;
-  const void* values = nullptr;
-  std::vector<unsigned char> copy; ///< storage when `values` is not the simulation's memory
-  bool copied = false;
-};
-
 /// Per-rank figures of one triggered step (seconds), summed over its views.
 struct Figures
 {
@@ -157,14 +132,20 @@ public:
   virtual Figures execute(std::int64_t step, double time, const PreparedBlock& block,
     std::string& localError, int& localCode) = 0;
   virtual void finalize() = 0;
-  virtual const char* name() const = 0;
 };
 
 std::unique_ptr<Backend> newNativeBackend();
 
+/// The Catalyst path, from its module (rafInsituCatalystLoader.cxx); throws Error
+/// (RAF_INSITU_ERROR_CATALYST) when it cannot be loaded.
+std::unique_ptr<Backend> loadCatalyst();
+
 /// The entry point of the Catalyst module (raf_insitu_catalyst.so).
 using CatalystFactory = Backend* (*)();
 #define RAF_INSITU_CATALYST_FACTORY "raf_insitu_new_catalyst_backend"
+
+/// The folder holding libraf_insitu (where its Catalyst module and script are looked for).
+std::string libraryDirectory();
 
 /// The library's version, the generator string of the entries.
 const char* version();

@@ -3,6 +3,7 @@
 // to rank 0, and the C++ store writer (raf_io), which rank 0 calls once per view.
 #include "rafInsituInternal.h"
 
+#include "rafResultFields.h"
 #include "rafScalarRange.h"
 #include "rafStoreWriter.h"
 
@@ -88,8 +89,6 @@ void gatherChannel(MPI_Comm comm, int size, int rank, const RafPiece& piece,
 class NativeBackend : public Backend
 {
 public:
-  const char* name() const override { return "native"; }
-
   void initialize(const Context& context) override
   {
     this->Ctx = context;
@@ -188,53 +187,22 @@ public:
         e.arrays.width = c.width;
         e.arrays.height = c.height;
         e.arrays.bins = c.bins;
+        // The one "result -> store entry" step (rafOutputFields.h), as the filter's store
+        // writer takes it, then what only the adaptor knows.
         EntryMeta& m = e.meta;
-        m.range = { { res.range[0], res.range[1] } };
-        StoreCamera cam;
-        cam.position = { { res.camera.position.x, res.camera.position.y, res.camera.position.z } };
-        cam.focalPoint = { { res.camera.focalPoint.x, res.camera.focalPoint.y,
-          res.camera.focalPoint.z } };
-        cam.viewUp = { { res.camera.viewUp.x, res.camera.viewUp.y, res.camera.viewUp.z } };
-        cam.viewAngle = res.camera.viewAngle;
-        cam.parallelProjection = res.camera.parallelProjection;
-        cam.parallelScale = res.camera.parallelScale;
-        m.camera = cam;
-        m.sampleDistance = res.sampling.sampleDistance;
-        m.unitDistance = res.sampling.unitDistance;
-        m.opacity = res.opacity;
-        const double samples = static_cast<double>(res.totalSamples);
-        Json t = Json::object();
-        t["total_s"] = res.timings.total;
-        t["sampling_s"] = res.timings.sampling;
-        t["samples"] = res.totalSamples;
-        t["threads"] = res.threads;
-        t["samples_per_second_per_thread"] = res.timings.sampling > 0 && res.threads > 0
-          ? samples / res.timings.sampling / res.threads
-          : 0.0;
-        t["exchange_s"] = res.timings.exchange;
-        t["compositing_s"] = res.timings.compositing;
-        t["generate_s"] = computed + since(t1);
-        m.timings = t;
-        Json comp = Json::object();
-        comp["strategy"] = strategyName(c.strategy);
-        comp["messages_sent_rank0"] = res.composite.messagesSent;
-        comp["bytes_sent_rank0"] = res.composite.bytesSent;
-        comp["boundary_exchange"] = res.exchanged;
-        comp["boundary_bytes_sent_rank0"] = res.exchange.bytesSent;
-        comp["processes"] = this->Ctx.size;
+        m = entryMetaOf(describeResult(res, req, res.timings.total));
+        m.timings["generate_s"] = computed + since(t1);
+        m.extra["compositing"]["processes"] = this->Ctx.size;
         m.array = p.arrayName;
         m.component = c.component;
         m.rangeMode = c.customRange ? "custom" : "auto";
         m.source = sourceMeta(c, p);
         m.generator = std::string("raf_insitu native ") + version();
-        Json extra = Json::object();
-        extra["compositing"] = comp;
         Json ins = Json::object();
         ins["path"] = "native";
         ins["time_step"] = step;
         ins["frequency"] = c.frequency;
-        extra["insitu"] = ins;
-        m.extra = extra;
+        m.extra["insitu"] = ins;
         Encoding enc;
         enc.name = c.encoding;
         enc.params = c.encodingParams;

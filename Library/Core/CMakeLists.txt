@@ -10,6 +10,7 @@ add_library(raf_core STATIC
   rafMinMaxGrid.cxx
   rafReconstruction.cxx
   rafRenderer.cxx
+  rafScalarField.cxx
   rafScalarRange.cxx
   rafTransferFunction.cxx
   rafVisibilityOrder.cxx)

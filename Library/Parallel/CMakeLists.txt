@@ -5,9 +5,10 @@ add_library(raf_parallel STATIC
   rafMpiBoundaryExchange.cxx
   rafMpiCompositor.cxx
   rafMpiErrors.cxx
-  rafPieceLayout.cxx)
+  rafPieceLayout.cxx
+  rafResultFields.cxx)
 target_include_directories(raf_parallel PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(raf_parallel PUBLIC raf_core MPI::MPI_C)
+target_link_libraries(raf_parallel PUBLIC raf_core raf_io MPI::MPI_C)
 find_package(Threads REQUIRED)
 target_link_libraries(raf_parallel PUBLIC Threads::Threads)
 set_target_properties(raf_parallel PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -5,6 +5,7 @@
 #include "rafFootprint.h"
 #include "rafMpiErrors.h"
 #include "rafPieceLayout.h"
+#include "rafScalarField.h"
 #include "rafScalarRange.h"
 #include "rafVisibilityOrder.h"
 
@@ -202,79 +203,6 @@ GatheredPieces gatherPieces(MPI_Comm comm, bool parallel, int size,
   return g;
 }
 
-/// Whole-extent and geometry agreement of the gathered pieces (typed LayoutErrors naming ranks).
-void checkGeometry(const GatheredPieces& g)
-{
-  for (std::size_t r = 1; r < g.wholes.size(); ++r)
-  {
-    if (g.wholes[r] != g.wholes[0])
-    {
-      std::ostringstream m;
-      m << layoutProblemName(LayoutProblem::WholeExtent) << ": rank 0 gives the whole extent "
-        << extentText(g.wholes[0]) << ", rank " << r << " gives " << extentText(g.wholes[r]);
-      throw LayoutError(LayoutProblem::WholeExtent, m.str());
-    }
-  }
-  for (std::size_t p = 1; p < g.pieces.size(); ++p)
-  {
-    const auto& a = g.geometry[0];
-    const auto& b = g.geometry[p];
-    bool same = true;
-    for (int i = 0; i < 3; ++i)
-    {
-      const double h = std::abs(a[static_cast<std::size_t>(3 + i)]);
-      same = same && std::abs(a[static_cast<std::size_t>(i)] - b[static_cast<std::size_t>(i)]) <= 1e-6 * h &&
-        std::abs(a[static_cast<std::size_t>(3 + i)] - b[static_cast<std::size_t>(3 + i)]) <= 1e-9 * h;
-    }
-    if (!same)
-    {
-      std::ostringstream m;
-      m.precision(17);
-      m << layoutProblemName(LayoutProblem::GeometryMismatch) << ": rank " << g.pieces[0].rank
-        << " " << extentText(g.pieces[0].extent) << " has origin (" << a[0] << ", " << a[1]
-        << ", " << a[2] << ") spacing (" << a[3] << ", " << a[4] << ", " << a[5] << "), rank "
-        << g.pieces[p].rank << " " << extentText(g.pieces[p].extent) << " has origin (" << b[0]
-        << ", " << b[1] << ", " << b[2] << ") spacing (" << b[3] << ", " << b[4] << ", " << b[5]
-        << "): the pieces must be pieces of one grid (different origin or spacing)";
-      throw LayoutError(LayoutProblem::GeometryMismatch, m.str());
-    }
-  }
-}
-
-template <typename T>
-double valueAt(const void* v, std::int64_t i)
-{
-  return static_cast<double>(static_cast<const T*>(v)[i]);
-}
-
-double readValue(ScalarType t, const void* v, std::int64_t i)
-{
-  switch (t)
-  {
-    case ScalarType::Int8:
-      return valueAt<std::int8_t>(v, i);
-    case ScalarType::UInt8:
-      return valueAt<std::uint8_t>(v, i);
-    case ScalarType::Int16:
-      return valueAt<std::int16_t>(v, i);
-    case ScalarType::UInt16:
-      return valueAt<std::uint16_t>(v, i);
-    case ScalarType::Int32:
-      return valueAt<std::int32_t>(v, i);
-    case ScalarType::UInt32:
-      return valueAt<std::uint32_t>(v, i);
-    case ScalarType::Int64:
-      return valueAt<std::int64_t>(v, i);
-    case ScalarType::UInt64:
-      return valueAt<std::uint64_t>(v, i);
-    case ScalarType::Float32:
-      return valueAt<float>(v, i);
-    case ScalarType::Float64:
-      return valueAt<double>(v, i);
-  }
-  return 0.0;
-}
-
 /// Copies the points of `region` (inside the block's extent) into `dst`, an array over `into`,
 /// in type `type` (the block's own, or Float64 when the ranks' types differ).
 void copyRegion(const LocalBlock& b, const Extent& region, ScalarType type, const Extent& into,
@@ -301,7 +229,7 @@ void copyRegion(const LocalBlock& b, const Extent& region, ScalarType type, cons
         double* out = reinterpret_cast<double*>(dst.data()) + d;
         for (int i = 0; i < n; ++i)
         {
-          out[i] = readValue(b.type, b.values, s + i);
+          out[i] = scalarValue(b.type, b.values, s + i);
         }
       }
     }
@@ -426,7 +354,7 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   {
     throw std::runtime_error("no rank holds any part of the volume");
   }
-  checkGeometry(gathered);
+  checkPieceGeometry(gathered.wholes, gathered.pieces, gathered.geometry);
   double origin[3], spacing[3];
   for (int a = 0; a < 3; ++a)
   {

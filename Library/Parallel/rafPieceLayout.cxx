@@ -1,6 +1,7 @@
 #include "rafPieceLayout.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace raf
@@ -58,6 +59,45 @@ std::string extentText(const Extent& e)
   m << "[" << e[0] << ".." << e[1] << ", " << e[2] << ".." << e[3] << ", " << e[4] << ".." << e[5]
     << "]";
   return m.str();
+}
+
+void checkPieceGeometry(const std::vector<Extent>& wholes, const std::vector<Piece>& pieces,
+  const std::vector<std::array<double, 6>>& geometry)
+{
+  for (std::size_t r = 1; r < wholes.size(); ++r)
+  {
+    if (wholes[r] != wholes[0])
+    {
+      std::ostringstream m;
+      m << layoutProblemName(LayoutProblem::WholeExtent) << ": rank 0 gives the whole extent "
+        << extentText(wholes[0]) << ", rank " << r << " gives " << extentText(wholes[r]);
+      throw LayoutError(LayoutProblem::WholeExtent, m.str());
+    }
+  }
+  for (std::size_t p = 1; p < pieces.size() && p < geometry.size(); ++p)
+  {
+    const auto& a = geometry[0];
+    const auto& b = geometry[p];
+    bool same = true;
+    for (int i = 0; i < 3; ++i)
+    {
+      const double h = std::abs(a[static_cast<std::size_t>(3 + i)]);
+      same = same && std::abs(a[static_cast<std::size_t>(i)] - b[static_cast<std::size_t>(i)]) <= 1e-6 * h &&
+        std::abs(a[static_cast<std::size_t>(3 + i)] - b[static_cast<std::size_t>(3 + i)]) <= 1e-9 * h;
+    }
+    if (!same)
+    {
+      std::ostringstream m;
+      m.precision(17);
+      m << layoutProblemName(LayoutProblem::GeometryMismatch) << ": rank " << pieces[0].rank
+        << " " << extentText(pieces[0].extent) << " has origin (" << a[0] << ", " << a[1]
+        << ", " << a[2] << ") spacing (" << a[3] << ", " << a[4] << ", " << a[5] << "), rank "
+        << pieces[p].rank << " " << extentText(pieces[p].extent) << " has origin (" << b[0]
+        << ", " << b[1] << ", " << b[2] << ") spacing (" << b[3] << ", " << b[4] << ", " << b[5]
+        << "): the pieces must be pieces of one grid (different origin or spacing)";
+      throw LayoutError(LayoutProblem::GeometryMismatch, m.str());
+    }
+  }
 }
 
 double pointCount(const Extent& e)

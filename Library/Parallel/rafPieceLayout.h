@@ -14,6 +14,7 @@
 
 #include "rafMpiBoundaryExchange.h"
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -67,6 +68,14 @@ struct PieceOwnership
   /// layer beyond its upper faces must be exchanged first.
   bool needsExchange = false;
 };
+
+/// That every rank gives the same whole extent (`wholes`, index = rank; LayoutError
+/// WholeExtent naming the first rank that differs from rank 0) and that every piece has the
+/// origin and spacing of the first (`geometry`: origin x y z, spacing x y z per piece, in the
+/// order of `pieces`; LayoutError GeometryMismatch naming both pieces). Origins agree within
+/// 1e-6 and spacings within 1e-9 of a spacing.
+void checkPieceGeometry(const std::vector<Extent>& wholes, const std::vector<Piece>& pieces,
+  const std::vector<std::array<double, 6>>& geometry);
 
 /// The owner extents of `pieces` (all non-empty pieces of all ranks). With `fillGaps` (the
 /// default), a piece followed along an axis by a piece starting one point beyond it owns the

@@ -8,6 +8,7 @@ add_library(raf_io STATIC
   rafEncodings.cxx
   rafGmm.cxx
   rafJson.cxx
+  rafOutputFields.cxx
   rafKde.cxx
   rafPlanes.cxx
   rafPng.cxx

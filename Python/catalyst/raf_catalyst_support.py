@@ -196,18 +196,43 @@ def add_python_paths(script_dir):
         sys.path.insert(0, parent)
 
 
+#: The configuration the C adaptor handed over (:func:`adopt_config`), or None.
+_ADOPTED = None
+
+
+def adopt_config(text, where):
+    """Take the C adaptor's configuration, handed over once as the JSON text of the effective
+    configuration it validated (its ``$RAF_CATALYST_<KEY>`` variables already applied): the
+    pipeline script then uses it (:func:`load_config`) instead of reading files or the
+    environment. Returns the :class:`Config`."""
+    global _ADOPTED
+    try:
+        doc = json.loads(text)
+    except ValueError as exc:
+        raise _error("%s: not valid JSON: %s" % (where, exc)) from None
+    _ADOPTED = Config(doc, where)
+    return _ADOPTED
+
+
 def load_config(script_dir=None, environ=None):
+    """The configuration the C adaptor handed over, when it did (and no ``environ`` is
+    given); else the one :func:`read_config` finds."""
+    if _ADOPTED is not None and environ is None:
+        return _ADOPTED
     doc, where = read_config(script_dir, environ)
     return Config(doc, where)
 
 
-def check(script_dir=None):
-    """Everything that can fail before the first step: the configuration, the ``raf`` package
-    and the plugin. Returns the :class:`Config`; raises :class:`raf.RafError` (or ImportError)."""
+def check(script_dir=None, config_text=None, where="configuration"):
+    """Everything that can fail before the first step: the configuration (``config_text``, the
+    C adaptor's, adopted with :func:`adopt_config`; else :func:`load_config`'s), the ``raf``
+    package and the plugin. Returns the :class:`Config`; raises :class:`raf.RafError` (or
+    ImportError)."""
     add_python_paths(script_dir or os.path.dirname(os.path.abspath(__file__)))
     import raf  # noqa: F401
     from raf import pvsupport
-    config = load_config(script_dir)
+    config = (adopt_config(config_text, where) if config_text is not None
+              else load_config(script_dir))
     pvsupport.plugin_path()
     return config
 
@@ -622,7 +647,7 @@ class Pipeline:
         """Compute and write the entries of one step. Returns per-process figures (seconds):
         exchange, sampling, compositing, gather, write, total, entry bytes, views."""
         import raf
-        from raf import pvsupport
+        from raf import outputfields, pvsupport
         c = self.config
         start = time.perf_counter()
         if self.filter is None:
@@ -640,33 +665,22 @@ class Pipeline:
             result = self._update_and_gather(time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).
-            own = self.filter.GetClientSideObject().GetOutputDataObject(0).GetFieldData()
-            total, sampling, exchange, compositing = (
-                own.GetArray("raf_timings").GetValue(i) for i in range(4))
-            figures["exchange"] += exchange
-            figures["sampling"] += sampling
-            figures["compositing"] += compositing
-            figures["gather"] += max(0.0, (t1 - t0) - total)
+            own = outputfields.read_output_fields(
+                self.filter.GetClientSideObject().GetOutputDataObject(0).GetFieldData(),
+                required=("raf_timings",))["raf_timings"]
+            figures["exchange"] += own["exchange_s"]
+            figures["sampling"] += own["sampling_s"]
+            figures["compositing"] += own["compositing_s"]
+            figures["gather"] += max(0.0, (t1 - t0) - own["total_s"])
             if self.rank != 0:
                 continue
-            meta = result.pop("meta")
-            meta.pop("size")
-            meta.pop("bins")
-            meta["compositing"]["processes"] = self.size
-            meta.update(array=self.array,
-                        component="magnitude" if c.component_index < 0 else c.component_index,
-                        range_mode="custom" if c.range else "auto", source=source,
-                        generator="raf_pipeline.py %s" % raf.__version__)
-            meta["timings"]["generate_s"] = t1 - t0
-            meta["insitu"] = {"path": "catalyst", "time_step": int(step),
-                              "frequency": c.frequency}
             self._prepare_output()
-            entry = raf.append_entry(
-                c.output, time_step=int(step), time=float(time_value), view=view,
-                attenuation=result["attenuation"], transmittance=result["transmittance"],
-                depth_moment=result.get("depth_moment"),
-                optical_depth=result.get("optical_depth"), meta=meta, encoding=c.encoding,
-                encoding_params=c.encoding_params)
+            entry = raf.append_entry(c.output, **outputfields.entry_from_result(
+                result, time_step=step, time=time_value, view=view, array=self.array,
+                component_index=c.component_index, custom_range=bool(c.range), source=source,
+                generator="raf_pipeline.py %s" % raf.__version__, processes=self.size,
+                generate_s=t1 - t0, encoding=c.encoding, encoding_params=c.encoding_params,
+                insitu={"path": "catalyst", "time_step": int(step), "frequency": c.frequency}))
             figures["write"] += time.perf_counter() - t1
             figures["bytes"] += _dir_bytes(entry.path)
             self.entries += 1
@@ -683,17 +697,6 @@ def publish_figures(data_description, figures, error):
     fd = data_description.GetUserData()
     if fd is None:
         return False
-    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkStringArray
-    a = vtkDoubleArray()
-    a.SetName("raf_figures")
-    for key in ("exchange", "sampling", "compositing", "gather", "write", "total", "bytes",
-                "views"):
-        a.InsertNextValue(float(figures.get(key, 0.0)))
-    fd.RemoveArray("raf_figures")
-    fd.AddArray(a)
-    s = vtkStringArray()
-    s.SetName("raf_error")
-    s.InsertNextValue(error or "")
-    fd.RemoveArray("raf_error")
-    fd.AddArray(s)
+    from raf import outputfields
+    outputfields.write_figures(fd, figures, error)
     return True

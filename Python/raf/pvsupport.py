@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import options
+from . import options, outputfields
 from .errors import RafError
 
 #: Values of the filter's CompositeStrategy and BoundaryExchange properties, by index.
@@ -233,16 +233,6 @@ def captured_vtk_output():
         vtkLogger.SetStderrVerbosity(cutoff)
 
 
-def _field(fd, name, required=True):
-    a = fd.GetArray(name)
-    if a is None:
-        if required:
-            raise RafError("the filter output has no field data %r" % name)
-        return None
-    n = a.GetNumberOfTuples() * a.GetNumberOfComponents()
-    return [a.GetValue(i) for i in range(n)]
-
-
 def _image_array(pd, name, width, height, components, planar=False):
     """Point array ``name`` as (H, W, components), or (H, W) when ``planar`` (transmittance);
     a one-bin RAF keeps its bin axis, (H, W, 1)."""
@@ -296,18 +286,20 @@ def image_result(image):
     dims = image.GetDimensions()
     width, height = dims[0], dims[1]
     pd, fd = image.GetPointData(), image.GetFieldData()
-    order = fd.GetAbstractArray("raf_row_order")
-    if order is None or order.GetValue(0) != "bottom_to_top":
+    fields = outputfields.read_output_fields(
+        fd, required=("raf_bins", "raf_range", "raf_camera", "raf_sampling", "raf_timings",
+                      "raf_samples", "raf_threads", "raf_compositing", "raf_opacity"))
+    if fields["raf_row_order"] != "bottom_to_top":
         raise RafError("RayAttenuation filter: unexpected row order in its output")
     out = {}
-    bins = int(_field(fd, "raf_bins")[0])
+    bins = int(fields["raf_bins"]["bins"])
     for name, comps in (("attenuation", bins), ("depth_moment", bins), ("optical_depth", bins),
                         ("rgb", 3), ("transmittance", 1)):
         a = _image_array(pd, name, width, height, comps, planar=name == "transmittance")
         if a is not None:
             out[name] = a
     # Depth layers (the filter's DepthLayers > 1): one dict of arrays per layer, front first.
-    boundaries = _field(fd, "raf_layer_boundaries", required=False)
+    boundaries = fields.get("raf_layer_boundaries")
     if boundaries:
         layers = []
         for l in range(len(boundaries) - 1):
@@ -321,42 +313,7 @@ def image_result(image):
                     layer[name] = a
             layers.append(layer)
         out["layers"] = layers
-    cam = _field(fd, "raf_camera")
-    dt, u = _field(fd, "raf_sampling")
-    total, sampling, exchange, compositing = _field(fd, "raf_timings")
-    strategy, messages, bytes_sent, exchanged, exchange_bytes = _field(fd, "raf_compositing")
-    samples = _field(fd, "raf_samples")[0]
-    threads = int(_field(fd, "raf_threads")[0])
-    op = _field(fd, "raf_opacity")
-    out["meta"] = {
-        "size": [width, height],
-        "bins": bins,
-        "range": _field(fd, "raf_range"),
-        "camera": {"position": cam[0:3], "focal_point": cam[3:6], "view_up": cam[6:9],
-                   "view_angle": cam[9], "parallel_projection": bool(cam[10]),
-                   "parallel_scale": cam[11]},
-        "sample_distance": dt,
-        "unit_distance": u,
-        **({"layer_boundaries": list(boundaries)} if boundaries else {}),
-        "opacity": [[op[i], op[i + 1]] for i in range(0, len(op), 2)],
-        "timings": {
-            "total_s": total,
-            "sampling_s": sampling,
-            "samples": int(samples),
-            "threads": threads,
-            "samples_per_second_per_thread": (samples / sampling / threads
-                                              if sampling > 0 and threads > 0 else 0.0),
-            "exchange_s": exchange,
-            "compositing_s": compositing,
-        },
-        "compositing": {
-            "strategy": COMPOSITING[int(strategy)],
-            "messages_sent_rank0": int(messages),
-            "bytes_sent_rank0": int(bytes_sent),
-            "boundary_exchange": bool(exchanged),
-            "boundary_bytes_sent_rank0": int(exchange_bytes),
-        },
-    }
+    out["meta"] = dict(size=[width, height], bins=bins, **outputfields.result_meta(fields))
     return out
 
 

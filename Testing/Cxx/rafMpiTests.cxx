@@ -6,7 +6,9 @@
 #include "rafDistributedRaf.h"
 #include "rafImage.h"
 #include "rafMpiCompositor.h"
+#include "rafMpiErrors.h"
 #include "rafPieceLayout.h"
+#include "rafScalarField.h"
 
 #include <gtest/gtest.h>
 #include <mpi.h>
@@ -713,6 +715,104 @@ TEST(DistributedErrors, WholeExtentAndGeometryDisagreement)
       EXPECT_NE(what.find("rank 1"), std::string::npos) << what;
     }
   }
+}
+
+TEST(ErrorAgreement, CodeOfTheLowestFailingRankAndOneLinePerDistinctMessage)
+{
+  // Odd ranks fail alike, rank 2 (when there is one) differently: every rank gets the same
+  // code (rank 1's, the lowest failing) and lines naming the ranks with their parts.
+  raf::RankOutcome mine;
+  mine.part = "extent [" + std::to_string(Rank) + "]";
+  if (Rank % 2 == 1)
+  {
+    mine.code = 5;
+    mine.message = "odd";
+  }
+  else if (Rank == 2)
+  {
+    mine.code = 7;
+    mine.message = "two";
+  }
+  const raf::AgreedError got = raf::agreeOnErrorCodes(MPI_COMM_WORLD, mine);
+  if (Size == 1)
+  {
+    EXPECT_FALSE(got);
+    return;
+  }
+  std::string odd = Size > 3 ? "ranks 1 (extent [1])" : "rank 1 (extent [1])";
+  for (int r = 3; r < Size; r += 2)
+  {
+    odd += ", " + std::to_string(r) + " (extent [" + std::to_string(r) + "])";
+  }
+  std::string want = odd + ": odd";
+  if (Size > 2)
+  {
+    want += "\nrank 2 (extent [2]): two";
+  }
+  EXPECT_EQ(got.code, 5);
+  EXPECT_EQ(got.message, want);
+}
+
+TEST(ErrorAgreement, AMessageEveryRankGaveStandsAlone)
+{
+  const raf::AgreedError got = raf::agreeOnErrorCodes(MPI_COMM_WORLD, { 3, "same", "part" });
+  EXPECT_EQ(got.code, 3);
+  EXPECT_EQ(got.message, "same");
+  EXPECT_FALSE(raf::agreeOnErrorCodes(MPI_COMM_WORLD, { 0, "", "part" }));
+}
+
+TEST(ScalarField, ComponentMagnitudeAndGhostsOfAnInterleavedArray)
+{
+  // A 3 x 2 x 2 block inside a memory box grown by one ghost layer below x and above z, two
+  // components per point: (i + 10 j + 100 k, 3 - i) at block point (i, j, k).
+  raf::ArrayView a;
+  a.type = raf::ScalarType::Int16;
+  a.components = 2;
+  const std::int64_t mem[3] = { 4, 2, 3 }, off[3] = { 1, 0, 0 }, dims[3] = { 3, 2, 2 };
+  std::vector<std::int16_t> values(static_cast<std::size_t>(4 * 2 * 3 * 2), -999);
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i)
+      {
+        const std::size_t t = static_cast<std::size_t>((i + 1) + 4 * (j + 2 * k));
+        values[2 * t] = static_cast<std::int16_t>(i + 10 * j + 100 * k);
+        values[2 * t + 1] = static_cast<std::int16_t>(3 - i);
+      }
+  for (int q = 0; q < 3; ++q)
+  {
+    a.memory[q] = mem[q];
+    a.offset[q] = off[q];
+    a.dims[q] = dims[q];
+  }
+  a.data = values.data();
+  std::vector<unsigned char> storage;
+  const raf::ScalarField first = raf::extractScalar(a, 0, storage);
+  ASSERT_EQ(first.type, raf::ScalarType::Float64);
+  const auto* v = static_cast<const double*>(first.values);
+  std::vector<unsigned char> storage2;
+  const raf::ScalarField mag = raf::extractScalar(a, -1, storage2);
+  const auto* m = static_cast<const double*>(mag.values);
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i)
+      {
+        const int p = i + 3 * (j + 2 * k);
+        const double c0 = i + 10 * j + 100 * k, c1 = 3 - i;
+        EXPECT_EQ(v[p], c0);
+        EXPECT_NEAR(m[p], std::sqrt(c0 * c0 + c1 * c1), 1e-12);
+      }
+  // One component without ghosts: the array itself, no copy.
+  raf::ArrayView plain;
+  plain.type = raf::ScalarType::Float32;
+  std::vector<float> f(12, 1.5f);
+  plain.data = f.data();
+  plain.memory[0] = plain.dims[0] = 12;
+  plain.memory[1] = plain.dims[1] = plain.memory[2] = plain.dims[2] = 1;
+  std::vector<unsigned char> none;
+  const raf::ScalarField same = raf::extractScalar(plain, 0, none);
+  EXPECT_EQ(same.values, static_cast<const void*>(f.data()));
+  EXPECT_TRUE(none.empty());
+  EXPECT_STREQ(raf::scalarTypeName(raf::ScalarType::UInt16), "uint16");
 }
 
 int main(int argc, char** argv)
