@@ -1,4 +1,5 @@
 #include "vtkRAFStoreReader.h"
+#include "vtkRAFOutputPresentation.h"
 
 #include "vtkRAFOutputFields.h"
 
@@ -343,6 +344,19 @@ int vtkRAFStoreReader::RequestData(
     addField(fd, "raf_time", { entry->time() });
     addString(fd, "raf_encoding", entry->encoding());
     addString(fd, "raf_meta", entry->meta().dump(2));
+    vtkRAFHideHelperArrays(fd);
+    if (meta.camera)
+    {
+      // Where the filter that wrote the entry placed it (vtkRAFOutputPresentation.h).
+      const raf::StoreCamera& c = *meta.camera;
+      const double camera[12] = { c.position[0], c.position[1], c.position[2], c.focalPoint[0],
+        c.focalPoint[1], c.focalPoint[2], c.viewUp[0], c.viewUp[1], c.viewUp[2], c.viewAngle,
+        c.parallelProjection ? 1.0 : 0.0, c.parallelScale };
+      double origin[3], spacing[3];
+      vtkRAFPlaceImage(camera, W, H, origin, spacing);
+      output->SetOrigin(origin);
+      output->SetSpacing(spacing);
+    }
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), entry->time());
   }
   catch (const std::exception& e)

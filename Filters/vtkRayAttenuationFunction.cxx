@@ -6,6 +6,8 @@
 #include "vtkDataSet.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkPResampleToImage.h"
+#include "vtkPolyData.h"
+#include "vtkRAFOutputPresentation.h"
 #include "vtkUniformGridAMR.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkColorTransferFunction.h"
@@ -379,6 +381,119 @@ void automaticDimensions(const double bounds[6], double n, const int given[3], i
   }
 }
 
+/// The point array of `ds` the filter bins, by the rules DescribePiece applies to image data:
+/// the array named, else the active point scalars, else the only point array.
+vtkDataArray* chosenPointArray(vtkDataSet* ds, const std::string& name)
+{
+  vtkPointData* pd = ds->GetPointData();
+  if (!name.empty())
+  {
+    return pd->GetArray(name.c_str());
+  }
+  if (pd->GetScalars())
+  {
+    return pd->GetScalars();
+  }
+  return pd->GetNumberOfArrays() == 1 ? pd->GetArray(0) : nullptr;
+}
+
+/// A point cloud (polydata: particles, vertices; probing them finds no cells) resampled to the
+/// image of `dims` points over [lo, lo + (dims - 1) spacing] with a Gaussian kernel, as VTK's
+/// vtkGaussianKernel weighs (sharpness 2): every image point within radius R = 2 h (h the
+/// largest image spacing) of a point p takes weight exp(-(|x - p| / h)^2), and gets the
+/// weighted mean of their values; image points with no point within R get 0 (outside the
+/// cloud). Each process weighs its own points; the weighted sums and the weights are added
+/// over the processes (so the result does not depend on how the points are spread), and each
+/// process keeps its block of the image (piece rank of size, boundary points shared).
+vtkSmartPointer<vtkImageData> interpolatePointCloud(vtkDataSet* local, vtkDataArray* values,
+  int comps, const char* name, MPI_Comm comm, const int dims[3], const double lo[3],
+  const double spacing[3], int rank, int size)
+{
+  const double h = std::max({ spacing[0], spacing[1], spacing[2] });
+  const double R = 2.0 * h;
+  const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  std::vector<double> sums(n * static_cast<std::size_t>(comps + 1), 0.0); // values..., weight
+  const vtkIdType count = values ? local->GetNumberOfPoints() : 0;
+  std::vector<double> v(static_cast<std::size_t>(comps));
+  for (vtkIdType i = 0; i < count; ++i)
+  {
+    double p[3];
+    local->GetPoint(i, p);
+    for (int c = 0; c < comps; ++c)
+    {
+      v[c] = values->GetComponent(i, c);
+    }
+    int b[3], e[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const double s = spacing[a] > 0.0 ? spacing[a] : 1.0;
+      b[a] = std::max(0, static_cast<int>(std::ceil((p[a] - R - lo[a]) / s)));
+      e[a] = std::min(dims[a] - 1, static_cast<int>(std::floor((p[a] + R - lo[a]) / s)));
+    }
+    for (int z = b[2]; z <= e[2]; ++z)
+    {
+      for (int y = b[1]; y <= e[1]; ++y)
+      {
+        for (int x = b[0]; x <= e[0]; ++x)
+        {
+          const double dx = lo[0] + x * spacing[0] - p[0], dy = lo[1] + y * spacing[1] - p[1],
+                       dz = lo[2] + z * spacing[2] - p[2];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 > R * R)
+          {
+            continue;
+          }
+          const double w = std::exp(-r2 / (h * h));
+          double* cell = &sums[(static_cast<std::size_t>(z) * dims[1] * dims[0] +
+                                 static_cast<std::size_t>(y) * dims[0] + x) *
+            static_cast<std::size_t>(comps + 1)];
+          for (int c = 0; c < comps; ++c)
+          {
+            cell[c] += w * v[c];
+          }
+          cell[comps] += w;
+        }
+      }
+    }
+  }
+  if (comm != MPI_COMM_NULL)
+  {
+    MPI_Allreduce(MPI_IN_PLACE, sums.data(), static_cast<int>(sums.size()), MPI_DOUBLE, MPI_SUM,
+      comm);
+  }
+  int whole[6] = { 0, dims[0] - 1, 0, dims[1] - 1, 0, dims[2] - 1 }, ext[6];
+  vtkNew<vtkExtentTranslator> translator;
+  translator->PieceToExtentThreadSafe(rank, size, 0, whole, ext, vtkExtentTranslator::BLOCK_MODE, 0);
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetOrigin(lo[0], lo[1], lo[2]);
+  image->SetSpacing(spacing[0] > 0 ? spacing[0] : 1.0, spacing[1] > 0 ? spacing[1] : 1.0,
+    spacing[2] > 0 ? spacing[2] : 1.0);
+  image->SetExtent(ext);
+  auto out = vtkSmartPointer<vtkDoubleArray>::New();
+  out->SetName(name);
+  out->SetNumberOfComponents(comps);
+  out->SetNumberOfTuples(image->GetNumberOfPoints());
+  vtkIdType t = 0;
+  for (int z = ext[4]; z <= ext[5]; ++z)
+  {
+    for (int y = ext[2]; y <= ext[3]; ++y)
+    {
+      for (int x = ext[0]; x <= ext[1]; ++x, ++t)
+      {
+        const double* cell = &sums[(static_cast<std::size_t>(z) * dims[1] * dims[0] +
+                                     static_cast<std::size_t>(y) * dims[0] + x) *
+          static_cast<std::size_t>(comps + 1)];
+        for (int c = 0; c < comps; ++c)
+        {
+          out->SetComponent(t, c, cell[comps] > 0.0 ? cell[c] / cell[comps] : 0.0);
+        }
+      }
+    }
+  }
+  image->GetPointData()->SetScalars(out);
+  return image;
+}
+
 vtkSmartPointer<vtkFloatArray> newArray(const char* name, int components, vtkIdType tuples)
 {
   auto a = vtkSmartPointer<vtkFloatArray>::New();
@@ -741,6 +856,19 @@ int vtkRayAttenuationFunction::Execute(
   // What was computed, as the one documented field-data struct (docs/fielddata.md).
   vtkRAFOutputFields::Write(
     output->GetFieldData(), raf::describeResult(res, request, this->LastTotalTime));
+  vtkRAFHideHelperArrays(output->GetFieldData());
+  // In world space where the volume is seen (no Reset Camera needed), pixel (i, j) at point
+  // (i, j) of the image as before.
+  {
+    const auto& cam = res.camera;
+    const double camera[12] = { cam.position.x, cam.position.y, cam.position.z, cam.focalPoint.x,
+      cam.focalPoint.y, cam.focalPoint.z, cam.viewUp.x, cam.viewUp.y, cam.viewUp.z,
+      cam.viewAngle, cam.parallelProjection ? 1.0 : 0.0, cam.parallelScale };
+    double origin[3], spacing[3];
+    vtkRAFPlaceImage(camera, W, H, origin, spacing);
+    output->SetOrigin(origin);
+    output->SetSpacing(spacing);
+  }
   return 1;
 }
 
@@ -927,6 +1055,64 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
     const double global[6] = { lo[0], hi[0], lo[1], hi[1], lo[2], hi[2] };
     int dims[3];
     automaticDimensions(global, points, this->SamplingDimensions, dims);
+    int cloud = vtkPolyData::SafeDownCast(input) ? 1 : 0;
+    if (comm != MPI_COMM_NULL)
+    {
+      MPI_Allreduce(MPI_IN_PLACE, &cloud, 1, MPI_INT, MPI_MAX, comm);
+    }
+    const int rank = this->Controller ? this->Controller->GetLocalProcessId() : 0;
+    const int size = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
+    if (cloud)
+    {
+      // Polydata are points to probe nothing with: interpolated with a kernel instead.
+      auto* ds = vtkDataSet::SafeDownCast(input);
+      vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+      const std::string name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
+        ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
+        : "";
+      vtkDataArray* values = ds && ds->GetNumberOfPoints() > 0 ? chosenPointArray(ds, name) : nullptr;
+      if (ds && ds->GetNumberOfPoints() > 0 && !values && problem.empty())
+      {
+        problem = name.empty() ? std::string("the point cloud has no point scalars")
+                               : "the point cloud has no point array named '" + name + "'";
+      }
+      int comps = values ? values->GetNumberOfComponents() : 0;
+      if (comm != MPI_COMM_NULL)
+      {
+        MPI_Allreduce(MPI_IN_PLACE, &comps, 1, MPI_INT, MPI_MAX, comm);
+      }
+      if (values && values->GetNumberOfComponents() != comps && problem.empty())
+      {
+        problem = "the processes' point arrays have different numbers of components";
+      }
+      const double maxPoints = 512.0 * 512.0 * 512.0;
+      if (static_cast<double>(dims[0]) * dims[1] * dims[2] > maxPoints)
+      {
+        throw std::invalid_argument("Sampling Dimensions of a point cloud are limited to " +
+          std::to_string(static_cast<long long>(maxPoints)) + " points");
+      }
+      double spacing[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        spacing[a] = dims[a] > 1 ? (global[2 * a + 1] - global[2 * a]) / (dims[a] - 1) : 1.0;
+      }
+      const std::string arrayName =
+        values && values->GetName() ? values->GetName() : (name.empty() ? "values" : name);
+      pieces.push_back(interpolatePointCloud(ds, problem.empty() ? values : nullptr,
+        std::max(1, comps), arrayName.c_str(), comm, dims, lo, spacing, rank, size));
+      whole[0] = 0;
+      whole[1] = dims[0] - 1;
+      whole[2] = 0;
+      whole[3] = dims[1] - 1;
+      whole[4] = 0;
+      whole[5] = dims[2] - 1;
+      std::copy(dims, dims + 3, this->LastSamplingDimensions);
+      if (!problem.empty())
+      {
+        throw std::invalid_argument(problem);
+      }
+      return;
+    }
     vtkNew<vtkPResampleToImage> resampler;
     resampler->SetController(this->Controller);
     resampler->SetUseInputBounds(true);
@@ -935,8 +1121,6 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
     copy.TakeReference(input->NewInstance());
     copy->ShallowCopy(input);
     resampler->SetInputDataObject(copy);
-    const int rank = this->Controller ? this->Controller->GetLocalProcessId() : 0;
-    const int size = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
     resampler->UpdatePiece(rank, size, 0);
     auto image = vtkSmartPointer<vtkImageData>::New();
     image->ShallowCopy(resampler->GetOutput());

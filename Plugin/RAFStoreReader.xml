@@ -3,7 +3,7 @@
        entry's meta.json shows the entry's attenuation image (vtkRAFStoreReader), and
        File > Save Data of a RayAttenuation output writes a store (vtkRAFStoreWriter). -->
   <ProxyGroup name="sources">
-    <SourceProxy name="RAFStoreReader"
+    <RAFStoreReaderProxy name="RAFStoreReader"
                  class="vtkRAFStoreReader"
                  label="RAF Store Reader">
       <Documentation
@@ -49,7 +49,7 @@
         <ReaderFactory filename_patterns="raf.json meta.json"
                        file_description="RAF store (raf.json) or entry (meta.json)"/>
       </Hints>
-    </SourceProxy>
+    </RAFStoreReaderProxy>
   </ProxyGroup>
 
   <ProxyGroup name="writers">

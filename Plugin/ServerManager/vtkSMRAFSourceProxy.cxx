@@ -142,9 +142,19 @@ bool vtkSMRAFSourceProxy::BinRange(double range[2])
   {
     return false;
   }
-  const int component = intProperty(this, "Component", 0);
-  // One component: that one; several: the chosen one, or -1 (the magnitude, as ParaView has it).
-  a->GetComponentRange(a->GetNumberOfComponents() == 1 ? 0 : std::max(-1, component), range);
+  const int nc = a->GetNumberOfComponents();
+  int component = intProperty(this, "Component", 0);
+  // One component: that one; several: the chosen one, or the magnitude (-1 for ParaView's
+  // array information), which the combo numbers after the components (nc) and -1 also means.
+  if (nc == 1)
+  {
+    component = 0;
+  }
+  else if (component < 0 || component >= nc)
+  {
+    component = -1;
+  }
+  a->GetComponentRange(component, range);
   if (!(range[0] <= range[1]) || !std::isfinite(range[0]) || !std::isfinite(range[1]))
   {
     return false;

@@ -54,11 +54,31 @@ def main():
     sof = simple.GetOpacityTransferFunction("density")
     sof.Points = [0.0, 0.0, 0.5, 0.0, 80.0, 0.02, 0.5, 0.0, 255.0, 0.5, 0.5, 0.0]
     simple.Hide(reader, view)
-    simple.Show(f, view)
-    view.ResetCamera()
+    empty = screenshot(view)
+    fshown = simple.Show(f, view)
     simple.Render(view)
+    # Visible where the volume was, in the camera the user had (no Reset Camera).
+    seen = screenshot(view)
+    changed = float((np.abs(seen - empty).sum(axis=2) > 0.05).mean())
+    assert changed > 0.05, "the RAF output is not in view (%.3f of the pixels changed)" % changed
+    # The raf_* helper arrays are not in the colour-by list.
+    listed = colour_by_list(fshown)
+    assert "transmittance" in listed and not [a for a in listed if a.startswith("raf_")], listed
     if shots:
         simple.SaveScreenshot(str(Path(shots) / "gui_raf_filter.png"), view, ImageResolution=[640, 480])
+
+    # Switching to Ground-truth DVR keeps a colour array the output has (no "Failed to locate
+    # selected scalars") and raises no error or warning.
+    with counted_messages() as messages:
+        f.OutputMode = "Ground-truth DVR"
+        f.UpdatePipeline()
+        simple.Render(view)
+        colour = fshown.ColorArrayName[1]
+        assert colour in f.PointData.keys(), "colour array %r gone in DVR mode" % colour
+        f.OutputMode = "Ray attenuation function"
+        f.UpdatePipeline()
+        simple.Render(view)
+    assert messages == [], "switching the output mode printed %s" % messages
 
     # The Color Map Editor edits this proxy: a preset chosen there.
     lut.ApplyPreset("Blue Orange (divergent)", True)
@@ -102,7 +122,108 @@ def main():
     if shots:
         simple.SaveScreenshot(str(Path(shots) / "gui_recolor_viridis.png"), view,
                               ImageResolution=[640, 480])
-    print("RAF_GUI_WORKFLOW ok max_difference=%.2e size=%dx%d" % (diff, w, h), flush=True)
+
+    # File > Open of a store, then RAF Recolor on it: the GUI's workflow without the volume.
+    import tempfile
+    folder = Path(tempfile.mkdtemp(prefix="raf_gui_"))
+    store = folder / "blobs41.raf"
+    simple.SaveData(str(store), proxy=f)
+    for p in list(simple.GetSources().values()):
+        simple.Hide(p, view)
+    opened = simple.OpenDataFile(str(store / "raf.json"))
+    names = [name for (name, _), p in simple.GetSources().items() if p is opened]
+    assert names == ["blobs41.raf"], "the store is named %s in the pipeline browser" % names
+    oshown = simple.Show(opened, view)
+    simple.Render(view)
+    listed = colour_by_list(oshown)
+    assert not [a for a in listed if a.startswith("raf_")], listed
+    if shots:
+        simple.SaveScreenshot(str(Path(shots) / "gui_store_opened.png"), view,
+                              ImageResolution=[640, 480])
+    lut.ApplyPreset("Inferno (matplotlib)", True)
+    src = globals()["RayAttenuationRecolor"](Input=opened, ColorMapArrayName="density",
+                                             Background=[1.0, 1.0, 1.0])
+    simple.Hide(opened, view)
+    simple.Show(src, view)
+    simple.Render(view)
+    if shots:
+        simple.SaveScreenshot(str(Path(shots) / "gui_store_recolor.png"), view,
+                              ImageResolution=[640, 480])
+    img3 = sm.Fetch(src)
+    got3 = vtk_to_numpy(img3.GetPointData().GetArray("reconstruction")).reshape(h, w, 3)[::-1]
+    entry3 = raf.open(str(store)).entry()
+    plain.DeepCopy(lut.GetClientSideObject())
+    colours = []
+    for c in raf.bin_centers(16, entry3.range):
+        plain.GetColor(float(c), rgb)
+        colours.append(list(rgb))
+    want3 = raf.reconstruct(entry3, np.array(colours), background=(1, 1, 1))
+    diff3 = float(np.abs(got3 - want3).max())
+    assert diff3 <= 1 / 255, "store recolour differs from raf.reconstruct by %g" % diff3
+
+    # A non-image input in the GUI: the tetrahedra of the volume, resampled inside the filter
+    # at the volume's own points, give the RAF of the volume itself.
+    tets = simple.Tetrahedralize(Input=reader)
+    u = globals()["RayAttenuationFunction"](Input=tets, Scalars=["POINTS", "density"],
+                                             NumberOfBins=16, ImageSize=[160, 120],
+                                             Azimuth=30, Elevation=20,
+                                             SamplingDimensions=[41, 41, 41])
+    simple.Show(u, view)
+    simple.Render(view)
+    ru = pvsupport.fetch_result(u)
+    du = float(np.abs(ru["attenuation"] - r["attenuation"]).max())
+    assert du < 1e-4, "the tetrahedra's RAF differs from the volume's by %g" % du
+    print("RAF_GUI_WORKFLOW ok max_difference=%.2e store=%.2e unstructured=%.2e size=%dx%d"
+          % (diff, diff3, du, w, h), flush=True)
+
+
+def screenshot(view):
+    """The view as float RGB in 0..1 (a screenshot through a temporary PNG)."""
+    import tempfile
+    import numpy as np
+    from paraview import simple
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "view.png")
+        simple.SaveScreenshot(path, view, ImageResolution=[320, 240])
+        png = vtkPNGReader()
+        png.SetFileName(path)
+        png.Update()
+        img = png.GetOutput()
+        w, h, _ = img.GetDimensions()
+        a = vtk_to_numpy(img.GetPointData().GetScalars()).reshape(h, w, -1)[..., :3]
+        return a.astype(np.float64) / 255.0
+
+
+def colour_by_list(representation):
+    """The arrays the toolbar's colour-by list offers for a representation."""
+    prop = representation.GetProperty("ColorArrayName").SMProperty
+    it = prop.NewDomainIterator()
+    it.Begin()
+    while not it.IsAtEnd():
+        domain = it.GetDomain()
+        if domain.IsA("vtkSMArrayListDomain"):
+            return [domain.GetString(i) for i in range(domain.GetNumberOfStrings())]
+        it.Next()
+    raise AssertionError("the representation has no array list domain")
+
+
+class counted_messages:
+    """Errors and warnings VTK prints (to the GUI's Output Messages) inside the block."""
+
+    def __enter__(self):
+        from vtkmodules.vtkCommonCore import vtkOutputWindow
+        self.window = vtkOutputWindow.GetInstance()
+        self.messages = []
+        self.tags = [self.window.AddObserver(e, lambda o, ev: self.messages.append(ev))
+                     for e in ("ErrorEvent", "WarningEvent")]
+        return self.messages
+
+    def __exit__(self, *exc):
+        for t in self.tags:
+            self.window.RemoveObserver(t)
+        return False
 
 
 try:
