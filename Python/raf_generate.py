@@ -3,8 +3,10 @@
     pvbatch Python/raf_generate.py INPUT [options] -o STORE
     mpiexec -np 2 pvbatch Python/raf_generate.py INPUT [options] -o STORE
 
-INPUT is anything ParaView opens as a vtkImageData (.vti, .pvti, .mhd, ...) or a raw file
-(``.raw`` with ``--dims X Y Z --dtype ...``, x fastest, little-endian). Every option is checked
+INPUT is anything ParaView opens as a vtkImageData (.vti, .pvti, .mhd, ...), a VolVis ``.slc``
+volume, a raw file (``.raw`` with ``--dims X Y Z --dtype ...``, x fastest, little-endian), or a
+ParaView state file (``.pvsm``: the volume its reader opened, the array the view colours it by,
+and the view's camera unless ``--camera`` or ``--views`` says otherwise). Every option is checked
 before the volume is read, and the store appears only when complete (``docs/format.md``):
 a bad option or a failure leaves nothing behind. Errors go to stderr and exit with status 2.
 """
@@ -183,13 +185,24 @@ def check_options(a):
              % (w, h, a.bins, len(a.channel_list), need / 1024 ** 3, per_pixel, MAX_BYTES / 1024 ** 3))
     a.component_index = -1 if a.component == "magnitude" else a.component
 
-    if a.input.lower().endswith((".pvsm", ".pvcc", ".py")) and not a.source:
+    a.state = None
+    if a.input.lower().endswith(".pvsm") and not a.source:
+        # A ParaView state: its volume and the camera of the view showing it (raf/pvstate.py).
+        from raf.pvstate import read_state
+        a.state = a.input
+        a.input, state_array, state_camera = read_state(a.state)
+        if a.array is None:
+            a.array = state_array
+    if a.input.lower().endswith((".pvcc", ".py")) and not a.source:
         fail("input %s is a ParaView %s, not a volume: give the volume file itself (a .pvcc "
-             "camera goes to --camera)" % (a.input, {".pvsm": "state file", ".pvcc": "camera file",
+             "camera goes to --camera)" % (a.input, {".pvcc": "camera file",
                                                       ".py": "script"}[os.path.splitext(
                                                           a.input.lower())[1]]))
     a.cameras = None
-    if a.camera and a.camera.lower().endswith(".pvcc"):
+    if a.state and not a.camera and a.views == 1:
+        from raf.pvsupport import check_camera
+        a.cameras = [check_camera(state_camera, "state file %s" % a.state)]
+    elif a.camera and a.camera.lower().endswith(".pvcc"):
         a.cameras = [read_pvcc(a.camera)]
         if a.views != 1:
             fail("--views cannot be combined with --camera")
@@ -315,6 +328,38 @@ def open_input(a):
     return result
 
 
+def open_slc(path):
+    """A VolVis .slc volume, which VTK reads (vtkSLCReader) but ParaView offers no reader for:
+    converted to a temporary .vti (removed at exit) that every process then reads."""
+    import atexit
+    import shutil
+    import tempfile
+    from paraview import simple
+    from vtkmodules.vtkIOImage import vtkSLCReader
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    slc = vtkSLCReader()
+    if not slc.CanReadFile(path):
+        fail("input %s is not an SLC volume (bad magic number or header)" % path)
+    slc.SetFileName(path)
+    slc.Update()
+    image = slc.GetOutput()
+    if slc.GetErrorCode() or image.GetNumberOfPoints() == 0:
+        fail("input %s: the SLC volume cannot be read (truncated or corrupt)" % path)
+    scalars = image.GetPointData().GetScalars()
+    if scalars is not None and not scalars.GetName():
+        scalars.SetName("slc")
+    folder = tempfile.mkdtemp(prefix="raf_slc_")
+    atexit.register(shutil.rmtree, folder, True)
+    vti = os.path.join(folder, os.path.splitext(os.path.basename(path))[0] + ".vti")
+    writer = vtkXMLImageDataWriter()
+    writer.SetFileName(vti)
+    writer.SetInputData(image)
+    if not writer.Write():
+        fail("input %s: cannot convert the SLC volume (writing %s failed)" % (path, vti))
+    return simple.XMLImageDataReader(FileName=[vti])
+
+
 def _open_input(a):
     from paraview import simple
 
@@ -339,6 +384,8 @@ def _open_input(a):
             reader = factory(**props)
         except (AttributeError, TypeError, ValueError, RuntimeError) as exc:
             fail("input %s: %s" % (a.input, exc))
+    elif a.input.lower().endswith(".slc"):
+        reader = open_slc(a.input)
     else:
         try:
             reader = simple.OpenDataFile(a.input)
