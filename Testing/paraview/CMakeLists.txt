@@ -1,6 +1,6 @@
 # The plugin in pvpython and in the ParaView GUI (issue 11): transfer functions from ParaView's
 # colour maps and presets, progress and abort, the recolour filter, and a GUI workflow test.
-foreach (name IN ITEMS transfer_functions progress)
+foreach (name IN ITEMS transfer_functions progress presentation)
   add_test(NAME paraview.${name}
     COMMAND "${RAF_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py"
             "${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py")
@@ -42,3 +42,17 @@ add_executable(rafColorSpaceTests rafColorSpaceTests.cxx)
 target_link_libraries(rafColorSpaceTests PRIVATE raf_core VTK::RenderingCore VTK::CommonCore
   GTest::gtest_main)
 gtest_discover_tests(rafColorSpaceTests TEST_PREFIX "paraview.cxx." DISCOVERY_TIMEOUT 60)
+# Every input ParaView can resample (issue 12), straight into the filter on 1, 2 and 4
+# processes, against the 1-process result and the offline store of the same resampled field.
+add_test(NAME paraview.resample_inputs
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_resample_inputs.py")
+set_tests_properties(paraview.resample_inputs PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 1500)
+add_test(NAME paraview.abort_mpi
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_abort_mpi.py")
+set_tests_properties(paraview.abort_mpi PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 700)
+add_test(NAME paraview.generate_inputs
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_inputs.py")
+set_tests_properties(paraview.generate_inputs PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
