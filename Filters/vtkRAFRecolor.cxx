@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
@@ -242,8 +243,48 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
   }
   const bool modulated =
     !s.empty() && std::any_of(s.begin(), s.end(), [](double f) { return f != 1.0; });
-  const raf::ModulationMethod method = raf::resolveMethod(
-    static_cast<raf::ModulationMethod>(this->Method), D != nullptr, Tau != nullptr);
+  // Depth layers (the filter's DepthLayers): layer_LL_attenuation, ..., front first.
+  struct Layer
+  {
+    const float *F, *T, *D, *Tau;
+  };
+  std::vector<Layer> layers;
+  for (int l = 0;; ++l)
+  {
+    char prefix[16];
+    std::snprintf(prefix, sizeof(prefix), "layer_%02d_", l);
+    const std::string p = prefix;
+    if (!input->GetPointData()->GetArray((p + "attenuation").c_str()))
+    {
+      break;
+    }
+    layers.push_back({ floats(input, (p + "attenuation").c_str(), N, true),
+      floats(input, (p + "transmittance").c_str(), 1, true),
+      floats(input, (p + "depth_moment").c_str(), N, false),
+      floats(input, (p + "optical_depth").c_str(), N, false) });
+  }
+  auto requested = static_cast<raf::ModulationMethod>(this->Method);
+  if (requested == raf::ModulationMethod::Auto && layers.size() > 1)
+  {
+    requested = raf::ModulationMethod::Layered; // as raf.reconstruct's auto
+  }
+  const bool layered = requested == raf::ModulationMethod::Layered;
+  if (layered && layers.empty())
+  {
+    throw std::invalid_argument("opacity modulation method 'layered' needs the depth layers, "
+                                "which the RAF does not hold (generate it with Depth Layers > 1, "
+                                "or raf_generate.py --depth-layers L)");
+  }
+  bool layersD = !layers.empty(), layersTau = !layers.empty();
+  for (const Layer& l : layers)
+  {
+    layersD = layersD && l.D;
+    layersTau = layersTau && l.Tau;
+  }
+  // Layered: each layer with the best single-interval method its channels allow.
+  const raf::ModulationMethod method = layered
+    ? raf::resolveMethod(raf::ModulationMethod::Auto, layersD, layersTau)
+    : raf::resolveMethod(requested, D != nullptr, Tau != nullptr);
 
   // --- the image
   const std::vector<std::array<double, 3>> C = binColors(this->LookupTable, N, range);
@@ -265,6 +306,8 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
 
   vtkSMPThreadLocal<raf::ModulationScratch> scratch;
   vtkSMPThreadLocal<std::vector<double>> modulatedF;
+  vtkSMPThreadLocal<std::vector<double>> layerF;
+  vtkSMPThreadLocal<std::vector<raf::RafPixel>> layerPixels;
   vtkSMPTools::Config config;
   if (!std::getenv("VTK_SMP_BACKEND_IN_USE"))
   {
@@ -279,11 +322,27 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
           std::vector<double>& Fp = modulatedF.Local();
           Fp.resize(static_cast<std::size_t>(N));
           raf::ModulationScratch& w = scratch.Local();
+          std::vector<double>& Fl = layerF.Local();
+          Fl.resize(static_cast<std::size_t>(N));
+          std::vector<raf::RafPixel>& lp = layerPixels.Local();
+          lp.resize(layers.size());
           for (vtkIdType i = begin; i < end; ++i)
           {
             const std::size_t o = static_cast<std::size_t>(i) * N;
             double Tp = T[i];
-            if (modulated)
+            if (modulated && layered)
+            {
+              for (std::size_t l = 0; l < layers.size(); ++l)
+              {
+                lp[l].F = layers[l].F + o;
+                lp[l].T = layers[l].T[i];
+                lp[l].D = layers[l].D ? layers[l].D + o : nullptr;
+                lp[l].Tau = layers[l].Tau ? layers[l].Tau + o : nullptr;
+              }
+              Tp = raf::modulateLayers(lp.data(), static_cast<int>(lp.size()), N, s.data(),
+                method, Fp.data(), Fl.data(), w);
+            }
+            else if (modulated)
             {
               raf::RafPixel px;
               px.F = F + o;

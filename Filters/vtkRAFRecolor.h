@@ -60,7 +60,7 @@ public:
   ///@}
 
   /// 0 auto (the best the channels allow), 1 layers, 2 depth, 3 consistent.
-  vtkSetClampMacro(Method, int, 0, 3);
+  vtkSetClampMacro(Method, int, 0, 4);
   vtkGetMacro(Method, int);
 
   vtkSetVector3Macro(Background, double);

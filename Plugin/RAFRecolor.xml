@@ -121,12 +121,13 @@
           <Entry value="1" text="layers"/>
           <Entry value="2" text="depth"/>
           <Entry value="3" text="consistent"/>
+          <Entry value="4" text="layered"/>
         </EnumerationDomain>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="OpacityModulation" value="0" inverse="1"/>
         </Hints>
-        <Documentation>The model of sample order used to modulate (raf.reconstruct's methods, docs/exploration.md): auto (the best the RAF's channels allow), layers (bins in scalar order; F and T only), depth (needs depth_moment), consistent (needs depth_moment and optical_depth).</Documentation>
+        <Documentation>The model of sample order used to modulate (raf.reconstruct's methods, docs/exploration.md): auto (the best the RAF's channels allow: layered when it has depth layers), layers (bins in scalar order; F and T only), depth (needs depth_moment), consistent (needs depth_moment and optical_depth), layered (each depth layer of a RAF computed with Depth Layers &gt; 1 modulated with the best of the others, the layers composed exactly).</Documentation>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="Background" command="SetBackground"

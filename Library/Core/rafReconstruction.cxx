@@ -203,6 +203,8 @@ const char* methodName(ModulationMethod m)
       return "depth";
     case ModulationMethod::Consistent:
       return "consistent";
+    case ModulationMethod::Layered:
+      return "layered";
     default:
       return "auto";
   }
@@ -226,6 +228,26 @@ double modulate(const RafPixel& p, int n, const double* s, ModulationMethod meth
     default:
       throw std::invalid_argument("modulate: the method must be resolved first");
   }
+}
+
+double modulateLayers(const RafPixel* layers, int count, int n, const double* s,
+  ModulationMethod inner, double* Fp, double* Fl, ModulationScratch& scratch)
+{
+  if (inner == ModulationMethod::Auto || inner == ModulationMethod::Layered || count < 1)
+  {
+    throw std::invalid_argument("modulateLayers: needs layers and a single-interval method");
+  }
+  double Tp = modulate(layers[0], n, s, inner, Fp, scratch);
+  for (int l = 1; l < count; ++l)
+  {
+    const double t = modulate(layers[l], n, s, inner, Fl, scratch);
+    for (int k = 0; k < n; ++k)
+    {
+      Fp[k] += Tp * Fl[k];
+    }
+    Tp *= t;
+  }
+  return Tp;
 }
 
 std::vector<double> opacityScaleFromOpacity(const std::vector<std::array<double, 2>>& oldPoints,

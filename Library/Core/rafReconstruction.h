@@ -17,7 +17,8 @@ enum class ModulationMethod
   Auto = 0,       ///< the best the RAF's channels allow: consistent, depth, then layers
   Layers = 1,     ///< bins as layers in ascending scalar order (F and T only)
   Depth = 2,      ///< bins as layers in mean-depth order D/F; exact T' with Tau
-  Consistent = 3  ///< mean-depth layers reconciled with Tau (needs D and Tau)
+  Consistent = 3, ///< mean-depth layers reconciled with Tau (needs D and Tau)
+  Layered = 4     ///< each depth layer (interval RAF) modulated on its own, composed exactly
 };
 
 /// The method Auto stands for, given the channels present; throws std::invalid_argument when an
@@ -45,6 +46,13 @@ struct ModulationScratch
 /// `method` must be resolved (not Auto).
 double modulate(const RafPixel& p, int bins, const double* s, ModulationMethod method,
   double* Fp, ModulationScratch& scratch);
+
+/// Method Layered for one pixel: `layers` holds its interval RAFs front first (count >= 1),
+/// each modulated with `inner` (a resolved single-interval method), then composed exactly:
+/// F' = sum_l (prod_{m<l} T'_m) F'_l, T' = prod_l T'_l (raf.depthlayers.modulate_blocks). `Fl`
+/// is scratch of N values.
+double modulateLayers(const RafPixel* layers, int count, int bins, const double* s,
+  ModulationMethod inner, double* Fp, double* Fl, ModulationScratch& scratch);
 
 /// Per-bin factors that turn opacity function `oldPoints` into `newPoints` ((v, a) points,
 /// piecewise linear, clamped), as raf.modulation.opacity_scale_from_opacity defines them: the

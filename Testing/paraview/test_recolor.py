@@ -97,6 +97,36 @@ def test_opacity_factors_with_every_method(raf_filter, method):
     assert np.abs(want - plain).max() > 0.02, "the factors changed nothing"
 
 
+@pytest.mark.parametrize("method", ["layered", "auto"])
+def test_depth_layers_with_the_layered_method(method):
+    """A RAF with depth layers (DepthLayers 3): method layered (and auto, which picks it, as
+    raf.reconstruct does) equals raf.reconstruct with method layered on the same layers."""
+    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
+    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
+                                      ImageSize=[40, 30], Azimuth=25, Elevation=15,
+                                      ComputeDepthMoment=1, ComputeOpticalDepth=1, DepthLayers=3,
+                                      TransferFunctionMode="Preset", Preset="Cool to Warm")
+    r = pvsupport.fetch_result(f)
+    assert len(r["layers"]) == 3
+    layers = [SimpleNamespace(attenuation=l["attenuation"], transmittance=l["transmittance"],
+                              depth_moment=l["depth_moment"], optical_depth=l["optical_depth"])
+              for l in r["layers"]]
+    entry = SimpleNamespace(bins=BINS, range=r["meta"]["range"], attenuation=r["attenuation"],
+                            transmittance=r["transmittance"], depth_moment=r["depth_moment"],
+                            optical_depth=r["optical_depth"], meta=r["meta"], layers=layers,
+                            channels=("depth_moment", "optical_depth"))
+    factors = np.linspace(2.5, 0.2, BINS)
+    rc = NS["RayAttenuationRecolor"](Input=f, TransferFunctionMode="Preset",
+                                     Preset="Inferno (matplotlib)",
+                                     OpacityModulation="Per-bin factors",
+                                     BinOpacityScales=list(factors), Method=method)
+    rgb, _ = recolored(rc)
+    want = raf.reconstruct(entry, "inferno", opacity_scale=factors, method="layered")
+    assert np.abs(rgb - want).max() <= TOL
+    single = raf.reconstruct(entry, "inferno", opacity_scale=factors, method="consistent")
+    assert np.abs(want - single).max() > 1e-3, "the layers made no difference to the model"
+
+
 def test_new_opacity_function(raf_filter):
     f, entry = raf_filter
     s0, s1 = entry.range
