@@ -23,8 +23,6 @@ from paraview import simple
 
 from raf import pvsupport
 
-KIND, OUT = sys.argv[1], sys.argv[2]
-REFERENCE = sys.argv[3] if len(sys.argv) > 3 else None
 N = 17                      # grid points per axis
 DIMS = [19, 19, 19]         # the sampling dimensions given to the filter (and the reference)
 CLOUD_POINTS = 5000
@@ -98,16 +96,18 @@ out.GetPointData().SetScalars(f)
 """
 
 
-def grid_source(kind, lo=-10.0, hi=10.0):
+def grid_source(kind, lo=-10.0, hi=10.0, n=N):
     src = simple.ProgrammableSource(
         OutputDataSetType="vtkRectilinearGrid" if kind == "rectilinear" else "vtkStructuredGrid")
-    src.ScriptRequestInformation = GRID_INFO.format(n1=N - 1)
-    src.Script = GRID.format(n1=N - 1, lo=lo, hi=hi, kind=kind, field=FIELD)
+    src.ScriptRequestInformation = GRID_INFO.format(n1=n - 1)
+    src.Script = GRID.format(n1=n - 1, lo=lo, hi=hi, kind=kind, field=FIELD)
     return src
 
 
 def main():
     """Everything in a function: the session's modules import names into the script's globals."""
+    KIND, OUT = sys.argv[1], sys.argv[2]
+    REFERENCE = sys.argv[3] if len(sys.argv) > 3 else None
     pvsupport.load_plugin({})
     array_name = "f"
     if KIND in ("rectilinear", "structured"):
@@ -180,4 +180,5 @@ def main():
         writer.Write()
 
 
-main()
+if __name__ == "__main__":
+    main()
