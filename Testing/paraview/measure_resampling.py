@@ -9,9 +9,9 @@ Sampling Dimensions DIMS^3 (default N). Truth: the same field evaluated exactly 
 points (an image-data source). Prints per input: the filter's time on it over its time on the
 exact image (the same RAF settings, both measured here, so a ratio on one machine), the largest
 and the RMS error of the resampled field over the field's range (image points inside the
-input), and the largest difference of the RAF (attenuation and transmittance) to the exact
-image's RAF.
+input), and the largest difference of the RAF's transmittance to the exact image's.
 """
+import builtins
 import os
 import sys
 import time
@@ -44,11 +44,12 @@ out.GetPointData().SetScalars(f)
 
 EXACT_INFO = """
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as S
+from vtkmodules.vtkCommonDataModel import vtkDataObject as D
 info = self.GetOutputInformation(0)
 d = {dims}
 info.Set(S.WHOLE_EXTENT(), 0, d - 1, 0, d - 1, 0, d - 1)
-info.Set(S.SPACING(), 20.0 / (d - 1), 20.0 / (d - 1), 20.0 / (d - 1))
-info.Set(S.ORIGIN(), -10.0, -10.0, -10.0)
+info.Set(D.SPACING(), 20.0 / (d - 1), 20.0 / (d - 1), 20.0 / (d - 1))
+info.Set(D.ORIGIN(), -10.0, -10.0, -10.0)
 """
 
 
@@ -59,11 +60,12 @@ def timed(f, repeats=3):
         t0 = time.perf_counter()
         r = pvsupport.fetch_result(f)
         dt = time.perf_counter() - t0
-        best = dt if best is None else min(best, dt)
+        best = dt if best is None or dt < best else best  # (the session shadows min)
     return best, r
 
 
 def main():
+    import pv_resample_inputs as inputs  # here: the session replaces some of the module's globals
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 33
     dims = int(sys.argv[2]) if len(sys.argv) > 2 else n
     pvsupport.load_plugin({})
@@ -86,7 +88,7 @@ def main():
     rect = inputs.grid_source("rectilinear", n=n)
     kinds = [("rectilinear", rect), ("structured", inputs.grid_source("structured", n=n)),
              ("unstructured", simple.Tetrahedralize(Input=rect)), ("points", cloud)]
-    print("%-13s %9s %11s %11s %11s" % ("input", "time/img", "max err", "rms err", "max dRAF"))
+    print("%-13s %9s %11s %11s %11s" % ("input", "time/img", "max err", "rms err", "max dT"))
     for name, src in kinds:
         f = pvsupport.new_filter(src)
         pvsupport.configure(f, settings)
@@ -108,8 +110,9 @@ def main():
             e_max, e_rms = float(err.max()), float(np.sqrt((err ** 2).mean()))
         d = float("nan")
         if name != "structured":  # the rotated grid's box is not the exact image's
-            d = max(float(np.abs(r["attenuation"] - r0["attenuation"]).max()),
-                    float(np.abs(r["transmittance"] - r0["transmittance"]).max()))
+            # Transmittance: what the resampling changes in the image as a whole (single bins
+            # move by more, as samples near a bin edge change bins).
+            d = builtins.max(float(np.abs(r["transmittance"] - r0["transmittance"]).max()), 0.0)
         print("%-13s %9.2f %11.2e %11.2e %11.2e" % (name, t / t_exact, e_max, e_rms, d),
               flush=True)
 
