@@ -5,6 +5,7 @@ under xvfb: a render view needs a display), and the store from it must equal the
 same volume with that camera given explicitly."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -74,6 +75,8 @@ def volume(tmp_path_factory):
 @pytest.fixture(scope="module")
 def states(volume, tmp_path_factory):
     """ParaView's own state files of the volume: one.pvsm, two.pvsm, none.pvsm."""
+    if not shutil.which("xvfb-run"):
+        pytest.skip("making a ParaView state needs a render view: xvfb-run is not installed")
     folder = tmp_path_factory.mktemp("states")
     script = folder / "make_states.py"
     script.write_text(MAKE_STATES)
