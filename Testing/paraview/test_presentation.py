@@ -114,3 +114,21 @@ def test_component_is_chosen_by_name():
     data = sm.Fetch(grad).GetPointData().GetArray("Gradient")
     assert np.isclose(mag[1], data.GetMaxNorm(), rtol=1e-6)
     assert np.allclose(y, data.GetRange(1), rtol=1e-6)
+
+
+def test_every_property_is_documented():
+    """The panel's tooltips and help page come from each property's Documentation element."""
+    import os
+    import xml.etree.ElementTree as ET
+    plugin = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "Plugin")
+    missing = []
+    for name in ("RayAttenuation.xml", "RAFRecolor.xml", "RAFStoreReader.xml"):
+        for proxy in ET.parse(os.path.join(plugin, name)).getroot().iter():
+            if not proxy.get("class"):
+                continue
+            for prop in proxy:
+                if prop.tag.endswith("Property") and prop.get("panel_visibility") != "never":
+                    doc = prop.find("Documentation")
+                    if doc is None or len((doc.text or "").split()) < 4:
+                        missing.append("%s %s.%s" % (name, proxy.get("name"), prop.get("name")))
+    assert missing == [], missing
