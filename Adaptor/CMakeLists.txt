@@ -9,7 +9,9 @@ add_library(raf_insitu SHARED
   src/rafInsituBlock.cxx
   src/rafInsituCatalystLoader.cxx
   src/rafInsituConfig.cxx
+  src/rafInsituDelivery.cxx
   src/rafInsituEntry.cxx
+  src/rafInsituEntryWriter.cxx
   src/rafInsituKeys.cxx
   src/rafInsituLayout.cxx
   src/rafInsituNative.cxx

@@ -21,6 +21,7 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkMPI.h"
 #include "vtkNew.h"
@@ -30,6 +31,7 @@
 #include "vtkStringArray.h"
 #include "vtkType.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -152,7 +154,7 @@ public:
     this->Processor->AddPipeline(this->Pipeline);
   }
 
-  void finalize() override
+  Figures finalize(std::string&, int&) override
   {
     if (this->Processor)
     {
@@ -160,6 +162,7 @@ public:
     }
     this->Pipeline = nullptr;
     this->Processor = nullptr;
+    return Figures();
   }
 
   Figures execute(std::int64_t step, double time, const PreparedBlock& p, std::string& localError,
@@ -199,8 +202,7 @@ public:
       f.compositing = got.compositing;
       f.gather = got.gather;
       f.write = got.write;
-      f.bytes = got.bytes;
-      f.entries = this->Ctx.rank == 0 ? static_cast<int>(got.entries) : 0;
+      f.bytes = got.bytes; // the entries themselves are counted by the delivery
     }
     else if (localError.empty())
     {
@@ -212,10 +214,107 @@ public:
       localError = "the Catalyst pipeline failed (see its messages above)";
       localCode = RAF_INSITU_ERROR_CATALYST;
     }
+    // The delivery is collective: every rank takes part or none (the failing ranks' errors
+    // are agreed after the step).
+    int ready = localError.empty() ? 1 : 0, all = ready;
+    if (this->Ctx.size > 1)
+    {
+      MPI_Allreduce(&ready, &all, 1, MPI_INT, MPI_MIN, this->Ctx.comm);
+    }
+    if (all)
+    {
+      this->deliverViews(step, time, p, back, f, localError, localCode);
+    }
     return f;
   }
 
 private:
+  /// The images the script left in the user data (one per view: this rank's rows of the
+  /// filter's output, as its compositing left them, and the output's field data, under
+  /// "raf_view<V>_"), delivered as the native path delivers its own: rows gathered to rank 0,
+  /// the entry written by rank 0's writer thread. Nothing travels through ParaView's gather.
+  void deliverViews(std::int64_t step, double time, const PreparedBlock& p, vtkFieldData* back,
+    Figures& f, std::string& localError, int& localCode)
+  {
+    const Config& c = *this->Ctx.config;
+    bool writing = this->Ctx.rank == 0;
+    for (std::size_t v = 0; v < c.views.size(); ++v)
+    {
+      const std::string prefix = "raf_view" + std::to_string(v) + "_";
+      ViewImage image;
+      for (int i = 0; i < back->GetNumberOfArrays(); ++i)
+      {
+        vtkDataArray* a = back->GetArray(i);
+        const char* n = a ? a->GetName() : nullptr;
+        if (!n || std::strncmp(n, prefix.c_str(), prefix.size()) != 0 ||
+          std::strncmp(n + prefix.size(), "raf_", 4) != 0)
+        {
+          continue;
+        }
+        FieldArray field;
+        field.name = n + prefix.size();
+        field.components = a->GetNumberOfComponents();
+        for (vtkIdType t = 0; t < a->GetNumberOfTuples(); ++t)
+        {
+          for (int k = 0; k < field.components; ++k)
+          {
+            field.values.push_back(a->GetComponent(t, k));
+          }
+        }
+        image.fields.push_back(std::move(field));
+      }
+      auto value = [&](const char* name, std::size_t i) -> double
+      {
+        for (const FieldArray& a : image.fields)
+        {
+          if (a.name == name && a.values.size() > i)
+          {
+            return a.values[i];
+          }
+        }
+        return 0.0;
+      };
+      image.width = static_cast<int>(value("raf_image_size", 0));
+      image.height = static_cast<int>(value("raf_image_size", 1));
+      image.bins = static_cast<int>(value("raf_bins", 0));
+      image.rows[0] = static_cast<int>(value("raf_rows", 0));
+      image.rows[1] = static_cast<int>(value("raf_rows", 1));
+      if (image.width <= 0 || image.height <= 0 || image.bins <= 0)
+      {
+        localError = "the Catalyst pipeline left no image for view " + std::to_string(v);
+        localCode = RAF_INSITU_ERROR_CATALYST;
+        image.rows[0] = image.rows[1] = 0; // still take part in the gathers
+      }
+      // VTK rows run bottom to top: this rank's rows reversed are the store's order.
+      const int n = std::max(0, image.rows[1] - image.rows[0]);
+      std::vector<float> channels[4];
+      const char* names[4] = { "attenuation", "transmittance", "depth_moment", "optical_depth" };
+      const int comps[4] = { image.bins, 1, image.bins, image.bins };
+      for (int k = 0; k < 4; ++k)
+      {
+        auto* a = vtkFloatArray::SafeDownCast(back->GetArray((prefix + names[k]).c_str()));
+        const std::size_t row = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(comps[k]);
+        if (!a || n == 0 || a->GetNumberOfValues() < static_cast<vtkIdType>(row * static_cast<std::size_t>(n)))
+        {
+          continue;
+        }
+        channels[k].resize(row * static_cast<std::size_t>(n));
+        const float* src = a->GetPointer(0);
+        for (int j = 0; j < n; ++j)
+        {
+          std::memcpy(channels[k].data() + row * static_cast<std::size_t>(j),
+            src + row * static_cast<std::size_t>(n - 1 - j), row * sizeof(float));
+        }
+      }
+      image.attenuation = channels[0].data();
+      image.transmittance = channels[1].data();
+      image.depthMoment = c.depthMoment ? channels[2].data() : nullptr;
+      image.opticalDepth = c.opticalDepth ? channels[3].data() : nullptr;
+      this->Ctx.delivery->deliver(step, time, static_cast<int>(v), p, image, "catalyst",
+        value("raf_timings", 0), f, writing, localError, localCode);
+    }
+  }
+
   /// Hands the effective configuration to the script's support module (adopted there once:
   /// the script then uses it) and finds now what the script would find wrong at its first
   /// step: the configuration, the raf package, the plugin.

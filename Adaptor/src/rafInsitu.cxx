@@ -7,6 +7,7 @@
 #include "raf_insitu.h"
 
 #include "rafInsituBlock.h"
+#include "rafInsituDelivery.h"
 #include "rafInsituInternal.h"
 #include "rafInsituLayout.h"
 #include "rafInsituReport.h"
@@ -44,6 +45,7 @@ struct State
   int rank = 0, size = 1;
   Config config;
   std::unique_ptr<Backend> backend;
+  std::unique_ptr<EntryDelivery> delivery; ///< both paths' images -> entries (rank 0 writes)
   raf_insitu_stats stats{};
   std::map<std::string, Record> records;
   StepLayout validatedLayout; ///< the gathered geometry last found valid
@@ -51,6 +53,7 @@ struct State
   /// imports Python modules and loads the plugin there).
   Figures first;
   double firstTotal = 0.0;
+  double writeBehind = 0.0; ///< rank 0's writer thread, summed over the run
 };
 
 State& state()
@@ -127,6 +130,7 @@ int agreeOnStep(State& s, std::int64_t step, int code, const std::string& messag
 void reset(State& s)
 {
   s.backend.reset();
+  s.delivery.reset(); // joins rank 0's writer thread
   if (s.comm != MPI_COMM_NULL)
   {
     MPI_Comm_free(&s.comm);
@@ -273,6 +277,8 @@ int raf_insitu_initialize(MPI_Comm comm, const char* config)
   ctx.rank = s.rank;
   ctx.size = s.size;
   ctx.config = &s.config;
+  s.delivery.reset(new EntryDelivery(ctx));
+  ctx.delivery = s.delivery.get();
   code = collective(s, s.config.mode == "catalyst" ? RAF_INSITU_ERROR_CATALYST : RAF_INSITU_ERROR_COMPUTE,
     [&]() { s.backend->initialize(ctx); });
   if (code)
@@ -280,7 +286,9 @@ int raf_insitu_initialize(MPI_Comm comm, const char* config)
     // The backend may hold MPI and ParaView state: finalize it before forgetting it.
     try
     {
-      s.backend->finalize();
+      std::string ignored;
+      int none = 0;
+      s.backend->finalize(ignored, none);
     }
     catch (...)
     {
@@ -412,6 +420,18 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   try
   {
     f = s.backend->execute(step, time, p, message, code);
+    // Entries rank 0's writer thread finished meanwhile; a failed one is this step's error.
+    std::string written;
+    int writtenCode = 0;
+    const Figures done = s.delivery->collect(written, writtenCode);
+    f.bytes += done.bytes;
+    f.entries += done.entries;
+    f.writeBehind += done.writeBehind;
+    if (message.empty() && !written.empty())
+    {
+      message = written;
+      code = writtenCode;
+    }
     if (!message.empty() && code == 0)
     {
       code = RAF_INSITU_ERROR_COMPUTE;
@@ -446,6 +466,7 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   s.stats.gather_s += f.gather;
   s.stats.write_s += f.write;
   s.stats.entry_bytes += f.bytes;
+  s.writeBehind += f.writeBehind;
   return RAF_INSITU_OK;
 }
 
@@ -457,10 +478,36 @@ int raf_insitu_finalize(void)
   {
     return setError(RAF_INSITU_ERROR_STATE, "raf_insitu_finalize: not initialized");
   }
+  Figures tail;
   int code = collective(s, s.config.mode == "catalyst" ? RAF_INSITU_ERROR_CATALYST : RAF_INSITU_ERROR_COMPUTE,
-    [&]() { s.backend->finalize(); });
+    [&]()
+    {
+      std::string error;
+      int failed = 0;
+      tail = s.backend->finalize(error, failed);
+      // Every entry rank 0 still has queued is written before the report.
+      std::string written;
+      int writtenCode = 0;
+      const Figures done = s.delivery->finish(written, writtenCode);
+      tail.bytes += done.bytes;
+      tail.entries += done.entries;
+      tail.writeBehind += done.writeBehind;
+      if (error.empty() && !written.empty())
+      {
+        error = written;
+        failed = writtenCode;
+      }
+      if (!error.empty())
+      {
+        fail(failed ? failed : RAF_INSITU_ERROR_WRITE, error);
+      }
+    });
+  // Entries the writer thread finished after the last step.
+  s.stats.entries += tail.entries;
+  s.stats.entry_bytes += tail.bytes;
+  s.writeBehind += tail.writeBehind;
   const Json report =
-    gatherReport(s.comm, s.size, s.config, s.records, s.stats, s.first, s.firstTotal);
+    gatherReport(s.comm, s.size, s.config, s.records, s.stats, s.first, s.firstTotal, s.writeBehind);
   if (s.rank == 0)
   {
     if (s.config.report)

@@ -7,6 +7,7 @@
 #include "raf_insitu.h"
 
 #include "rafInsituBlock.h"
+#include "rafOutputFields.h"
 
 #include "rafCamera.h"
 #include "rafCompositeSchedule.h"
@@ -110,8 +111,37 @@ Config readConfig(const std::string& spec);
 struct Figures
 {
   double exchange = 0, sampling = 0, compositing = 0, gather = 0, write = 0;
-  double bytes = 0;
+  double writeBehind = 0; ///< rank 0's writer thread, off the critical path (native path)
+  double bytes = 0;       ///< of the entries written (by the writer thread: when finished)
   int entries = 0;
+};
+
+/// This rank's rows of one view's image, as compositing left them, in the store's order (row 0
+/// on top): each channel holds (rows[1] - rows[0]) x width x its components floats (null when
+/// the channel was not computed), and `fields` the image's field data (rafOutputFields.h).
+struct ViewImage
+{
+  int width = 0, height = 0, bins = 0;
+  int rows[2] = { 0, 0 }; ///< store rows [first, end)
+  const float* attenuation = nullptr;
+  const float* transmittance = nullptr;
+  const float* depthMoment = nullptr;
+  const float* opticalDepth = nullptr;
+  std::vector<FieldArray> fields;
+};
+
+/// Both paths hand each view's image to this (rafInsituDelivery.h): rows to rank 0, then the
+/// entry, written off the critical path. Collective.
+class Delivery
+{
+public:
+  virtual ~Delivery() = default;
+  /// `path` names the path in the entry ("native", "catalyst"); `generateSeconds` is what the
+  /// view cost before; gather and write times are added to `f`. A write failure of rank 0
+  /// comes back in `localError` and clears `writing` (no further entry of this step).
+  virtual void deliver(std::int64_t step, double time, int view, const PreparedBlock& p,
+    const ViewImage& image, const char* path, double generateSeconds, Figures& f,
+    bool& writing, std::string& localError, int& localCode) = 0;
 };
 
 struct Context
@@ -119,6 +149,7 @@ struct Context
   MPI_Comm comm = MPI_COMM_NULL; ///< the adaptor's own duplicate
   int rank = 0, size = 1;
   const Config* config = nullptr;
+  Delivery* delivery = nullptr; ///< owned by the C API, alive while the path is
 };
 
 /// A path: native or Catalyst. Every method is collective. A failure that every rank sees
@@ -131,7 +162,10 @@ public:
   virtual void initialize(const Context& context) = 0;
   virtual Figures execute(std::int64_t step, double time, const PreparedBlock& block,
     std::string& localError, int& localCode) = 0;
-  virtual void finalize() = 0;
+  /// Finishes the path (the native path's writer thread: every queued entry written) and
+  /// returns what was finished since the last step; a failure of this rank's own part is
+  /// returned in `localError`.
+  virtual Figures finalize(std::string& localError, int& localCode) = 0;
 };
 
 std::unique_ptr<Backend> newNativeBackend();

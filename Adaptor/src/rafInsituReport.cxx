@@ -64,6 +64,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
   put("iaf_compositing_s", "raf_compositing_s");
   put("gather_s", "raf_gather_s");
   put("raf_writing_s", "raf_write_s");
+  put("raf_writing_behind_s", "raf_write_behind_s");
   percent("raf_percent_of_step", "raf_total_s");
   percent("raw_write_percent_of_step", "raw_write_s");
   put("idle_call_s", "idle_s");
@@ -80,7 +81,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
     static const char* known[] = { "simulation_s", "raw_write_s", "raw_bytes", "raf_total_s",
       "raf_first_step_s",
       "raf_exchange_s", "raf_sampling_s", "raf_compositing_s", "raf_gather_s", "raf_write_s",
-      "idle_s" };
+      "raf_write_behind_s", "idle_s" };
     if (std::find_if(std::begin(known), std::end(known),
           [&](const char* k) { return kv.first == k; }) == std::end(known))
     {
@@ -181,7 +182,8 @@ std::string reportText(const Json& r)
   row("- IAF construction", "iaf_construction_s");
   row("- IAF compositing", "iaf_compositing_s");
   row("- gather to rank 0", "gather_s");
-  row("- RAF writing", "raf_writing_s");
+  row("- RAF writing (on the step: handing over)", "raf_writing_s");
+  row("RAF writing, writer thread (off the step)", "raf_writing_behind_s");
   row("first triggered step (with set-up)", "raf_first_step_s");
   row("adaptor, step not triggered", "idle_call_s");
   if (p.contains("raw_bytes"))
@@ -199,7 +201,7 @@ std::string reportText(const Json& r)
 
 Json gatherReport(MPI_Comm comm, int size, const Config& c,
   const std::map<std::string, Record>& records, const raf_insitu_stats& st, const Figures& first,
-  double firstTotal)
+  double firstTotal, double writeBehind)
 {
   std::map<std::string, Record> rec = records;
   auto put = [&](const char* k, double sum, std::int64_t n)
@@ -219,6 +221,10 @@ Json gatherReport(MPI_Comm comm, int size, const Config& c,
   put("raf_gather_s", st.gather_s - (skip ? first.gather : 0.0), nt);
   put("raf_write_s", st.write_s - (skip ? first.write : 0.0), nt);
   put("raf_first_step_s", firstTotal, st.triggered > 0 ? 1 : 0);
+  if (writeBehind > 0.0)
+  {
+    put("raf_write_behind_s", writeBehind, st.triggered); // every step's, first included
+  }
   put("idle_s", st.idle_s, st.calls - st.triggered);
   // Names differ between ranks in principle: agree on the union (rank 0's names, broadcast,
   // plus everyone's through a gather of the concatenated names).

@@ -100,20 +100,21 @@ def table(rows, args, cores):
     out = []
     out.append("| path | ranks (blocks) | threads/rank | simulation /step | raw write | RAF total | "
                "boundary exchange | IAF construction | IAF compositing | gather to rank 0 | "
-               "RAF writing | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
+               "RAF writing | writer thread (off the step) | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
                "RAF entry bytes | adaptor, untriggered step |" % args.every)
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native")):
         p = r["per_step"]
         pct = p.get("raf_percent_of_step")
         idle = p.get("idle_call_s")
         out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
-                   "%s | %s |" % (
+                   "%s | %s | %s |" % (
                        r["path"], r["ranks"], r["blocks"], r["threads_per_rank"],
                        fmt_s(p.get("simulation_s")), fmt_s(p.get("raw_write_s")),
                        fmt_s(p.get("raf_total_s")), fmt_s(p.get("boundary_exchange_s")),
                        fmt_s(p.get("iaf_construction_s")), fmt_s(p.get("iaf_compositing_s")),
                        fmt_s(p.get("gather_s")), fmt_s(p.get("raf_writing_s")),
+                       fmt_s(p.get("raf_writing_behind_s")),
                        "-" if pct is None else "%.0f %%" % pct,
                        "-" if pct is None else "%.1f %%" % (pct / args.every),
                        fmt_b(p.get("raw_bytes")), fmt_b(p.get("raf_entry_bytes")),

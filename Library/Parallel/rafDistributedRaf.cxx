@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -248,13 +249,13 @@ Extent intersection(const Extent& x, const Extent& y)
 }
 
 RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const RafRequest& req,
-  const ParallelFor& parallelFor)
+  const ParallelFor& parallelFor, MpiCompositor* compositor)
 {
-  return computeDistributedRaf(comm, std::vector<LocalBlock>{ block }, req, parallelFor);
+  return computeDistributedRaf(comm, std::vector<LocalBlock>{ block }, req, parallelFor, compositor);
 }
 
 RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& blocks,
-  const RafRequest& req, const ParallelFor& parallelFor)
+  const RafRequest& req, const ParallelFor& parallelFor, MpiCompositor* kept)
 {
   const Clock::time_point start = Clock::now();
   int rank = 0, size = 1;
@@ -641,18 +642,24 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   {
     const std::vector<int> order = visibilityOrder(boxes, empty, result.camera);
     const CompositeSchedule schedule(req.strategy, size, req.height);
-    MpiCompositor compositor(comm);
-    compositor.SetSynchronousSends(req.synchronousSends);
-    result.piece = compositor.composite(schedule, order, std::move(image), rect);
-    result.composite = compositor.stats();
+    std::unique_ptr<MpiCompositor> own;
+    MpiCompositor* compositor = kept;
+    if (!compositor)
+    {
+      own.reset(new MpiCompositor(comm));
+      compositor = own.get();
+    }
+    compositor->SetSynchronousSends(req.synchronousSends);
+    result.piece = compositor->composite(schedule, order, std::move(image), rect);
+    result.composite = compositor->stats();
     // Each depth layer over the ranks in the same visibility order: every rank's samples of a
     // slab are an interval of that slab's samples, so this is the serial layer
     for (RafImage& li : layerImages)
     {
-      result.layers.push_back(compositor.composite(schedule, order, std::move(li), rect));
-      result.composite.messagesSent += compositor.stats().messagesSent;
-      result.composite.bytesSent += compositor.stats().bytesSent;
-      result.composite.seconds += compositor.stats().seconds;
+      result.layers.push_back(compositor->composite(schedule, order, std::move(li), rect));
+      result.composite.messagesSent += compositor->stats().messagesSent;
+      result.composite.bytesSent += compositor->stats().bytesSent;
+      result.composite.seconds += compositor->stats().seconds;
     }
     unsigned long long local = result.localSamples, total = 0;
     MPI_Allreduce(&local, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);

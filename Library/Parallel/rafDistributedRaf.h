@@ -123,15 +123,18 @@ using ParallelFor = std::function<int(int n, const std::function<void(int, int)>
 /// A plain std::thread implementation (`threads` <= 0: hardware concurrency).
 ParallelFor threadPool(int threads);
 
+/// `compositor`: one the caller keeps between calls on the same communicator (its buffers are
+/// then reused: an in-situ adaptor renders every triggered step with the same one); null makes
+/// one for this call.
 RafResult computeDistributedRaf(MPI_Comm comm, const LocalBlock& block, const RafRequest& request,
-  const ParallelFor& parallelFor);
+  const ParallelFor& parallelFor, MpiCompositor* compositor = nullptr);
 /// Several pieces on this rank (a multiblock or partitioned dataset of images): any
 /// decomposition of the whole extent into pieces that share boundary points, hold disjoint
 /// points, or overlap by cells (rafPieceLayout.h decides who owns what); ranks may hold none
 /// (pass one empty block: `whole` is read from the first block). The pieces of one rank must
 /// together own a box. Layout problems throw a LayoutError naming the ranks and extents.
 RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& blocks,
-  const RafRequest& request, const ParallelFor& parallelFor);
+  const RafRequest& request, const ParallelFor& parallelFor, MpiCompositor* compositor = nullptr);
 }
 
 #endif

@@ -214,6 +214,12 @@ def adopt_config(text, where):
     return _ADOPTED
 
 
+def adopted():
+    """Whether a C adaptor handed its configuration over (:func:`adopt_config`): it then also
+    takes each step's images (:func:`hand_over_image`) and writes the entries itself."""
+    return _ADOPTED is not None
+
+
 def load_config(script_dir=None, environ=None):
     """The configuration the C adaptor handed over, when it did (and no ``environ`` is
     given); else the one :func:`read_config` finds."""
@@ -419,6 +425,28 @@ def gather_image(local, controller, comm=None, headers=None):
     return merged
 
 
+def hand_over_image(fd, view, image):
+    """Put the filter's output on this process (its rows, as compositing left them) into the
+    data description's user data ``fd`` for the C adaptor, without copying: its point arrays
+    and numeric field arrays under ``raf_view<view>_``. The adaptor gathers the rows to rank 0
+    and writes the entry as its native path does; nothing goes through ParaView's gather."""
+    prefix = "raf_view%d_" % view
+    if image is None:
+        return
+    pd, ifd = image.GetPointData(), image.GetFieldData()
+    arrays = [pd.GetArray(n) for n in _IMAGE_ARRAYS]
+    arrays += [a for a in (ifd.GetArray(i) for i in range(ifd.GetNumberOfArrays()))
+               if a is not None and (a.GetName() or "").startswith("raf_")]
+    for a in arrays:
+        if a is None:
+            continue
+        b = a.NewInstance()
+        b.ShallowCopy(a)
+        b.SetName(prefix + a.GetName())
+        fd.RemoveArray(b.GetName())
+        fd.AddArray(b)
+
+
 def _numpy_type(vtk_type):
     from vtkmodules.util.numpy_support import get_numpy_array_type
     return get_numpy_array_type(vtk_type)
@@ -597,12 +625,10 @@ class Pipeline:
         if self.array is None:
             raise _error("channel %r has no point arrays" % self.config.channel)
 
-    def _update_and_gather(self, time_value):
-        """Run the filter (collective) and bring its whole image to process 0: the rows each
-        process holds after the filter's own compositing, gathered raw (:func:`gather_image`),
-        or ParaView's generic gather when process 0 holds no rows. Process 0 gets the arrays
-        and metadata of :func:`raf.pvsupport.fetch_result`, the others None."""
-        from paraview import servermanager
+    def _update(self, time_value):
+        """Run the filter (collective) and agree on its outcome over the processes: all raise
+        alike, with one line per distinct error naming the processes. Returns this process's
+        output and every process's :func:`image_header` (None on one process)."""
         from raf import pvsupport
         errors = pvsupport.VtkErrors(self.filter)
         quiet = _ExecutiveErrors(self.filter)
@@ -627,6 +653,17 @@ class Pipeline:
         if message:
             raise _error(message)
         headers = [h for _, _, h in triples] if comm is not None else None
+        return local, headers
+
+    def _update_and_gather(self, time_value):
+        """Run the filter (collective) and bring its whole image to process 0: the rows each
+        process holds after the filter's own compositing, gathered raw (:func:`gather_image`),
+        or ParaView's generic gather when process 0 holds no rows. Process 0 gets the arrays
+        and metadata of :func:`raf.pvsupport.fetch_result`, the others None."""
+        from paraview import servermanager
+        from raf import pvsupport
+        local, headers = self._update(time_value)
+        comm = self._communicator()
         controller = (servermanager.vtkProcessModule.GetProcessModule().GetGlobalController()
                       if self.size > 1 else None)
         image = gather_image(local, controller, comm, headers)
@@ -643,9 +680,11 @@ class Pipeline:
         if self.config.overwrite and os.path.isfile(os.path.join(out, "raf.json")):
             shutil.rmtree(out)
 
-    def execute(self, step, time_value):
+    def execute(self, step, time_value, hand_over=None):
         """Compute and write the entries of one step. Returns per-process figures (seconds):
-        exchange, sampling, compositing, gather, write, total, entry bytes, views."""
+        exchange, sampling, compositing, gather, write, total, entry bytes, views. With
+        ``hand_over`` (the user data of a C adaptor's data description) each view's image is
+        left there instead (:func:`hand_over_image`): the adaptor gathers and writes it."""
         import raf
         from raf import outputfields, pvsupport
         c = self.config
@@ -662,7 +701,12 @@ class Pipeline:
             if s != self._configured:  # one view: the same settings every step, set once
                 pvsupport.configure(self.filter, s, opacity=self.opacity)
                 self._configured = s
-            result = self._update_and_gather(time_value)
+            if hand_over is not None:
+                local, _ = self._update(time_value)
+                hand_over_image(hand_over, view, local)
+                result = None
+            else:
+                result = self._update_and_gather(time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).
             own = outputfields.read_output_fields(
@@ -672,7 +716,7 @@ class Pipeline:
             figures["sampling"] += own["sampling_s"]
             figures["compositing"] += own["compositing_s"]
             figures["gather"] += max(0.0, (t1 - t0) - own["total_s"])
-            if self.rank != 0:
+            if self.rank != 0 or hand_over is not None:
                 continue
             self._prepare_output()
             entry = raf.append_entry(c.output, **outputfields.entry_from_result(

@@ -90,8 +90,12 @@ def _report_error(step, error, description):
 
 
 def _run(step, time_value, description):
+    # Under the C adaptor (which handed its configuration over) the images go back to it, and
+    # it writes the entries; otherwise this script writes them.
+    user = description.GetUserData() if description is not None else None
+    hand_over = user if user is not None and _support.adopted() else None
     try:
-        figures = _pipeline.execute(step, time_value)
+        figures = _pipeline.execute(step, time_value, hand_over)
     except Exception as exc:  # a bad step must not stop the simulation
         _report_error(step, str(exc), description)
         return

@@ -1,0 +1,203 @@
+#include "rafInsituDelivery.h"
+
+#include "rafInsituEntryWriter.h"
+
+#include <chrono>
+
+namespace raf
+{
+namespace insitu
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t)
+{
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+/// Entries waiting for the writer thread at most (each W x H x bins floats and more).
+constexpr std::size_t WriteQueue = 2;
+
+/// Rows of every rank (each `local` holds its rows, store order) gathered into one top-down
+/// image on rank 0 (an empty vector elsewhere).
+void gatherChannel(MPI_Comm comm, int size, int rank, const int rows[2], const float* local,
+  int width, int comps, const std::vector<int>& spans, std::vector<float>& out)
+{
+  const int count = std::max(0, rows[1] - rows[0]) * width * comps;
+  if (size == 1)
+  {
+    out.assign(local, local + count);
+    return;
+  }
+  std::vector<int> counts, displs;
+  if (rank == 0)
+  {
+    counts.resize(static_cast<std::size_t>(size));
+    displs.resize(static_cast<std::size_t>(size));
+    int end = 0;
+    for (int r = 0; r < size; ++r)
+    {
+      const int b = spans[static_cast<std::size_t>(2 * r)], e = spans[static_cast<std::size_t>(2 * r + 1)];
+      counts[static_cast<std::size_t>(r)] = e > b ? (e - b) * width * comps : 0;
+      displs[static_cast<std::size_t>(r)] = b * width * comps;
+      end = std::max(end, e);
+    }
+    out.assign(static_cast<std::size_t>(end) * width * comps, 0.0f);
+  }
+  if (MPI_Gatherv(local, count, MPI_FLOAT, out.data(), counts.data(), displs.data(), MPI_FLOAT,
+        0, comm) != MPI_SUCCESS)
+  {
+    fail(RAF_INSITU_ERROR_MPI, "gathering the image rows to rank 0 failed");
+  }
+}
+
+Figures figuresOf(const EntryWriter::Done& done, std::string& localError, int& localCode)
+{
+  Figures f;
+  f.bytes = done.bytes; // entries are counted when handed over (deliver)
+  f.writeBehind = done.seconds;
+  if (!done.error.empty())
+  {
+    localError = done.error;
+    localCode = RAF_INSITU_ERROR_WRITE;
+  }
+  return f;
+}
+}
+
+EntryDelivery::EntryDelivery(const Context& context)
+  : Ctx(context)
+{
+  if (context.rank == 0)
+  {
+    this->Writer.reset(new EntryWriter(WriteQueue));
+  }
+}
+
+EntryDelivery::~EntryDelivery() = default;
+
+Figures EntryDelivery::collect(std::string& localError, int& localCode)
+{
+  return this->Writer ? figuresOf(this->Writer->collect(), localError, localCode) : Figures();
+}
+
+Figures EntryDelivery::finish(std::string& localError, int& localCode)
+{
+  if (!this->Writer)
+  {
+    return Figures();
+  }
+  this->Writer->finish();
+  const Figures f = figuresOf(this->Writer->collect(), localError, localCode);
+  this->Writer.reset();
+  return f;
+}
+
+void EntryDelivery::deliver(std::int64_t step, double time, int view, const PreparedBlock& p,
+  const ViewImage& image, const char* path, double generateSeconds, Figures& f, bool& writing,
+  std::string& localError, int& localCode)
+{
+  const Config& c = *this->Ctx.config;
+  const Clock::time_point t1 = Clock::now();
+  EntryData e;
+  int spans[2] = { image.rows[0], image.rows[1] };
+  std::vector<int> all(static_cast<std::size_t>(2 * this->Ctx.size));
+  if (this->Ctx.size > 1)
+  {
+    MPI_Gather(spans, 2, MPI_INT, all.data(), 2, MPI_INT, 0, this->Ctx.comm);
+  }
+  else
+  {
+    all = { spans[0], spans[1] };
+  }
+  const int W = image.width, N = image.bins;
+  gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.attenuation, W,
+    N, all, e.arrays.attenuation);
+  gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.transmittance,
+    W, 1, all, e.arrays.transmittance);
+  if (c.depthMoment)
+  {
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.depthMoment,
+      W, N, all, e.arrays.depthMoment);
+  }
+  if (c.opticalDepth)
+  {
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
+      image.opticalDepth, W, N, all, e.arrays.opticalDepth);
+  }
+  f.gather += since(t1);
+  if (!writing)
+  {
+    return;
+  }
+  // Rank 0 writes; a failure is reported after the other views were computed (they are
+  // collective), and no further entry of this step is written.
+  const Clock::time_point t2 = Clock::now();
+  try
+  {
+    e.timeStep = static_cast<int>(step);
+    e.time = time;
+    e.view = view;
+    e.arrays.width = W;
+    e.arrays.height = image.height;
+    e.arrays.bins = N;
+    // The one "result -> store entry" step, as the filter's store writer takes it, then what
+    // only the adaptor knows.
+    const auto& fields = image.fields;
+    EntryMeta& m = e.meta;
+    m = entryMetaOf(unpackOutputFields(
+      [&fields](const char* name)
+      {
+        for (const FieldArray& a : fields)
+        {
+          if (a.name == name)
+          {
+            return a.values;
+          }
+        }
+        return std::vector<double>();
+      },
+      "bottom_to_top"));
+    if (m.timings.is_object())
+    {
+      m.timings["generate_s"] = generateSeconds + since(t1);
+    }
+    if (m.extra.is_object() && m.extra.contains("compositing"))
+    {
+      m.extra["compositing"]["processes"] = this->Ctx.size;
+    }
+    m.array = p.arrayName;
+    m.component = c.component;
+    m.rangeMode = c.customRange ? "custom" : "auto";
+    m.source = sourceMeta(c, p);
+    m.generator = std::string("raf_insitu ") + path + " " + version();
+    Json ins = Json::object();
+    ins["path"] = path;
+    ins["time_step"] = step;
+    ins["frequency"] = c.frequency;
+    if (!m.extra.is_object())
+    {
+      m.extra = Json::object();
+    }
+    m.extra["insitu"] = ins;
+    Encoding enc;
+    enc.name = c.encoding;
+    enc.params = c.encodingParams;
+    // Appended by the writer thread (each entry atomically, in order); this waits only when
+    // the queue is full.
+    this->Writer->push(EntryWriter::Job{ c.output, std::move(e), std::move(enc) });
+    f.entries += 1;
+  }
+  catch (const std::exception& ex)
+  {
+    localError = "rank 0 could not write view " + std::to_string(view) + " to " + c.output +
+      ": " + ex.what();
+    localCode = RAF_INSITU_ERROR_WRITE;
+    writing = false;
+  }
+  f.write += since(t2);
+}
+}
+}
