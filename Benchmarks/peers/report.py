@@ -103,73 +103,80 @@ def transfer_bound_ratios(comp, limits, mode):
     return out
 
 
-def section_targets(d, render, comp, limits, lines):
-    """Issue 13's targets, each met or not, with this run's numbers beside the run before the
-    issue-13 changes (results/before-issue13, the committed figures of 2026-12-13)."""
-    base = {n: load(BASELINE, n) for n in ("render", "compositing", "limits")}
-    lines += ["## Issue 13 targets", "",
-              "Each target as a ratio measured in this run (`before` = the committed run of "
-              "2026-12-13, before the ray-marcher and compositor changes, kept in "
-              "`results/before-issue13/`).", "",
-              "| target | this run | before | met |", "|---|---|---|---|"]
+PREVIOUS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results-reduced-quiet")
 
+
+def target_rows(render, comp, limits):
+    """Issue 13's targets of one run: [(label, value text, met or None)], in a fixed order, a
+    value of None where the run has no data for the row."""
     def rng(v):
         v = [x for x in v if x is not None]
-        return ("%.2fx to %.2fx (median %.2fx, %d rows)" % (min(v), max(v), statistics.median(v), len(v))) if v else "-"
-    now, old = render_ratios(render), render_ratios(base["render"])
+        return ("%.2fx to %.2fx (median %.2fx, %d rows)" % (min(v), max(v), statistics.median(v), len(v))) if v else None
+    rows = []
+    now = render_ratios(render)
     for i, (name, limit) in enumerate((("RAF 16 bins / VTK fixed point <= 0.8 in every row", 0.8),
                                        ("RAF 64 bins / VTK fixed point <= 1.0 in every row", 1.0))):
         v = [x[1 + i] for x in now]
         met = bool(v) and all(x is not None and x <= limit for x in v)
         bad = len([x for x in v if x is None or x > limit])
-        lines.append("| %s | %s%s | %s | %s |" % (name, rng(v), (", %d rows above" % bad) if bad else "",
-                                                 rng([x[1 + i] for x in old]), "yes" if met else "**no**"))
-    lines.append("| (RAF 16 bins, whole RequestData `total_s` / fixed point) | %s | %s | - |" % (
-        rng([x[4] for x in now]), rng([x[4] for x in old])))
-    lines.append("| (DVR / fixed point) | %s | %s | - |" % (rng([x[3] for x in now]), rng([x[3] for x in old])))
-
-    def sampling(lim):
-        if not lim:
-            return {}
-        return {r["threads"]: r for r in lim["sampling"]["runs"]}
-    sn, so = sampling(limits), sampling(base["limits"])
-    if sn:
-        rb = [r["raf_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()]
-        ob = [r["raf_samples_per_s"] / r["trilinear_samples_per_s"] for r in so.values()]
-        ns = [r["raf_no_skip_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()
-              if "raf_no_skip_samples_per_s" in r]
-        lines.append("| marcher / bare trilinear sampling >= 0.8 (limits table; samples counted "
-                     "include the skipped ones) | %s | %s | %s |" % (
-                         ", ".join("%.2f" % x for x in rb), ", ".join("%.2f" % x for x in ob) or "-",
-                         "yes" if all(x >= 0.8 for x in rb) else "**no**"))
-        if ns:
-            lines.append("| (the same with an opacity nowhere 0: nothing to skip) | %s | - | - |" %
-                         ", ".join("%.2f" % x for x in ns))
-        if 1 in sn and 2 in sn:
-            sc = sn[1]["raf_s"] / sn[2]["raf_s"]
-            osc = (so[1]["raf_s"] / so[2]["raf_s"]) if (1 in so and 2 in so) else None
-            lines.append("| thread scaling of the marcher on 2 threads >= 1.8x (limits) | %.2fx | %s | %s |" % (
-                sc, fmt(osc), "yes" if sc >= 1.8 else "**no**"))
+        text = rng(v)
+        rows.append((name, (text + ((", %d rows above" % bad) if bad else "")) if text else None,
+                     met if v else None))
+    rows.append(("(RAF 16 bins, whole RequestData `total_s` / fixed point)", rng([x[4] for x in now]), None))
+    rows.append(("(DVR / fixed point)", rng([x[3] for x in now]), None))
+    sn = {r["threads"]: r for r in limits["sampling"]["runs"]} if limits else {}
+    rb = [r["raf_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()]
+    ns = [r["raf_no_skip_samples_per_s"] / r["trilinear_samples_per_s"] for r in sn.values()
+          if "raf_no_skip_samples_per_s" in r]
+    rows.append(("marcher / bare trilinear sampling >= 0.8 (limits table; samples counted "
+                 "include the skipped ones)", ", ".join("%.2f" % x for x in rb) or None,
+                 all(x >= 0.8 for x in rb) if rb else None))
+    rows.append(("(the same with an opacity nowhere 0: nothing to skip)",
+                 ", ".join("%.2f" % x for x in ns) or None, None))
+    sc = (sn[1]["raf_s"] / sn[2]["raf_s"]) if (1 in sn and 2 in sn) else None
+    rows.append(("thread scaling of the marcher on 2 threads >= 1.8x (limits)",
+                 ("%.2fx" % sc) if sc else None, (sc >= 1.8) if sc else None))
+    scal = []
     if render:
-        def scaling(rend):
-            by = {}
-            for th in rend["by_threads"].values():
-                for r in th["runs"]:
-                    by.setdefault((r["volume"], r["image"]), {})[r["threads"]] = r["raf16"]["sampling_s"]
-            return [v[1] / v[2] for v in by.values() if 1 in v and 2 in v]
-        lines.append("| (thread scaling of the filter, RAF 16, render rows) | %s | %s | - |" % (
-            rng(scaling(render)), rng(scaling(base["render"])) if base["render"] else "-"))
+        by = {}
+        for th in render["by_threads"].values():
+            for r in th["runs"]:
+                by.setdefault((r["volume"], r["image"]), {})[r["threads"]] = r["raf16"]["sampling_s"]
+        scal = [v[1] / v[2] for v in by.values() if 1 in v and 2 in v]
+    rows.append(("(thread scaling of the filter, RAF 16, render rows)", rng(scal), None))
     w, n = compositing_wins(comp)
-    ow, on = compositing_wins(base["compositing"])
-    if n:
-        need = int(math.ceil(0.9 * n))
-        lines.append("| 2-3 swap faster than IceT's best strategy in >= 36 of 40 cases | %d of %d | %d of %d | %s |" % (
-            w, n, ow, on, ("yes" if w >= need else "**no**") + ("" if n == 40 else " (>= %d of %d: 90%%)" % (need, n))))
+    need = int(math.ceil(0.9 * n)) if n else 0
+    rows.append(("2-3 swap faster than IceT's best strategy in >= 36 of 40 cases",
+                 ("%d of %d" % (w, n) + ("" if n == 40 else " (P = %s)" % ", ".join(
+                     str(p) for p in sorted({r["processes"] for r in comp["runs"]})))) if n else None,
+                 (w >= need) if n else None))
     tb = transfer_bound_ratios(comp, limits, "dense")
-    otb = transfer_bound_ratios(base["compositing"], base["limits"], "dense")
-    if tb:
-        lines.append("| dense compositing (2-3 swap) within 3x of the transfer bound | %s | %s | %s |" % (
-            rng([x[1] for x in tb]), rng([x[1] for x in otb]), "yes" if all(x[1] <= 3 for x in tb) else "**no**"))
+    rows.append(("dense compositing (2-3 swap) within 3x of the transfer bound",
+                 rng([x[1] for x in tb]), all(x[1] <= 3 for x in tb) if tb else None))
+    return rows
+
+
+def section_targets(d, render, comp, limits, lines):
+    """Issue 13's targets, each met or not, with this run's numbers beside the previous reduced
+    run on a quiet machine (results-reduced-quiet, when it is not this run) and the run before
+    the issue-13 changes (results/before-issue13, the committed figures of 2026-12-13)."""
+    names = ("render", "compositing", "limits")
+    cols = [("this run", (render, comp, limits))]
+    if os.path.isdir(PREVIOUS) and os.path.abspath(d) != os.path.abspath(PREVIOUS):
+        prev = load(PREVIOUS, "run") or {}
+        cols.append(("previous (`results-reduced-quiet/`, %s)" % prev.get("started_utc", "?")[:16],
+                     tuple(load(PREVIOUS, n) for n in names)))
+    cols.append(("before", tuple(load(BASELINE, n) for n in names)))
+    table = [target_rows(*c[1]) for c in cols]
+    lines += ["## Issue 13 targets", "",
+              "Each target as a ratio measured in this run, beside earlier runs (`before` = the "
+              "committed run of 2026-12-13, before the ray-marcher and compositor changes, kept in "
+              "`results/before-issue13/`). `met` is this run's.", "",
+              "| target | " + " | ".join(c[0] for c in cols) + " | met |",
+              "|---|" + "---|" * len(cols) + "---|"]
+    for i, (label, _, met) in enumerate(table[0]):
+        lines.append("| %s | %s | %s |" % (label, " | ".join(t[i][1] or "-" for t in table),
+                                          "-" if met is None else ("yes" if met else "**no**")))
     lines += ["", "In situ (Gray-Scott, 8 ranks, 64^3, 256^2, 16 bins, 4 entries per 1000 steps, "
               "native path): measured by `Benchmarks/insitu/run.py`, see its results.", ""]
 

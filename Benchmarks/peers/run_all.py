@@ -17,7 +17,7 @@ and the plots):
 
 --quick runs every part at small sizes (minutes, for checking the pipeline; its results go to
 results-quick/). --reduced runs the issue-13 targets in about 15 minutes: render at 128^3 and
-256^3 (512^2 and 1024^2, 1 and 2 threads), compositing at P = 2, 4, 8 (best of 2), limits,
+256^3 (512^2 and 1024^2, 1 and 2 threads), compositing at P = 2, 3, 4, 6, 8 (best of 2), limits,
 model and reconstruction at 512^2; its results go to results-reduced/ (--out DIR for another
 folder). --wait-quiet waits, polling every 60 s, until the 1-minute load average is
 below 1.0 (or until --deadline, UTC), so that the timings are not other jobs' noise; the load
@@ -169,7 +169,8 @@ def part_model(a, bindir, out_dir):
 
 def part_compositing(a, bindir, out_dir):
     exe = os.path.join(bindir, "rafIcetBench")
-    procs = [2, 3, 4] if a.quick else ([2, 4, 8] if a.reduced else [2, 3, 4, 6, 8])
+    # all 40 cases of target 3 (P = 2-8) in the reduced run too; P > 4 runs best of 2
+    procs = [2, 3, 4] if a.quick else [2, 3, 4, 6, 8]
     sizes = "256" if a.quick else "512,1024"
     doc = {"loadavg_at_start": loadavg(), "started_utc": utc_now().isoformat(timespec="seconds"),
            "runs": []}
