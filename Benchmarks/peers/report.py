@@ -259,7 +259,15 @@ def section_render(d, render, lines, plt, slower):
                           "(Tau, and opacity modulation, which makes hidden samples visible), so "
                           "there is no early ray termination, while "
                           "vtkFixedPointVolumeRayCastMapper stops a ray once it is nearly opaque "
-                          "and works in 15-bit fixed point." % (
+                          "and works in 15-bit fixed point. Changes to the sample loop measured "
+                          "against it (A/B in one process, thread CPU time, 256^3, 256^2, 1 "
+                          "thread, best of 12, 2026-12-15 on the loaded machine): runs of samples "
+                          "of one bin summed in registers 1.17x its time (1.07x with D and Tau), "
+                          "the optional channels as template parameters 1.08x, no prefetch 1.08x "
+                          "(512^2), the DVR sample forced inline 1.00x: none is faster, so the "
+                          "loop stays. Float interpolation was not adopted: a value rounded to "
+                          "float can fall into the neighbouring bin at a bin edge, a whole "
+                          "sample's weight in the wrong bin." % (
                               len(above), len(ratios), max(x[1] for x in above),
                               statistics.median(r16)))
     if plt:

@@ -540,10 +540,10 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       this->Stats.messagesSent += 1;
     }
 
-    // 3. The new piece: own rows copied in (the identity elsewhere), then the received pieces
-    // composited as they arrive. Children [lo, hi] are complete; a piece of child hi + 1 goes
-    // behind, one of lo - 1 in front; others wait in their buffers. Storage is reused from an
-    // earlier stage's piece (spans only shrink).
+    // 3. The new piece: own rows kept in place or copied in (the identity elsewhere), then the
+    // received pieces composited as they arrive. Children [lo, hi] are complete; a piece of
+    // child hi + 1 goes behind, one of lo - 1 in front; others wait in their buffers. Storage is
+    // reused from an earlier stage's piece (spans only shrink).
     std::vector<int> remaining(static_cast<std::size_t>(std::max(plan.children, 1)), 0);
     for (const Transfer& t : plan.receives)
     {
@@ -551,8 +551,9 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     }
     RafPiece next;
     int nextBase = plan.after.begin;
-    // In place: the new rows lie inside the rows held, all of them this process's own (the sends
-    // were packed above, so nothing reads the storage any more).
+    // In place: the new rows lie inside the rows held, all of them this process's own. Sends
+    // still in flight from this storage (whole rows) read only rows of other members' new spans,
+    // which are disjoint from this one's, and they complete before the storage changes hands.
     const bool inPlace = own && own->rows == plan.after && !plan.after.empty() &&
       plan.after.begin >= current.rows.begin && plan.after.end <= current.rows.end;
     if (!inPlace)
