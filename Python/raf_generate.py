@@ -84,7 +84,7 @@ OPTION_GROUPS = [
     ("time and threads", ["time_step", "threads"]),
     ("MPI runs (mpiexec -np P pvbatch ...)", ["compositing"]),
     ("limits on work (docs/conventions.md; refused before rendering)",
-     ["max_samples_per_ray", "max_store_bytes"]),
+     ["max_samples_per_ray", "max_store_size"]),
     ("MPI runs, continued", ["boundary_exchange"]),
 ]
 
@@ -156,6 +156,7 @@ def check_options(a):
     """Everything that can be checked without the volume, so that nothing is read or written
     for a run that cannot succeed."""
     a.source = None
+    parse_size(a.max_store_size)
     if a.input.startswith("source:") and (a.dims or a.dtype):
         fail("input %s is a ParaView source: --dims and --dtype describe raw files only"
              % a.input)
@@ -298,18 +299,58 @@ def check_options(a):
         fail("output %s: directory %s is not writable" % (a.output, parent))
 
 
-def check_store_size(a, entries):
-    """Refuse, before rendering, a run whose store (estimated as float32, ground truth included)
-    would exceed --max-store-bytes."""
+def parse_size(text):
+    """Bytes of a size given as a number with an optional K, M, G or T (powers of 1024)."""
+    t = str(text).strip().upper().rstrip("B").rstrip("I")
+    scale = 1
+    if t and t[-1] in "KMGT":
+        scale, t = 1024 ** ("KMGT".index(t[-1]) + 1), t[:-1]
+    try:
+        value = float(t) * scale
+    except ValueError:
+        value = float("nan")
+    if not (value > 0 and math.isfinite(value)):
+        fail("--max-store-size: expected a size such as 500M, 20G or 1e9 (bytes), got %r" % text)
+    return value
+
+
+def size_text(n):
+    for unit, scale in (("TiB", 1024 ** 4), ("GiB", 1024 ** 3), ("MiB", 1024 ** 2),
+                        ("KiB", 1024)):
+        if n >= scale:
+            return "%.2f %s" % (n / scale, unit)
+    return "%d bytes" % n
+
+
+def estimated_store_bytes(a, entries):
+    """(estimate, exact?) of the store's payload bytes: float32 exactly; the compressed
+    encodings bounded by their uncompressed samples (raf.encodings.sizes)."""
+    from raf.encodings import check_params, sizes
+
     w, h = a.size
-    copies = 1 if a.depth_layers == 1 else 1 + a.depth_layers
-    per_pixel = 4 * ((a.bins * (1 + len(a.channel_list)) + 1) * copies + (4 if a.gt_tf else 0))
-    need = float(entries) * w * h * per_pixel
-    if need > a.max_store_bytes:
-        fail("%d entr%s of %dx%d pixels with %d bins would make a store of about %.3g GiB, more "
-             "than --max-store-bytes %.3g GiB allows" % (
-                 entries, "y" if entries == 1 else "ies", w, h, a.bins, need / 1024 ** 3,
-                 a.max_store_bytes / 1024 ** 3))
+    params = check_params(a.encoding, a.encoding_params, a.bins, "--encoding")
+    per = sizes.entry_bound(a.encoding, params, w, h, a.bins, len(a.channel_list),
+                            a.depth_layers)
+    if a.gt_tf:
+        per += sizes.ground_truth_bytes(w, h)
+    return float(entries) * per, a.encoding == "float32"
+
+
+def check_store_size(a, entries):
+    """Print the store's estimated size before rendering, and refuse a run whose store would
+    exceed --max-store-size."""
+    limit = parse_size(a.max_store_size)
+    need, exact = estimated_store_bytes(a, entries)
+    w, h = a.size
+    if rank() == 0:
+        print("raf_generate: %d entr%s of %dx%d pixels, %d bins, encoding %s: store of %s%s"
+              % (entries, "y" if entries == 1 else "ies", w, h, a.bins, a.encoding,
+                 "" if exact else "at most ", size_text(need)), flush=True)
+    if need > limit:
+        fail("%d entr%s of %dx%d pixels with %d bins in %s would make a store of %s%s, more "
+             "than --max-store-size %s allows" % (
+                 entries, "y" if entries == 1 else "ies", w, h, a.bins, a.encoding,
+                 "" if exact else "up to ", size_text(need), a.max_store_size))
 
 
 def open_input(a):

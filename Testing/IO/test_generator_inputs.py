@@ -138,7 +138,15 @@ def test_work_is_bounded_before_rendering(tmp_path):
     assert p.returncode == 0, p.stderr
     assert raf.open(tmp_path / "b.raf").meta["sample_distance"] == 0.001
     # 3 views x 100 x 100 pixels x (16 bins + T) x 4 bytes = 2,040,000 bytes.
-    p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-bytes",
+    p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size",
                  2039999, "-o", tmp_path / "c.raf")
-    assert p.returncode == 2 and "--max-store-bytes" in one_error(p)
+    assert p.returncode == 2 and "--max-store-size 2039999" in one_error(p)
+    assert "store of 1.95 MiB" in one_error(p)
+    # Sizes with a unit; the compressed encodings are bounded by their 16-bit samples.
+    p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size", "900K",
+                 "--encoding", "png16-log", "-o", tmp_path / "c.raf")
+    assert p.returncode == 2 and "up to 1007.70 KiB" in one_error(p), p.stderr
+    p = generate("source:Wavelet", "--size", 4, 4, "--max-store-size", "lots",
+                 "-o", tmp_path / "c.raf")
+    assert p.returncode == 2 and "--max-store-size: expected a size" in one_error(p)
     assert sorted(x.name for x in tmp_path.iterdir()) == ["b.raf"]

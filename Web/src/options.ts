@@ -63,5 +63,5 @@ export const KEYS = {
   "background": {"type": "numbers", "min": 0, "max": 1, "default": [0.0, 0.0, 0.0]},
   "time_step": {"type": "string", "default": "0"},
   "max_samples_per_ray": {"type": "number", "min": 1, "default": 1000000.0},
-  "max_store_bytes": {"type": "number", "min": 0, "default": 68719476736.0},
+  "max_store_size": {"type": "string", "default": "2G"},
 } as const;

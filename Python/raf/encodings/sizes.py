@@ -1,0 +1,52 @@
+"""How many bytes an entry's payloads can take in each encoding, known before anything is
+rendered: the generator prints it and refuses a run whose store would exceed its limit.
+
+float32 is exact. The compressed encodings are bounded by their uncompressed samples (zlib
+never grows data by more than a few bytes per 16 KiB block, and the PNG framing is tens of
+bytes a file), so the figure is an upper bound; real stores are usually far smaller.
+"""
+
+#: Bytes per sample of the plane images of each encoding of the attenuation array.
+_SAMPLE_BYTES = {"float32": 4, "png16": 2, "png16-log": 2, "png8": 1}
+#: PNG signature, IHDR, IDAT and IEND framing (57 bytes), zlib header and checksum, and a
+#: stored block header, with room to spare.
+_PNG_OVERHEAD = 128
+
+
+def _planes_bytes(planes, width, height, sample_bytes):
+    raw = height * (width * sample_bytes + 1)  # one filter byte a row
+    return planes * (raw + raw // 16384 * 5 + _PNG_OVERHEAD)
+
+
+def attenuation_bound(encoding, params, width, height, bins):
+    """Upper bound of the bytes of the attenuation array (F) of one entry in ``encoding`` with
+    the checked ``params`` (:func:`raf.encodings.check_params`)."""
+    if encoding == "float32":
+        return 4 * width * height * bins
+    if encoding in _SAMPLE_BYTES:
+        return _planes_bytes(bins, width, height, _SAMPLE_BYTES[encoding])
+    sample = params.get("bits", 16) // 8
+    if encoding == "kde":
+        return _planes_bytes(params["estimates"], width, height, sample)
+    per_slot = 3 if encoding == "gmm" else 2  # weight, mean (and sigma)
+    k = params["components"]
+    return _planes_bytes(1, width, height, 1) + _planes_bytes(per_slot * k, width, height, sample)
+
+
+def entry_bound(encoding, params, width, height, bins, channels=0, layers=1):
+    """Upper bound of the payload bytes of one entry: F, T and ``channels`` optional (H, W, N)
+    arrays, times ``layers`` + 1 when the entry has depth layers (the layers and their
+    composition)."""
+    other = "float32" if encoding == "float32" else ("png16-log" if encoding == "png16-log"
+                                                     else "png8" if encoding == "png8"
+                                                     else "png16")
+    per = (attenuation_bound(encoding, params, width, height, bins)
+           + channels * attenuation_bound(other, {}, width, height, bins)
+           + attenuation_bound(other, {}, width, height, 1))
+    return per * (1 if layers <= 1 else 1 + layers)
+
+
+def ground_truth_bytes(width, height):
+    """The ground truth of one entry: float32 rgb and transmittance, plus its 8-bit RGB PNG
+    (bounded by its uncompressed samples)."""
+    return 4 * width * height * 4 + _planes_bytes(1, width, height, 3)

@@ -1,0 +1,53 @@
+"""The store-size estimate the generator prints and checks before rendering
+(raf.encodings.sizes): exact for float32, an upper bound for every compressed encoding, held
+against the bytes the writer really writes, including for incompressible (random) data."""
+
+import numpy as np
+import pytest
+
+import raf
+from raf import encodings
+from raf.encodings import sizes
+
+
+def entry(rng, height, width, bins, channels):
+    f = rng.random((height, width, bins)).astype(np.float32) / bins
+    arrays = dict(attenuation=f, transmittance=1 - f.sum(axis=2))
+    if channels:
+        arrays.update(depth_moment=f * rng.random(f.shape).astype(np.float32),
+                      optical_depth=rng.random(f.shape).astype(np.float32))
+    return arrays
+
+
+@pytest.mark.parametrize("encoding", encodings.ENCODINGS)
+@pytest.mark.parametrize("channels", [False, True])
+def test_estimate_bounds_the_written_payloads(tmp_path, encoding, channels):
+    height, width, bins = 23, 37, 5
+    arrays = entry(np.random.default_rng(3), height, width, bins, channels)
+    store = raf.write_store(tmp_path / "s.raf", dict(time_step=0, time=0.0, view=0,
+                                                     meta={"range": [0, 1]}, **arrays),
+                            encoding=encoding)
+    written = sum(store.single().payload_bytes().values())
+    params = encodings.check_params(encoding, None, bins, "test")
+    bound = sizes.entry_bound(encoding, params, width, height, bins, 2 if channels else 0)
+    if encoding == "float32":
+        assert bound == written == 4 * height * width * (bins * (3 if channels else 1) + 1)
+    else:
+        assert written <= bound
+        # ... and not a loose bound on data that does not compress: within 2x of it.
+        assert bound < 2 * written or encoding in ("gmm", "gmm-fixed", "kde")
+
+
+def test_ground_truth_bound(tmp_path):
+    rng = np.random.default_rng(4)
+    h, w = 19, 31
+    arrays = entry(rng, h, w, 3, False)
+    gt = {"rgb": rng.random((h, w, 3)), "transmittance": rng.random((h, w)),
+          "color": [[0, 0, 0, 0], [1, 1, 1, 1]], "opacity": [[0, 0], [1, 1]],
+          "background": [0, 0, 0]}
+    e = raf.write_store(tmp_path / "s.raf", dict(time_step=0, time=0.0, view=0,
+                                                 meta={"range": [0, 1]}, ground_truth=gt,
+                                                 **arrays)).single()
+    files = [p for p in e.path.iterdir() if p.name.startswith("ground_truth")]
+    written = sum(p.stat().st_size for p in files)
+    assert 4 * h * w * 4 < written <= sizes.ground_truth_bytes(w, h)
