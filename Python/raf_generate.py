@@ -633,6 +633,11 @@ def main(argv=None):
     except (RafError, OSError) as exc:
         if rank() == 0:
             print("raf_generate: error: %s" % exc, file=sys.stderr, flush=True)
+        if symmetric():
+            # Every process runs the script under --sym: the others wait until process 0 has
+            # printed, or mpiexec, seeing one of them fail, may kill it before it does.
+            from vtkmodules.vtkParallelCore import vtkMultiProcessController
+            vtkMultiProcessController.GetGlobalController().Barrier()
         return 2
     return 0
 
@@ -644,12 +649,17 @@ def rank():
     return c.GetLocalProcessId() if c is not None else 0
 
 
+def symmetric():
+    """Whether this is ``pvbatch --sym`` on more than one process."""
+    from paraview import servermanager
+    pm = servermanager.vtkProcessModule.GetProcessModule()
+    return bool(pm.GetSymmetricMPIMode() and pm.GetNumberOfLocalPartitions() > 1)
+
+
 def check_not_symmetric():
     """``pvbatch --sym`` runs this script on every process separately, each with its own
     client: each would render its own piece and publish it as the whole image. Refuse it."""
-    from paraview import servermanager
-    pm = servermanager.vtkProcessModule.GetProcessModule()
-    if pm.GetSymmetricMPIMode() and pm.GetNumberOfLocalPartitions() > 1:
+    if symmetric():
         fail("pvbatch --sym is not supported: run 'mpiexec -np N pvbatch raf_generate.py ...' "
              "without --sym (the processes then render one image together)")
 
