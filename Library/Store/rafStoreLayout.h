@@ -34,6 +34,8 @@ inline constexpr const char* CinemaFile = "data.csv";
 inline constexpr const char* RowOrder = "top_to_bottom";
 inline constexpr const char* DType = "<f4";
 inline constexpr const char* GroundTruthPng = "ground_truth.png";
+/// The small image of an entry without a ground-truth PNG that data.csv lists.
+inline constexpr const char* PreviewPng = "preview.png";
 inline constexpr int MaxBins = options::MaxBins; ///< the options table
 /// Limits of the reader contract (docs/format.md, "Limits"; values from the options table): the
 /// largest image side, and the most values one array may hold (2^31 float32 values, 8 GiB; the

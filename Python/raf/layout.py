@@ -52,6 +52,8 @@ GROUND_TRUTH_FILES = {
     "transmittance": "ground_truth_transmittance.f32",
 }
 GROUND_TRUTH_PNG = "ground_truth.png"
+#: The small image of an entry without a ground-truth PNG that data.csv lists (Cinema viewers).
+PREVIEW_PNG = "preview.png"
 
 
 def entry_dirname(time_step, view):

@@ -3,6 +3,7 @@
 // meta.json) hold what the format says.
 #include "rafIoTestHelpers.h"
 
+#include "rafCinemaIndex.h"
 #include "rafEncodings.h"
 #include "rafGmm.h"
 #include "rafKde.h"
@@ -337,10 +338,10 @@ TEST(Store, IndexCinemaTableAndMetadata)
     "  ]\n"
     "}\n");
   EXPECT_EQ(raftest::readText(dir / "s.raf/data.csv"),
-    "time,time_step,view,FILE,FILE_meta\n"
-    "0.0,0,0,,t000000_v000/meta.json\n"
-    "0.0,0,1,,t000000_v001/meta.json\n"
-    "0.1,1,0,t000001_v000/ground_truth.png,t000001_v000/meta.json\n");
+    "time,time_step,view,phi,theta,FILE,FILE_meta\n"
+    "0.0,0,0,0.0,0.0,,t000000_v000/meta.json\n"
+    "0.0,0,1,0.0,0.0,,t000000_v001/meta.json\n"
+    "0.1,1,0,0.0,0.0,t000001_v000/ground_truth.png,t000001_v000/meta.json\n");
   const raf::StoreReader store(dir / "s.raf");
   EXPECT_EQ(store.timeSteps(), (std::vector<int>{ 0, 1 }));
   EXPECT_EQ(store.views(), (std::vector<int>{ 0, 1 }));
@@ -408,4 +409,36 @@ TEST(Json, FloatsAreWrittenAsPythonWritesThem)
     "{\n  \"a\": [1, 2.5, \"x\"],\n  \"b\": {},\n  \"c\": [\n    {\n      \"d\": null\n    }\n  ],\n"
     "  \"\\u00e9\": true\n}\n");
   EXPECT_THROW(raf::formatJson(raf::Json{ { "x", { 1.0, NAN } } }, "doc"), std::invalid_argument);
+}
+
+// data.csv's view angles (docs/format.md, "data.csv"): cameras placed at known azimuth and
+// elevation about the first camera's up axis come back as phi and theta; no camera, no angles.
+TEST(CinemaIndex, ViewAnglesOfCameras)
+{
+  const double pi = 3.14159265358979323846;
+  auto orbit = [&](double phiDeg, double thetaDeg)
+  {
+    // up = +z, front = -y, side = up x front = +x; focal point (1, 2, 3), radius 4.
+    const double p = phiDeg * pi / 180, t = thetaDeg * pi / 180;
+    const double d[3] = { std::cos(t) * std::sin(p), -std::cos(t) * std::cos(p), std::sin(t) };
+    return raf::Json{ { "position", { 1 + 4 * d[0], 2 + 4 * d[1], 3 + 4 * d[2] } },
+      { "focal_point", { 1.0, 2.0, 3.0 } }, { "view_up", { 0.0, 0.0, 1.0 } } };
+  };
+  const std::vector<std::pair<double, double>> want = { { 0, 0 }, { 90, 0 }, { 225, 30 },
+    { 300, -45 }, { 10, 89 } };
+  std::vector<raf::Json> cameras;
+  for (const auto& w : want)
+  {
+    cameras.push_back(orbit(w.first, w.second));
+  }
+  cameras.push_back(raf::Json());
+  const auto got = raf::viewAngles(cameras);
+  ASSERT_EQ(got.size(), want.size() + 1);
+  for (std::size_t i = 0; i < want.size(); ++i)
+  {
+    ASSERT_TRUE(got[i].has_value());
+    EXPECT_NEAR(got[i]->first, want[i].first, 1e-9) << i;
+    EXPECT_NEAR(got[i]->second, want[i].second, 1e-9) << i;
+  }
+  EXPECT_FALSE(got.back().has_value());
 }

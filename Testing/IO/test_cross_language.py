@@ -195,11 +195,11 @@ def test_appends_from_both_languages_make_one_store(tmp_path):
     assert [(e.time_step, e.encoding) for e in s] == [(0, "float32"), (1, "png16"), (2, "kde"),
                                                        (3, "gmm")]
     lines = (store / "data.csv").read_text().splitlines()
-    assert lines[0] == "time,time_step,view,FILE,FILE_meta"
-    assert lines[1:] == ["0.0,0,0,t000000_v000/ground_truth.png,t000000_v000/meta.json",
-                         "0.1,1,0,t000001_v000/ground_truth.png,t000001_v000/meta.json",
-                         "0.2,2,0,t000002_v000/ground_truth.png,t000002_v000/meta.json",
-                         "0.3,3,0,,t000003_v000/meta.json"]
+    assert lines[0] == "time,time_step,view,phi,theta,FILE,FILE_meta"
+    assert lines[1:] == ["0.0,0,0,0.0,0.0,t000000_v000/ground_truth.png,t000000_v000/meta.json",
+                         "0.1,1,0,0.0,0.0,t000001_v000/ground_truth.png,t000001_v000/meta.json",
+                         "0.2,2,0,0.0,0.0,t000002_v000/ground_truth.png,t000002_v000/meta.json",
+                         "0.3,3,0,0.0,0.0,,t000003_v000/meta.json"]
     _, got = cpp_arrays(store, tmp_path / "dump")
     assert set(got) == {(0, 0), (1, 0), (2, 0), (3, 0)}
     # The C++ appender refuses what the store already holds, as Python's does.

@@ -344,14 +344,49 @@ def test_cli_encode(tmp_path, store_path):
 
 def test_cinema_index(tmp_path, series_path, store_path):
     text = (series_path / "data.csv").read_text().splitlines()
-    assert text[0] == "time,time_step,view,FILE,FILE_meta"
-    assert text[1:] == ["0.0,0,0,,t000000_v000/meta.json", "0.0,0,1,,t000000_v001/meta.json",
-                        "0.1,1,0,,t000001_v000/meta.json", "0.1,1,1,,t000001_v001/meta.json"]
+    assert text[0] == "time,time_step,view,phi,theta,FILE,FILE_meta"
+    # Every view of the series has the same camera: angles 0.
+    assert text[1:] == ["0.0,0,0,0.0,0.0,,t000000_v000/meta.json",
+                        "0.0,0,1,0.0,0.0,,t000000_v001/meta.json",
+                        "0.1,1,0,0.0,0.0,,t000001_v000/meta.json",
+                        "0.1,1,1,0.0,0.0,,t000001_v001/meta.json"]
     one = (store_path / "data.csv").read_text().splitlines()
-    assert one[1] == "0.0,0,0,t000000_v000/ground_truth.png,t000000_v000/meta.json"
+    assert one[1] == "0.0,0,0,0.0,0.0,t000000_v000/ground_truth.png,t000000_v000/meta.json"
     raf.append_entry(store_path, **entry_fields(2, 0))
     assert (store_path / "data.csv").read_text().splitlines()[-1] == (
-        "0.2,2,0,,t000002_v000/meta.json")
+        "0.2,2,0,0.0,0.0,,t000002_v000/meta.json")
+
+
+def _orbit_camera(phi, theta, up=(0.0, 0.0, 1.0), front=(0.0, -1.0, 0.0), r=4.0):
+    """A camera at azimuth ``phi`` and elevation ``theta`` (degrees) about focal point (1, 2, 3),
+    the azimuth counted right-handed about ``up`` from ``front``."""
+    up, front = np.asarray(up), np.asarray(front)
+    side = np.cross(up, front)  # front turned +90 degrees about up
+    p, t = np.radians(phi), np.radians(theta)
+    d = np.cos(t) * (np.cos(p) * front + np.sin(p) * side) + np.sin(t) * up
+    f = np.array([1.0, 2.0, 3.0])
+    return {"position": list(f + r * d), "focal_point": list(f), "view_up": list(up),
+            "view_angle": 30.0, "parallel_projection": False, "parallel_scale": 1.0}
+
+
+def test_cinema_view_angles(tmp_path):
+    """phi/theta of data.csv are the cameras' azimuth and elevation about the first camera's
+    up axis, from its direction (docs/format.md "data.csv"); an entry without one has none."""
+    angles = [(0.0, 0.0), (90.0, 0.0), (225.0, 30.0), (300.0, -45.0), (10.0, 89.0)]
+    entries = []
+    for v, (phi, theta) in enumerate(angles):
+        f = entry_fields(0, v)
+        f["meta"] = dict(f["meta"], camera=_orbit_camera(phi, theta))
+        entries.append(f)
+    plain = entry_fields(1, 0)
+    plain["meta"] = {k: x for k, x in plain["meta"].items() if k != "camera"}
+    raf.write_store(tmp_path / "s.raf", entries + [plain])
+    rows = (tmp_path / "s.raf" / "data.csv").read_text().splitlines()[1:]
+    for row, (phi, theta) in zip(rows, angles):
+        got = row.split(",")
+        assert float(got[3]) == pytest.approx(phi, abs=1e-4), row
+        assert float(got[4]) == pytest.approx(theta, abs=1e-4), row
+    assert rows[-1] == "0.1,1,0,,,,t000001_v000/meta.json"
 
 
 # --------------------------------------------------------------------------- bad input
