@@ -447,6 +447,7 @@ Config readConfig(const std::string& specIn)
   c.component = v["component"] == "magnitude" ? -1
     : static_cast<int>(std::min<long long>(v["component"].get<long long>(), 1 << 30));
   c.bins = v["bins"].get<int>();
+  c.depthLayers = v["depth_layers"].get<int>();
   c.width = v["size"][0].get<int>();
   c.height = v["size"][1].get<int>();
   for (const auto& name : v["channels"])
@@ -485,8 +486,10 @@ Config readConfig(const std::string& specIn)
 
   // The output of one step in memory.
   {
+    // the whole ray's RAF, and with depth layers one interval RAF per layer besides
     const double perPixel =
-      4.0 * (c.bins * (1 + (c.depthMoment ? 1 : 0) + (c.opticalDepth ? 1 : 0)) + 1);
+      4.0 * (c.bins * (1 + (c.depthMoment ? 1 : 0) + (c.opticalDepth ? 1 : 0)) + 1) *
+      (c.depthLayers > 1 ? 1 + c.depthLayers : 1);
     const double need = perPixel * c.width * c.height;
     if (need > options::MaxOutputBytes)
     {
@@ -593,6 +596,12 @@ Config readConfig(const std::string& specIn)
       fail(RAF_INSITU_ERROR_CONFIG,
         where + ": 'output' " + c.output + " exists and is not a RAF store");
     }
+  }
+  if (c.depthLayers > 1)
+  {
+    fail(RAF_INSITU_ERROR_CONFIG, where +
+        ": 'depth_layers' > 1 is not written in situ yet (the image delivery carries the plain "
+        "arrays only); store depth layers offline with raf_generate.py --depth-layers");
   }
   if (c.mode == "catalyst")
   {

@@ -48,6 +48,7 @@ RafRequest requestFor(const Config& c, const View& v)
   }
   r.depthMoment = c.depthMoment;
   r.opticalDepth = c.opticalDepth;
+  r.depthLayers = c.depthLayers;
   r.strategy = c.strategy;
   r.exchange = c.exchange;
   r.separatePhases = c.separatePhases;

@@ -94,6 +94,11 @@ struct EntryData
   EntryArrays arrays;
   EntryMeta meta;
   std::optional<GroundTruth> groundTruth;
+  /// Depth layers (docs/format.md, "Depth layers"): none, or 2..64 interval RAFs front first,
+  /// each with the size, bins and channels of `arrays` (which stay the composed RAF), and the
+  /// L + 1 non-decreasing view depths bounding them.
+  std::vector<EntryArrays> layers;
+  std::vector<double> layerBoundaries;
 };
 
 /// How the payloads of an entry are stored: "float32" (lossless), "png16", "png8", "gmm",

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
@@ -81,7 +82,7 @@ const std::set<std::string>& reservedKeys()
   static const std::set<std::string> keys = { "format", "format_version", "time_step", "time",
     "view", "size", "bins", "channels", "row_order", "encoding", "encoding_params", "arrays",
     "ground_truth", "range", "range_mode", "array", "component", "camera", "opacity",
-    "sample_distance", "unit_distance", "timings", "source", "generator" };
+    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers" };
   return keys;
 }
 
@@ -219,6 +220,130 @@ struct PreparedEntry
   int view = 0;
 };
 
+/// Depth layers: 2..64 of them with the entry's shapes and channels, L + 1 finite
+/// non-decreasing boundaries (docs/format.md, "Depth layers").
+void checkLayers(const EntryData& e, std::size_t cube, std::size_t rowBins, std::size_t pixels,
+  const std::string& where)
+{
+  if (e.layers.empty())
+  {
+    if (!e.layerBoundaries.empty())
+    {
+      bad(where + ": layer boundaries given without depth layers");
+    }
+    return;
+  }
+  const std::size_t L = e.layers.size();
+  if (L < 2 || L > 64)
+  {
+    bad(where + ": " + std::to_string(L) + " depth layers given; a layered entry has 2..64");
+  }
+  if (e.layerBoundaries.size() != L + 1)
+  {
+    bad(where + ": depth layers need " + std::to_string(L + 1) + " boundaries, got " +
+      std::to_string(e.layerBoundaries.size()));
+  }
+  for (std::size_t i = 0; i < e.layerBoundaries.size(); ++i)
+  {
+    if (!std::isfinite(e.layerBoundaries[i]) || (i > 0 && e.layerBoundaries[i] < e.layerBoundaries[i - 1]))
+    {
+      bad(where + ": depth layer boundaries must be finite and non-decreasing");
+    }
+  }
+  for (std::size_t l = 0; l < L; ++l)
+  {
+    const EntryArrays& a = e.layers[l];
+    const std::string lw = where + ": depth layer " + std::to_string(l);
+    if (a.width != e.arrays.width || a.height != e.arrays.height || a.bins != e.arrays.bins ||
+      a.depthMoment.empty() != e.arrays.depthMoment.empty() ||
+      a.opticalDepth.empty() != e.arrays.opticalDepth.empty())
+    {
+      bad(lw + ": size, bins and channels must be the entry's");
+    }
+    checkSize(a.attenuation, cube, "attenuation", "H * W * N", lw);
+    checkSize(a.transmittance, pixels, "transmittance", "H * W", lw);
+    if (!a.depthMoment.empty())
+    {
+      checkSize(a.depthMoment, cube, "depth_moment", "H * W * N", lw);
+    }
+    if (!a.opticalDepth.empty())
+    {
+      checkSize(a.opticalDepth, cube, "optical_depth", "H * W * N", lw);
+    }
+    checkValues(a.attenuation, rowBins, "attenuation", lw, false);
+    checkValues(a.transmittance, static_cast<std::size_t>(a.width), "transmittance", lw, false);
+    checkValues(a.depthMoment, rowBins, "depth_moment", lw, false);
+    checkValues(a.opticalDepth, rowBins, "optical_depth", lw, true);
+  }
+}
+
+/// A record with every file name in it ("file", "count" strings, "files" lists, at any depth)
+/// put under `prefix`, as the layers' records are (Python raf.writer._prefixed).
+Json prefixed(const Json& record, const std::string& prefix)
+{
+  Json out = Json::object();
+  for (auto it = record.begin(); it != record.end(); ++it)
+  {
+    const Json& v = it.value();
+    if ((it.key() == "file" || it.key() == "count") && v.is_string())
+    {
+      out[it.key()] = prefix + v.get<std::string>();
+    }
+    else if (it.key() == "files" && v.is_array())
+    {
+      Json list = Json::array();
+      for (const Json& f : v)
+      {
+        list.push_back(f.is_string() ? Json(prefix + f.get<std::string>()) : f);
+      }
+      out[it.key()] = list;
+    }
+    else if (v.is_object())
+    {
+      out[it.key()] = prefixed(v, prefix);
+    }
+    else
+    {
+      out[it.key()] = v;
+    }
+  }
+  return out;
+}
+
+/// The records of one set of RAF arrays (an entry's or a layer's), their files added to `files`
+/// under `prefix`; `channels` receives the optional channels present.
+Json encodeArrays(const EntryArrays& a, const Encoding& encoding, const Json& params,
+  const std::string& where, const std::string& prefix, EncodedFiles& files,
+  std::vector<std::string>* channels)
+{
+  Json records = Json::object();
+  EncodedFiles own;
+  for (const auto& name : layout::payloadNames())
+  {
+    const std::vector<float>& values = name == "attenuation" ? a.attenuation
+      : name == "transmittance"                              ? a.transmittance
+      : name == "depth_moment"                               ? a.depthMoment
+                                                             : a.opticalDepth;
+    if (values.empty())
+    {
+      continue;
+    }
+    if (channels && (name == "depth_moment" || name == "optical_depth"))
+    {
+      channels->push_back(name);
+    }
+    const Json r = encodeArray(name, values.data(), layout::payloadShape(name, a.width, a.height, a.bins),
+      arrayEncoding(encoding.name, name), params, where, own,
+      name == "depth_moment" ? a.attenuation.data() : nullptr);
+    records[name] = prefix.empty() ? r : prefixed(r, prefix);
+  }
+  for (auto& f : own)
+  {
+    files.emplace_back(prefix + f.first, std::move(f.second));
+  }
+  return records;
+}
+
 /// Everything validateEntry checks; returns the completed encoding parameters.
 Json validate(const EntryData& e, const Encoding& encoding)
 {
@@ -266,6 +391,7 @@ Json validate(const EntryData& e, const Encoding& encoding)
   {
     checkGroundTruth(*e.groundTruth, a.width, a.height, where);
   }
+  checkLayers(e, cube, rowBins, pixels, where);
   return params;
 }
 
@@ -323,26 +449,8 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
   out.timeStep = e.timeStep;
   out.view = e.view;
   const EntryArrays& a = e.arrays;
-  Json records = Json::object();
   std::vector<std::string> channels;
-  for (const auto& name : layout::payloadNames())
-  {
-    const std::vector<float>& values = name == "attenuation" ? a.attenuation
-      : name == "transmittance"                              ? a.transmittance
-      : name == "depth_moment"                               ? a.depthMoment
-                                                             : a.opticalDepth;
-    if (values.empty())
-    {
-      continue;
-    }
-    if (name == "depth_moment" || name == "optical_depth")
-    {
-      channels.push_back(name);
-    }
-    records[name] = encodeArray(name, values.data(), layout::payloadShape(name, a.width, a.height, a.bins),
-      arrayEncoding(encoding.name, name), params, out.where, out.files,
-      name == "depth_moment" ? a.attenuation.data() : nullptr);
-  }
+  const Json records = encodeArrays(a, encoding, params, out.where, "", out.files, &channels);
   Json meta = Json::object();
   meta["format"] = layout::EntryFormat;
   meta["format_version"] = encodingVersion(encoding.name);
@@ -364,6 +472,23 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
     meta["encoding_params"] = params;
   }
   meta["arrays"] = records;
+  if (!e.layers.empty())
+  {
+    Json layerRecords = Json::array();
+    for (std::size_t l = 0; l < e.layers.size(); ++l)
+    {
+      char prefix[16];
+      std::snprintf(prefix, sizeof(prefix), "layer_%02d/", static_cast<int>(l));
+      layerRecords.push_back(encodeArrays(e.layers[l], encoding, params,
+        out.where + ": depth layer " + std::to_string(l), prefix, out.files, nullptr));
+    }
+    Json layers = Json::object();
+    layers["count"] = e.layers.size();
+    layers["depth"] = "view";
+    layers["boundaries"] = e.layerBoundaries;
+    layers["arrays"] = layerRecords;
+    meta["depth_layers"] = layers;
+  }
   if (e.groundTruth)
   {
     const GroundTruth& gt = *e.groundTruth;

@@ -112,6 +112,10 @@ class Config:
         self.component_index = -1 if comp == "magnitude" else comp
         size = c["size"]
         self.channel_list = tuple(c["channels"])
+        if c["depth_layers"] > 1:
+            raise _error("%s: 'depth_layers' > 1 is not written in situ yet (the image "
+                         "delivery carries the plain arrays only); store depth layers offline "
+                         "with raf_generate.py --depth-layers" % where)
         per_pixel = 4 * (c["bins"] * (1 + len(self.channel_list)) + 1)
         if per_pixel * size[0] * size[1] > options.MAX_OUTPUT_BYTES:
             raise _error("%s: 'size' %d x %d with %d bins would need %.1f GiB of output; the "
