@@ -1,0 +1,434 @@
+"""Depth layers on the exploration cases: error of every modulation method against ground truth
+as the number of depth layers L grows, and against the bytes per pixel of each encoding.
+
+    xvfb-run -a pvbatch Benchmarks/exploration/layers.py [--size 256] [--datasets a,b,...]
+                                                         [--layers 1,2,4,8] [-o DIR]
+
+Runs in pvbatch (:mod:`pvscene`: the RAF filter renders each RAF with ``DepthLayers`` L and
+every ground truth, in one process). The cases are the opacity changes that the single-interval
+methods get most wrong (issue 14): all bins x0.5 and x2, the high half of the bins x0.2, the low
+half x3, and the four middle bins removed (s = 0); 16 bins, colours constant per bin (ground truth
+with ``PerBinColors``, so the error is the modulation's alone), the volumes' own views and
+opacity functions (``datasets.py``). The real volumes are used when the test-data folder is
+present, the closed-form Marschner-Lobb volume always.
+
+For every L the methods the RAF supports are compared (``layered`` from L = 2); "best" is the
+method with the smallest worst case over all cases. The stores are then written in every
+encoding (``--encodings``) with their layers, read back and reconstructed with ``auto``, which
+gives error against bytes per pixel (all arrays of the entry and of its layers).
+
+Writes ``layers.json`` (every number), ``layers.md`` (the tables and the targets of issue 14
+stated as met or not), ``figure_layers_vs_L.png`` and ``figure_layers_vs_bytes.png`` in the
+output folder (default ``results/``).
+"""
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
+
+import numpy as np  # noqa: E402
+
+import raf  # noqa: E402
+from raf import modulation  # noqa: E402
+from raf.tf import bin_centers, color_function  # noqa: E402
+from datasets import DATASETS  # noqa: E402
+
+BINS = 16
+ENCODINGS = ("float32", "png16", "png16-log", "png8", "gmm", "gmm-fixed", "kde")
+#: Issue 14, target of item 2: the worst case of the best method at L = 4 (8-bit units).
+TARGET_MEAN, TARGET_MAX = 0.1, 16
+
+
+def cases(bins):
+    """name -> per-bin opacity factors (N,)."""
+    k = np.arange(bins)
+    mid = (k >= bins // 2 - 2) & (k < bins // 2 + 2)
+    return {"all x0.5": np.full(bins, 0.5), "all x2": np.full(bins, 2.0),
+            "high x0.2": np.where(k >= bins // 2, 0.2, 1.0),
+            "low x3": np.where(k < bins // 2, 3.0, 1.0),
+            "middle 4 removed": np.where(mid, 0.0, 1.0)}
+
+
+class Layer:
+    def __init__(self, arrays):
+        for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+            setattr(self, name, arrays.get(name))
+
+
+class LayeredRaf:
+    """A RAF in memory with its depth layers, with the attributes :func:`raf.reconstruct`
+    reads from a store entry."""
+
+    def __init__(self, result, opacity):
+        self.attenuation = result["attenuation"]
+        self.transmittance = result["transmittance"]
+        self.depth_moment = result.get("depth_moment")
+        self.optical_depth = result.get("optical_depth")
+        self.bins = self.attenuation.shape[-1]
+        self.range = tuple(result["meta"]["range"])
+        self.channels = tuple(c for c in ("depth_moment", "optical_depth")
+                              if result.get(c) is not None)
+        self.layers = [Layer(l) for l in result.get("layers", [])]
+        self.meta = {"opacity": [list(p) for p in opacity]}
+
+
+def rgb8(img):
+    return raf.to_uint8(np.clip(img, 0.0, 1.0))
+
+
+def error(img, gt):
+    f = raf.compare_images(rgb8(img), rgb8(gt))
+    return {"mean": f["mean_abs"], "max": f["max_abs"]}
+
+
+def worst(errors):
+    """Worst mean and worst max over a list of error dicts."""
+    return {"mean": max(e["mean"] for e in errors), "max": max(e["max"] for e in errors)}
+
+
+def methods_for(r):
+    chans = modulation.channels_of(r)
+    out = []
+    for m in modulation.METHODS:
+        try:
+            modulation.check_method(m, chans)
+        except raf.RafError:
+            continue
+        out.append(m)
+    return out
+
+
+def entry_bytes(e):
+    total = sum(e.payload_bytes().values())
+    return total + sum(sum(l.payload_bytes().values()) for l in e.layers)
+
+
+def regroup(fine, assign, count):
+    """Interval RAFs of ``count`` groups of consecutive fine slabs (``fine``: list of K arrays
+    dicts, front first), ``assign`` (K, H, W) the group of each fine slab at each pixel
+    (non-decreasing along K): the contract's composition of the slabs of each group."""
+    H, W = fine[0]["transmittance"].shape
+    out = []
+    for l in range(count):
+        acc = {n: np.zeros(fine[0][n].shape) for n in ("attenuation", "depth_moment",
+                                                        "optical_depth")}
+        acc["transmittance"] = np.ones((H, W))
+        for k, f in enumerate(fine):
+            m = assign[k] == l
+            T = acc["transmittance"]
+            for n in ("attenuation", "depth_moment"):
+                acc[n] = np.where(m[..., None], acc[n] + T[..., None] * f[n], acc[n])
+            acc["optical_depth"] = np.where(m[..., None], acc["optical_depth"]
+                                            + f["optical_depth"], acc["optical_depth"])
+            acc["transmittance"] = np.where(m, T * f["transmittance"], T)
+        out.append(Layer(acc))
+    return out
+
+
+def adaptive_intervals(scene, ds, K, counts, factors, gts):
+    """Emulation of per-pixel intervals of equal attenuation (not what the renderer does; the
+    candidate for a next interval rule): the RAF is rendered with K fixed slabs, and at each
+    pixel the slabs are grouped into L intervals at the planes where the accumulated opacity
+    1 - T crosses l / L of the pixel's total (each fine slab goes to the interval of its mid
+    opacity). The ``layered`` method then runs on the L groups."""
+    scene.settings.depth_layers = K
+    res = scene.raf()
+    r = LayeredRaf(res, ds.opacity)
+    fine = res["layers"]
+    colors = color_function(ds.colors)(bin_centers(r.bins, r.range))
+    T = np.cumprod(np.stack([f["transmittance"].astype(np.float64) for f in fine]), 0)
+    before = np.concatenate([np.ones((1,) + T.shape[1:]), T[:-1]])
+    mid = 1.0 - 0.5 * (before + T)
+    total = 1.0 - T[-1] + 1e-30
+    out = {"fine_slabs": K}
+    for L in counts:
+        if L == 1:
+            continue
+        assign = np.clip(np.floor(mid / total * L), 0, L - 1).astype(int)
+        r.layers = regroup(fine, assign, L)
+        errs = {name: error(raf.reconstruct(r, colors, opacity_scale=s, method="layered"),
+                            gts[name][0]) for name, s in factors.items()}
+        out[str(L)] = {"cases": errs, "worst": worst(list(errs.values()))}
+        print("layers: %s adaptive L=%d (from %d slabs) worst mean %.3f max %d" % (
+            ds.name, L, K, out[str(L)]["worst"]["mean"], out[str(L)]["worst"]["max"]),
+            flush=True)
+    return out
+
+
+def measure_dataset(ds, size, counts, encodings, tmp, emulate=0):
+    from pvscene import Scene
+
+    scene = Scene(ds, size=(size, size), bins=BINS)
+    factors = cases(BINS)
+    gts, rafs = {}, {}
+    out = {"cases": {k: v.tolist() for k, v in factors.items()}, "layers": {}}
+    for L in counts:
+        scene.settings.depth_layers = L
+        t0 = time.perf_counter()
+        res = scene.raf()
+        render_s = time.perf_counter() - t0
+        r = LayeredRaf(res, ds.opacity)
+        rafs[L] = (res, r)
+        colors = color_function(ds.colors)(bin_centers(r.bins, r.range))
+        if not gts:
+            for name, s in factors.items():
+                gts[name] = scene.dvr(s, per_bin=True)
+        per_method = {}
+        for m in methods_for(r):
+            errs = {}
+            for name, s in factors.items():
+                # ground truth over black, as raf.reconstruct composes by default
+                errs[name] = error(raf.reconstruct(r, colors, opacity_scale=s, method=m),
+                                   gts[name][0])
+            per_method[m] = {"cases": errs, "worst": worst(list(errs.values()))}
+        best = min(per_method, key=lambda m: (per_method[m]["worst"]["max"],
+                                              per_method[m]["worst"]["mean"]))
+        out["layers"][str(L)] = {"methods": per_method, "best": best,
+                                 "render_s": render_s}
+        print("layers: %s L=%d best %s worst mean %.3f max %d" % (
+            ds.name, L, best, per_method[best]["worst"]["mean"],
+            per_method[best]["worst"]["max"]), flush=True)
+    if emulate:
+        out["adaptive"] = adaptive_intervals(scene, ds, emulate, counts, factors, gts)
+    # error against bytes per pixel: every encoding of every L, read back, method auto
+    out["encodings"] = {}
+    pixels = size * size
+    for enc in encodings:
+        rows = []
+        for L in counts:
+            res, r = rafs[L]
+            meta = dict(res["meta"])
+            for k in ("size", "bins", "layer_boundaries"):
+                meta.pop(k, None)
+            entry = dict(time_step=0, time=0.0, view=0, meta=meta, encoding=enc,
+                         attenuation=res["attenuation"], transmittance=res["transmittance"],
+                         depth_moment=res.get("depth_moment"),
+                         optical_depth=res.get("optical_depth"))
+            if L > 1:
+                entry.update(layers=res["layers"], layer_boundaries=res["meta"]["layer_boundaries"])
+            path = os.path.join(tmp, "s.raf")
+            t0 = time.perf_counter()
+            e = raf.write_store(path, entry).single()
+            write_s = time.perf_counter() - t0
+            colors = color_function(ds.colors)(bin_centers(e.bins, e.range))
+            errs = {name: error(raf.reconstruct(e, colors, opacity_scale=s), gts[name][0])
+                    for name, s in factors.items()}
+            rows.append({"L": L, "bytes_per_pixel": entry_bytes(e) / pixels,
+                         "method": modulation.check_method("auto", modulation.channels_of(e)),
+                         "cases": errs, "worst": worst(list(errs.values())),
+                         "write_s": write_s})
+            shutil.rmtree(path)
+            print("layers: %s %s L=%d %.1f B/px worst mean %.3f max %d" % (
+                ds.name, enc, L, rows[-1]["bytes_per_pixel"], rows[-1]["worst"]["mean"],
+                rows[-1]["worst"]["max"]), flush=True)
+        out["encodings"][enc] = rows
+    return out
+
+
+def plot_vs_layers(path, doc):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    styles = {"layers": ("tab:red", "o"), "depth": ("tab:blue", "s"),
+              "consistent": ("tab:green", "^"), "layered": ("k", "D")}
+    names = list(doc["datasets"])
+    fig, axes = plt.subplots(2, len(names), figsize=(3.0 * len(names), 5.2), dpi=110,
+                             squeeze=False)
+    for j, name in enumerate(names):
+        d = doc["datasets"][name]["layers"]
+        Ls = sorted(int(L) for L in d)
+        for row, key in enumerate(("mean", "max")):
+            ax = axes[row][j]
+            for m, (color, marker) in styles.items():
+                xs = [L for L in Ls if m in d[str(L)]["methods"]]
+                ys = [d[str(L)]["methods"][m]["worst"][key] for L in xs]
+                if xs:
+                    ax.plot(xs, ys, color=color, marker=marker, ms=3, lw=1, label=m)
+            target = TARGET_MEAN if key == "mean" else TARGET_MAX
+            ax.axhline(target, color="gray", ls="--", lw=0.8)
+            ax.set_xscale("log", base=2)
+            ax.set_yscale("log")
+            ax.set_xticks(Ls)
+            ax.set_xticklabels([str(L) for L in Ls])
+            ax.set_xlabel("depth layers L", fontsize=8)
+            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(name, fontsize=8)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Error against ground truth over the opacity-change cases, by depth layers "
+                 "(dashed: issue 14 target at L = 4)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_vs_bytes(path, doc):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(doc["datasets"])
+    fig, axes = plt.subplots(2, len(names), figsize=(3.0 * len(names), 5.2), dpi=110,
+                             squeeze=False)
+    colors = plt.get_cmap("tab10")
+    for j, name in enumerate(names):
+        encs = doc["datasets"][name]["encodings"]
+        for row, key in enumerate(("mean", "max")):
+            ax = axes[row][j]
+            for i, (enc, rows) in enumerate(encs.items()):
+                xs = [r["bytes_per_pixel"] for r in rows]
+                ys = [max(r["worst"][key], 1e-3) for r in rows]
+                ax.plot(xs, ys, color=colors(i), marker="o", ms=3, lw=1, label=enc)
+                for r in rows:
+                    ax.annotate(str(r["L"]), (r["bytes_per_pixel"], max(r["worst"][key], 1e-3)),
+                                fontsize=5, xytext=(2, 2), textcoords="offset points")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("bytes per pixel (entry + layers)", fontsize=8)
+            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(name, fontsize=8)
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle("Error against bytes per pixel, each encoding at L = 1, 2, 4, 8 (labels), "
+                 "method auto", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def report(doc):
+    lines = ["# Depth layers on the exploration cases", "",
+             "Generated by `%s` (%s; %dx%d, %d bins, channels depth and tau)." % (
+                 doc["command"], time.strftime("%Y-%m-%d", time.gmtime()), doc["size"],
+                 doc["size"], BINS),
+             "Errors are 8-bit (0..255) differences from ground truth with per-bin colours, "
+             "worst case over the cases %s." % ", ".join("`%s`" % c for c in doc["cases"]), ""]
+    all_L = sorted({int(L) for d in doc["datasets"].values() for L in d["layers"]})
+    lines += ["## Best method's worst case by depth layers L (mean / max)", "",
+              "| dataset | " + " | ".join("L = %d" % L for L in all_L) + " |",
+              "|---" * (len(all_L) + 1) + "|"]
+    for name, d in doc["datasets"].items():
+        cells = []
+        for L in all_L:
+            x = d["layers"].get(str(L))
+            cells.append("—" if x is None else "%s %.3f / %d" % (
+                x["best"], x["methods"][x["best"]]["worst"]["mean"],
+                x["methods"][x["best"]]["worst"]["max"]))
+        lines.append("| %s | %s |" % (name, " | ".join(cells)))
+    if any("adaptive" in d for d in doc["datasets"].values()):
+        lines += ["", "## Emulated per-pixel intervals of equal attenuation, method layered "
+                  "(mean / max)", "",
+                  "Not the renderer's rule: the RAF rendered with %d fixed slabs, grouped at "
+                  "each pixel into L intervals where 1 - T crosses l / L of the pixel's total "
+                  "(the candidate rule for the L = 4 target)." % next(
+                      d["adaptive"]["fine_slabs"] for d in doc["datasets"].values()
+                      if "adaptive" in d), "",
+                  "| dataset | " + " | ".join("L = %d" % L for L in all_L if L > 1) + " |",
+                  "|---" * (len([L for L in all_L if L > 1]) + 1) + "|"]
+        for name, d in doc["datasets"].items():
+            ad = d.get("adaptive", {})
+            lines.append("| %s | %s |" % (name, " | ".join(
+                "%.3f / %d" % (ad[str(L)]["worst"]["mean"], ad[str(L)]["worst"]["max"])
+                if str(L) in ad else "—" for L in all_L if L > 1)))
+    lines += ["", "## Every method's worst case (mean / max)", ""]
+    for name, d in doc["datasets"].items():
+        methods = list(modulation.METHODS)
+        lines += ["**%s**" % name, "", "| L | " + " | ".join(methods) + " |",
+                  "|---" * (len(methods) + 1) + "|"]
+        for L in sorted(int(x) for x in d["layers"]):
+            ms = d["layers"][str(L)]["methods"]
+            lines.append("| %d | %s |" % (L, " | ".join(
+                "%.3f / %d" % (ms[m]["worst"]["mean"], ms[m]["worst"]["max"]) if m in ms else "—"
+                for m in methods)))
+        lines.append("")
+    lines += ["## Error against bytes per pixel (method auto; mean / max; B/px)", ""]
+    for name, d in doc["datasets"].items():
+        lines += ["**%s**" % name, "", "| encoding | " + " | ".join(
+            "L = %d" % L for L in all_L) + " |", "|---" * (len(all_L) + 1) + "|"]
+        for enc, rows in d["encodings"].items():
+            by = {r["L"]: r for r in rows}
+            lines.append("| %s | %s |" % (enc, " | ".join(
+                "%.3f / %d; %.0f B" % (by[L]["worst"]["mean"], by[L]["worst"]["max"],
+                                       by[L]["bytes_per_pixel"]) if L in by else "—"
+                for L in all_L)))
+        lines.append("")
+    t = doc.get("target")
+    if t:
+        lines += ["## Target (issue 14 item 2)", "",
+                  "At L = 4 the worst case over all cases and datasets of the best method "
+                  "(float32) is mean **%.3f**/255 (target <= %.1f) and max **%d**/255 "
+                  "(target <= %d): mean %s, max %s; worst dataset for the max: %s." % (
+                      t["mean"], TARGET_MEAN, t["max"], TARGET_MAX,
+                      "met" if t["mean_met"] else "NOT met", "met" if t["max_met"] else "NOT met",
+                      t["worst_dataset"]), ""]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--size", type=int, default=256)
+    p.add_argument("--datasets", default="marschner_lobb,neghip,hcci_oh,csafe_heptane")
+    p.add_argument("--layers", default="1,2,4,8")
+    p.add_argument("--encodings", default=",".join(ENCODINGS))
+    p.add_argument("--emulate", type=int, default=64,
+                   help="fine slabs of the emulated per-pixel adaptive intervals (0: none)")
+    p.add_argument("-o", "--output", default=os.path.join(HERE, "results"))
+    a = p.parse_args()
+    counts = [int(x) for x in a.layers.split(",")]
+    encodings = [x for x in a.encodings.split(",") if x]
+    os.makedirs(a.output, exist_ok=True)
+    start = time.perf_counter()
+    doc = {"command": "xvfb-run -a pvbatch Benchmarks/exploration/layers.py " + " ".join(
+        sys.argv[1:]), "size": a.size, "bins": BINS, "cases": list(cases(BINS)),
+        "datasets": {}, "skipped": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in a.datasets.split(","):
+            ds = DATASETS[name]
+            if not ds.analytic and not ds.path.is_file():
+                print("layers: skipping %s: test data missing (%s)" % (name, ds.path), flush=True)
+                doc["skipped"].append(name)
+                continue
+            t0 = time.perf_counter()
+            doc["datasets"][name] = measure_dataset(ds, a.size, counts, encodings, tmp,
+                                                    a.emulate)
+            doc["datasets"][name]["seconds"] = time.perf_counter() - t0
+    if all("4" in d["layers"] for d in doc["datasets"].values()) and doc["datasets"]:
+        # the best method over all datasets at L = 4: smallest worst case over every case
+        methods = set.intersection(*(set(d["layers"]["4"]["methods"])
+                                     for d in doc["datasets"].values()))
+        def overall(m):
+            ws = [d["layers"]["4"]["methods"][m]["worst"] for d in doc["datasets"].values()]
+            return worst(ws)
+        best = min(methods, key=lambda m: (overall(m)["max"], overall(m)["mean"]))
+        w = overall(best)
+        worst_ds = max(doc["datasets"], key=lambda n: doc["datasets"][n]["layers"]["4"][
+            "methods"][best]["worst"]["max"])
+        doc["target"] = {"L": 4, "method": best, "mean": w["mean"], "max": w["max"],
+                         "mean_met": w["mean"] <= TARGET_MEAN, "max_met": w["max"] <= TARGET_MAX,
+                         "worst_dataset": worst_ds}
+    doc["seconds"] = time.perf_counter() - start
+    plot_vs_layers(os.path.join(a.output, "figure_layers_vs_L.png"), doc)
+    plot_vs_bytes(os.path.join(a.output, "figure_layers_vs_bytes.png"), doc)
+    for fname, text in (("layers.json", json.dumps(doc, indent=1)), ("layers.md", report(doc))):
+        tmpname = os.path.join(a.output, fname + ".partial")
+        with open(tmpname, "w") as fh:
+            fh.write(text)
+        os.replace(tmpname, os.path.join(a.output, fname))
+    print("layers: done in %.1f s; wrote %s" % (doc["seconds"], a.output), flush=True)
+
+
+if __name__ == "__main__":
+    main()
