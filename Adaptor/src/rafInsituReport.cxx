@@ -2,6 +2,8 @@
 // the sum (bytes) over the ranks, as JSON (insitu_report.json) and as a Markdown table.
 #include "rafInsituReport.h"
 
+#include "rafMpiGatherStrings.h"
+
 #include <algorithm>
 #include <iomanip>
 #include <sstream>
@@ -235,18 +237,11 @@ Json gatherReport(MPI_Comm comm, int size, const Config& c,
   }
   std::vector<std::string> keys;
   {
-    int len = static_cast<int>(names.size());
-    std::vector<int> lens(static_cast<std::size_t>(size)), offs(static_cast<std::size_t>(size));
-    MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, comm);
-    int total = 0;
-    for (int r = 0; r < size; ++r)
+    std::string joined;
+    for (const auto& n : allGatherStrings(comm, names))
     {
-      offs[static_cast<std::size_t>(r)] = total;
-      total += lens[static_cast<std::size_t>(r)];
+      joined += n;
     }
-    std::vector<char> buf(static_cast<std::size_t>(std::max(1, total)));
-    MPI_Allgatherv(names.data(), len, MPI_CHAR, buf.data(), lens.data(), offs.data(), MPI_CHAR, comm);
-    std::string joined(buf.data(), static_cast<std::size_t>(total));
     std::stringstream ss(joined);
     std::string k;
     while (std::getline(ss, k))

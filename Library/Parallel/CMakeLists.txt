@@ -5,6 +5,7 @@ add_library(raf_parallel STATIC
   rafMpiBoundaryExchange.cxx
   rafMpiCompositor.cxx
   rafMpiErrors.cxx
+  rafMpiGatherStrings.cxx
   rafPieceLayout.cxx
   rafResultFields.cxx)
 target_include_directories(raf_parallel PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,5 +1,7 @@
 #include "rafMpiErrors.h"
 
+#include "rafMpiGatherStrings.h"
+
 #include <algorithm>
 #include <vector>
 
@@ -106,21 +108,11 @@ AgreedError agreeOnErrorCodes(MPI_Comm comm, const RankOutcome& mine)
   // Message and part travel together, split at a unit separator.
   const std::string text =
     code ? mine.message.substr(0, 2000) + '\x1f' + mine.part.substr(0, 200) : std::string();
-  int len = static_cast<int>(text.size());
-  std::vector<int> lens(static_cast<std::size_t>(size)), offs(static_cast<std::size_t>(size));
-  MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, comm);
-  int total = 0;
-  for (int r = 0; r < size; ++r)
-  {
-    offs[static_cast<std::size_t>(r)] = total;
-    total += lens[static_cast<std::size_t>(r)];
-  }
-  std::vector<char> all(static_cast<std::size_t>(std::max(1, total)));
-  MPI_Allgatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, comm);
+  const std::vector<std::string> texts = allGatherStrings(comm, text);
   std::vector<RankOutcome> outcomes(static_cast<std::size_t>(size));
   for (std::size_t r = 0; r < outcomes.size(); ++r)
   {
-    const std::string m(all.data() + offs[r], static_cast<std::size_t>(lens[r]));
+    const std::string& m = texts[r];
     const auto cut = m.find('\x1f');
     outcomes[r].code = codes[r];
     outcomes[r].message = m.substr(0, cut);
