@@ -40,6 +40,7 @@ import raf  # noqa: E402
 from raf import modulation  # noqa: E402
 from raf.tf import bin_centers, color_function  # noqa: E402
 from datasets import DATASETS  # noqa: E402
+from figures import ArrayRaf, rgb8  # noqa: E402
 
 BINS = 16
 ENCODINGS = ("float32", "png16", "png16-log", "png8", "gmm", "gmm-fixed", "kde")
@@ -63,25 +64,13 @@ class Layer:
             setattr(self, name, arrays.get(name))
 
 
-class LayeredRaf:
+class LayeredRaf(ArrayRaf):
     """A RAF in memory with its depth layers, with the attributes :func:`raf.reconstruct`
     reads from a store entry."""
 
     def __init__(self, result, opacity):
-        self.attenuation = result["attenuation"]
-        self.transmittance = result["transmittance"]
-        self.depth_moment = result.get("depth_moment")
-        self.optical_depth = result.get("optical_depth")
-        self.bins = self.attenuation.shape[-1]
-        self.range = tuple(result["meta"]["range"])
-        self.channels = tuple(c for c in ("depth_moment", "optical_depth")
-                              if result.get(c) is not None)
+        super().__init__(result, opacity)
         self.layers = [Layer(l) for l in result.get("layers", [])]
-        self.meta = {"opacity": [list(p) for p in opacity]}
-
-
-def rgb8(img):
-    return raf.to_uint8(np.clip(img, 0.0, 1.0))
 
 
 def error(img, gt):
