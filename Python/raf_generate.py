@@ -124,6 +124,7 @@ def fail(message):
 def read_pvcc(path):
     """A ParaView camera file (.pvcc, *Save Camera* of the view) as the conventions' camera."""
     import xml.etree.ElementTree as ET
+    from raf.pvstate import camera_of
     from raf.pvsupport import check_camera
     try:
         root = ET.parse(path).getroot()
@@ -137,18 +138,7 @@ def read_pvcc(path):
         except (TypeError, ValueError):
             fail("--camera %s: property %s holds a value that is not a number"
                  % (path, prop.get("name")))
-    need = ("CameraPosition", "CameraFocalPoint", "CameraViewUp")
-    missing = [n for n in need if len(props.get(n, [])) != 3]
-    if missing:
-        fail("--camera %s: not a ParaView camera file (missing %s)" % (path, ", ".join(missing)))
-    cam = {"position": props["CameraPosition"], "focal_point": props["CameraFocalPoint"],
-           "view_up": props["CameraViewUp"]}
-    if props.get("CameraViewAngle"):
-        cam["view_angle"] = props["CameraViewAngle"][0]
-    if props.get("CameraParallelScale"):
-        cam["parallel_scale"] = props["CameraParallelScale"][0]
-    if props.get("CameraParallelProjection"):
-        cam["parallel_projection"] = bool(props["CameraParallelProjection"][0])
+    cam = camera_of(props, "--camera %s" % path, missing="not a ParaView camera file")
     return check_camera(cam, "--camera %s" % path)
 
 

@@ -25,9 +25,10 @@ def _proxy_refs(prop):
     return [p.get("value") for p in prop.findall("Proxy")]
 
 
-def camera_of(props, where):
+def camera_of(props, where, missing="no camera"):
     """The conventions' camera dictionary from a view's (or a .pvcc's) camera properties, a
-    dict name -> list of strings; RafError naming ``where`` when one is missing or not a number."""
+    dict name -> list of strings (or numbers); RafError naming ``where`` when one is missing
+    (``missing`` says what that makes the input) or not a number."""
     values = {}
     for name in CAMERA_PROPERTIES:
         if name in props:
@@ -36,9 +37,9 @@ def camera_of(props, where):
             except (TypeError, ValueError):
                 raise RafError("%s: property %s holds a value that is not a number"
                                % (where, name)) from None
-    missing = [n for n in CAMERA_PROPERTIES[:3] if len(values.get(n, [])) != 3]
-    if missing:
-        raise RafError("%s: no camera (missing %s)" % (where, ", ".join(missing)))
+    absent = [n for n in CAMERA_PROPERTIES[:3] if len(values.get(n, [])) != 3]
+    if absent:
+        raise RafError("%s: %s (missing %s)" % (where, missing, ", ".join(absent)))
     cam = {"position": values["CameraPosition"], "focal_point": values["CameraFocalPoint"],
            "view_up": values["CameraViewUp"]}
     if values.get("CameraViewAngle"):
