@@ -174,6 +174,98 @@ StoreEntry::StoreEntry(const std::string& directory)
     }
     this->HasGroundTruth = true;
   }
+  if (meta.contains("depth_layers") && !meta["depth_layers"].is_null())
+  {
+    this->openLayers(meta["depth_layers"]);
+  }
+}
+
+void StoreEntry::openLayers(const Json& spec)
+{
+  // The rules of Python's store._open_layers, so that both readers take the same decision.
+  const std::string lwhere = this->Where + ": depth_layers";
+  if (!spec.is_object())
+  {
+    storeFail(lwhere + " must be an object, got " + shortJson(spec));
+  }
+  layout::requireKeys(spec, { "count", "depth", "boundaries", "arrays" }, lwhere);
+  const auto count = static_cast<std::size_t>(
+    layout::checkInt(spec["count"], "count", lwhere, 2, options::MaxDepthLayers));
+  if (!spec["depth"].is_string() || spec["depth"].get<std::string>() != "view")
+  {
+    storeFail(lwhere + ": 'depth' must be \"view\", got " + shortJson(spec["depth"]));
+  }
+  const Json& bounds = spec["boundaries"];
+  bool numbers = bounds.is_array() && bounds.size() == count + 1;
+  for (std::size_t i = 0; numbers && i < bounds.size(); ++i)
+  {
+    numbers = isJsonNumber(bounds[i]);
+  }
+  if (!numbers)
+  {
+    storeFail(lwhere + ": 'boundaries' must be a list of " + std::to_string(count + 1) +
+      " finite numbers (one more than the layers), got " + shortJson(bounds));
+  }
+  std::vector<double> b;
+  for (const Json& v : bounds)
+  {
+    b.push_back(v.get<double>());
+    if (b.size() > 1 && b.back() < b[b.size() - 2])
+    {
+      storeFail(lwhere + ": 'boundaries' must not decrease, got " + shortJson(bounds));
+    }
+  }
+  const Json& records = spec["arrays"];
+  if (!records.is_array() || records.size() != count)
+  {
+    storeFail(lwhere + ": 'arrays' must be a list of " + std::to_string(count) +
+      " objects (one per layer), got " + shortJson(records));
+  }
+  std::vector<std::string> names = { "attenuation", "transmittance" };
+  names.insert(names.end(), this->Channels.begin(), this->Channels.end());
+  const fs::path dir(this->Directory);
+  std::vector<std::map<std::string, std::shared_ptr<const ArrayPayload>>> layers;
+  for (std::size_t l = 0; l < count; ++l)
+  {
+    const std::string awhere = lwhere + ": arrays[" + std::to_string(l) + "]";
+    const Json& arrays = records[l];
+    if (!arrays.is_object())
+    {
+      storeFail(awhere + " must be an object, got " + shortJson(arrays));
+    }
+    std::string extra;
+    for (auto it = arrays.begin(); it != arrays.end(); ++it)
+    {
+      if (std::find(names.begin(), names.end(), it.key()) == names.end())
+      {
+        extra += (extra.empty() ? "" : ", ") + it.key();
+      }
+    }
+    if (!extra.empty())
+    {
+      std::string channels;
+      for (const auto& c : this->Channels)
+      {
+        channels += (channels.empty() ? "" : ", ") + c;
+      }
+      storeFail(awhere + ": unexpected arrays " + extra + " (the entry's channels are [" +
+        channels + "])");
+    }
+    std::map<std::string, std::shared_ptr<const ArrayPayload>> payloads;
+    for (const auto& name : names)
+    {
+      if (!arrays.contains(name))
+      {
+        storeFail(awhere + ": has no record of '" + name + "'");
+      }
+      payloads[name] = openArray(dir, arrays[name],
+        layout::payloadShape(name, this->Width, this->Height, this->Bins), name, awhere,
+        this->Version);
+    }
+    layers.push_back(std::move(payloads));
+  }
+  this->LayerPayloads = std::move(layers);
+  this->LayerBoundaries = std::move(b);
 }
 
 EntryMeta StoreEntry::describe() const
@@ -266,7 +358,7 @@ EntryMeta describeEntryMeta(const Json& m)
   static const std::set<std::string> described = { "format", "format_version", "time_step", "time",
     "view", "size", "bins", "channels", "row_order", "encoding", "encoding_params", "arrays",
     "ground_truth", "range", "range_mode", "array", "component", "camera", "opacity",
-    "sample_distance", "unit_distance", "timings", "source", "generator" };
+    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers" };
   for (auto it = m.begin(); it != m.end(); ++it)
   {
     if (!described.count(it.key()))
@@ -368,6 +460,71 @@ EntryArrays StoreEntry::readArrays() const
     a.opticalDepth = this->readArray("optical_depth");
   }
   return a;
+}
+
+const ArrayPayload& StoreEntry::layerPayload(int layer, const std::string& name) const
+{
+  if (layer < 0 || layer >= static_cast<int>(this->LayerPayloads.size()))
+  {
+    storeFail(this->Where + ": the entry holds no depth layer " + std::to_string(layer) + " (it has " +
+      (this->LayerPayloads.empty() ? std::string("no layers")
+                                   : std::to_string(this->LayerPayloads.size()) + " layers") + ")");
+  }
+  const auto& payloads = this->LayerPayloads[static_cast<std::size_t>(layer)];
+  const auto it = payloads.find(name);
+  if (it == payloads.end())
+  {
+    storeFail(this->Where + ": depth layer " + std::to_string(layer) + " holds no array '" + name + "'");
+  }
+  return *it->second;
+}
+
+std::vector<float> StoreEntry::readLayerArray(int layer, const std::string& name) const
+{
+  const ArrayPayload& p = this->layerPayload(layer, name);
+  try
+  {
+    return p.load();
+  }
+  catch (const std::bad_alloc&)
+  {
+  }
+  catch (const std::length_error&)
+  {
+  }
+  storeFail(this->Where + ": not enough memory to decode '" + name + "' of depth layer " +
+    std::to_string(layer) + " (" + layout::shapeText(p.shape()) + " float32 values)");
+}
+
+EntryArrays StoreEntry::readLayer(int layer) const
+{
+  EntryArrays a;
+  a.width = this->Width;
+  a.height = this->Height;
+  a.bins = this->Bins;
+  a.attenuation = this->readLayerArray(layer, "attenuation");
+  a.transmittance = this->readLayerArray(layer, "transmittance");
+  if (this->hasArray("depth_moment"))
+  {
+    a.depthMoment = this->readLayerArray(layer, "depth_moment");
+  }
+  if (this->hasArray("optical_depth"))
+  {
+    a.opticalDepth = this->readLayerArray(layer, "optical_depth");
+  }
+  return a;
+}
+
+std::uintmax_t StoreEntry::layerArrayBytes(int layer, const std::string& name) const
+{
+  std::uintmax_t total = 0;
+  for (const auto& p : this->layerPayload(layer, name).paths())
+  {
+    std::error_code ec;
+    const auto size = fs::file_size(p, ec);
+    total += ec ? 0 : size;
+  }
+  return total;
 }
 
 GroundTruth StoreEntry::readGroundTruth() const

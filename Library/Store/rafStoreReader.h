@@ -25,6 +25,7 @@
 #include "rafStoreError.h"
 #include "rafStoreTypes.h"
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <memory>
@@ -78,6 +79,21 @@ public:
   /// The files of array `name` and their total size in bytes (what an encoding costs).
   std::uintmax_t arrayBytes(const std::string& name) const;
 
+  /// Depth layers (docs/format.md, "Depth layers"): L, or 1 for an entry without layers (its
+  /// RAF is one interval), as Python's Entry.depth_layers.
+  int depthLayers() const { return std::max(1, static_cast<int>(this->LayerPayloads.size())); }
+  /// Whether the entry stores layers (L > 1).
+  bool hasLayers() const { return !this->LayerPayloads.empty(); }
+  /// The L + 1 view depths bounding the layers, front first (empty without layers).
+  const std::vector<double>& layerBoundaries() const { return this->LayerBoundaries; }
+  /// Array `name` (attenuation, transmittance, or a channel of the entry) of layer `layer`
+  /// (0 = front), decoded whatever its encoding; StoreError for a layer or array it lacks.
+  std::vector<float> readLayerArray(int layer, const std::string& name) const;
+  /// Every payload array of layer `layer`, with the entry's size, bins and channels.
+  EntryArrays readLayer(int layer) const;
+  /// The files of array `name` of layer `layer` and their total size in bytes.
+  std::uintmax_t layerArrayBytes(int layer, const std::string& name) const;
+
   bool hasGroundTruth() const { return this->HasGroundTruth; }
   /// The ground truth with its arrays decoded. `png` is Composite when the entry has a
   /// ground_truth.png (rewriting it regenerates the same image) and None otherwise.
@@ -87,6 +103,8 @@ public:
 
 private:
   const ArrayPayload& payload(const std::string& name) const;
+  const ArrayPayload& layerPayload(int layer, const std::string& name) const;
+  void openLayers(const Json& spec);
 
   std::string Directory;
   std::string Where;
@@ -106,6 +124,9 @@ private:
   std::string GroundTruthPngPath;
   /// Array name -> validated payload (shared: entries are copied into vectors).
   std::map<std::string, std::shared_ptr<const ArrayPayload>> Payloads;
+  /// One map like Payloads per depth layer, front first (empty: no layers).
+  std::vector<std::map<std::string, std::shared_ptr<const ArrayPayload>>> LayerPayloads;
+  std::vector<double> LayerBoundaries;
 };
 
 /// A store (a directory indexed by raf.json) or a single entry.

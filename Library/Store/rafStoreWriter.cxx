@@ -178,6 +178,29 @@ Json descriptiveJson(const EntryMeta& m, const std::string& where)
   return out;
 }
 
+/// The sizes and values of one set of RAF arrays, an entry's or one of its depth layers': F and
+/// T required, D and Tau when given, each of its shape and finite (Tau may hold +inf).
+void checkArrays(const EntryArrays& a, const std::string& where)
+{
+  const std::size_t pixels = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
+  const std::size_t cube = pixels * static_cast<std::size_t>(a.bins);
+  const std::size_t rowBins = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.bins);
+  checkSize(a.attenuation, cube, "attenuation", "H * W * N", where);
+  checkSize(a.transmittance, pixels, "transmittance", "H * W", where);
+  if (!a.depthMoment.empty())
+  {
+    checkSize(a.depthMoment, cube, "depth_moment", "H * W * N", where);
+  }
+  if (!a.opticalDepth.empty())
+  {
+    checkSize(a.opticalDepth, cube, "optical_depth", "H * W * N", where);
+  }
+  checkValues(a.attenuation, rowBins, "attenuation", where, false);
+  checkValues(a.transmittance, static_cast<std::size_t>(a.width), "transmittance", where, false);
+  checkValues(a.depthMoment, rowBins, "depth_moment", where, false);
+  checkValues(a.opticalDepth, rowBins, "optical_depth", where, true);
+}
+
 void checkGroundTruth(const GroundTruth& gt, int width, int height, const std::string& where)
 {
   const std::string gwhere = where + ": ground_truth";
@@ -222,8 +245,7 @@ struct PreparedEntry
 
 /// Depth layers: 2..64 of them with the entry's shapes and channels, L + 1 finite
 /// non-decreasing boundaries (docs/format.md, "Depth layers").
-void checkLayers(const EntryData& e, std::size_t cube, std::size_t rowBins, std::size_t pixels,
-  const std::string& where)
+void checkLayers(const EntryData& e, const std::string& where)
 {
   if (e.layers.empty())
   {
@@ -234,9 +256,9 @@ void checkLayers(const EntryData& e, std::size_t cube, std::size_t rowBins, std:
     return;
   }
   const std::size_t L = e.layers.size();
-  if (L < 2 || L > 64)
+  if (L < 2 || L > static_cast<std::size_t>(options::MaxDepthLayers))
   {
-    bad(where + ": " + std::to_string(L) + " depth layers given; a layered entry has 2..64");
+    bad(where + ": " + std::to_string(L) + " depth layers given; a layered entry has 2.." + std::to_string(options::MaxDepthLayers));
   }
   if (e.layerBoundaries.size() != L + 1)
   {
@@ -260,20 +282,7 @@ void checkLayers(const EntryData& e, std::size_t cube, std::size_t rowBins, std:
     {
       bad(lw + ": size, bins and channels must be the entry's");
     }
-    checkSize(a.attenuation, cube, "attenuation", "H * W * N", lw);
-    checkSize(a.transmittance, pixels, "transmittance", "H * W", lw);
-    if (!a.depthMoment.empty())
-    {
-      checkSize(a.depthMoment, cube, "depth_moment", "H * W * N", lw);
-    }
-    if (!a.opticalDepth.empty())
-    {
-      checkSize(a.opticalDepth, cube, "optical_depth", "H * W * N", lw);
-    }
-    checkValues(a.attenuation, rowBins, "attenuation", lw, false);
-    checkValues(a.transmittance, static_cast<std::size_t>(a.width), "transmittance", lw, false);
-    checkValues(a.depthMoment, rowBins, "depth_moment", lw, false);
-    checkValues(a.opticalDepth, rowBins, "optical_depth", lw, true);
+    checkArrays(a, lw);
   }
 }
 
@@ -367,23 +376,7 @@ Json validate(const EntryData& e, const Encoding& encoding)
     bad(where + ": 'attenuation' has " + std::to_string(a.bins) + " bins; 1 to " +
       std::to_string(layout::MaxBins) + " are allowed");
   }
-  const std::size_t pixels = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
-  const std::size_t cube = pixels * static_cast<std::size_t>(a.bins);
-  const std::size_t rowBins = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.bins);
-  checkSize(a.attenuation, cube, "attenuation", "H * W * N", where);
-  checkSize(a.transmittance, pixels, "transmittance", "H * W", where);
-  if (!a.depthMoment.empty())
-  {
-    checkSize(a.depthMoment, cube, "depth_moment", "H * W * N", where);
-  }
-  if (!a.opticalDepth.empty())
-  {
-    checkSize(a.opticalDepth, cube, "optical_depth", "H * W * N", where);
-  }
-  checkValues(a.attenuation, rowBins, "attenuation", where, false);
-  checkValues(a.transmittance, static_cast<std::size_t>(a.width), "transmittance", where, false);
-  checkValues(a.depthMoment, rowBins, "depth_moment", where, false);
-  checkValues(a.opticalDepth, rowBins, "optical_depth", where, true);
+  checkArrays(a, where);
   const Json params = checkEncodingParams(encoding.name, encoding.params, a.bins, where);
   // Formatting refuses NaN, infinities and invalid UTF-8 in free-form metadata.
   formatJson(descriptiveJson(e.meta, where + ": meta"), where + ": meta");
@@ -391,7 +384,7 @@ Json validate(const EntryData& e, const Encoding& encoding)
   {
     checkGroundTruth(*e.groundTruth, a.width, a.height, where);
   }
-  checkLayers(e, cube, rowBins, pixels, where);
+  checkLayers(e, where);
   return params;
 }
 
@@ -472,23 +465,6 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
     meta["encoding_params"] = params;
   }
   meta["arrays"] = records;
-  if (!e.layers.empty())
-  {
-    Json layerRecords = Json::array();
-    for (std::size_t l = 0; l < e.layers.size(); ++l)
-    {
-      char prefix[16];
-      std::snprintf(prefix, sizeof(prefix), "layer_%02d/", static_cast<int>(l));
-      layerRecords.push_back(encodeArrays(e.layers[l], encoding, params,
-        out.where + ": depth layer " + std::to_string(l), prefix, out.files, nullptr));
-    }
-    Json layers = Json::object();
-    layers["count"] = e.layers.size();
-    layers["depth"] = "view";
-    layers["boundaries"] = e.layerBoundaries;
-    layers["arrays"] = layerRecords;
-    meta["depth_layers"] = layers;
-  }
   if (e.groundTruth)
   {
     const GroundTruth& gt = *e.groundTruth;
@@ -506,6 +482,24 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
       out.files.emplace_back(
         layout::GroundTruthPng, encodeRgb8Png(gt.pngImage.data(), a.width, a.height, 6));
     }
+  }
+  // after ground_truth, in the order of the Python writer (meta.json byte for byte)
+  if (!e.layers.empty())
+  {
+    Json layerRecords = Json::array();
+    for (std::size_t l = 0; l < e.layers.size(); ++l)
+    {
+      char prefix[16];
+      std::snprintf(prefix, sizeof(prefix), "layer_%02d/", static_cast<int>(l));
+      layerRecords.push_back(encodeArrays(e.layers[l], encoding, params,
+        out.where + ": depth layer " + std::to_string(l), prefix, out.files, nullptr));
+    }
+    Json layers = Json::object();
+    layers["count"] = e.layers.size();
+    layers["depth"] = "view";
+    layers["boundaries"] = e.layerBoundaries;
+    layers["arrays"] = layerRecords;
+    meta["depth_layers"] = layers;
   }
   out.metaText = formatJson(meta, out.where + ": meta");
   out.record = Json::object();

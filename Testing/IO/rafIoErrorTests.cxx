@@ -400,3 +400,89 @@ TEST(ReaderRefuses, BadRecordsAndPaths)
   raftest::writeText(d2 / "s.raf/raf.json", "{\"format\": \"raf-store\",");
   expectError<raf::StoreError>([&]() { raf::StoreReader r(d2 / "s.raf"); }, { "raf.json: not valid JSON" });
 }
+
+/// A good entry with two depth layers (the entry's own arrays stand for their composition here:
+/// the writer checks shapes and values, the composition is the caller's).
+raf::EntryData goodLayered()
+{
+  auto e = good();
+  e.layers = { raftest::syntheticEntry(0, 0, 4, 3, 3, 10, true).arrays,
+    raftest::syntheticEntry(0, 0, 4, 3, 3, 11, true).arrays };
+  e.layerBoundaries = { 0.0, 1.0, 2.5 };
+  return e;
+}
+
+TEST(WriterRefuses, BadDepthLayers)
+{
+  EXPECT_NO_THROW(raf::validateEntry(goodLayered()));
+  auto e = goodLayered();
+  e.layers.pop_back();
+  e.layerBoundaries.pop_back();
+  expectRefused(e, "1 depth layers given; a layered entry has 2..64");
+  e = goodLayered();
+  e.layerBoundaries.pop_back();
+  expectRefused(e, "depth layers need 3 boundaries, got 2");
+  e = goodLayered();
+  e.layerBoundaries[2] = 0.5;
+  expectRefused(e, "boundaries must be finite and non-decreasing");
+  e = goodLayered();
+  e.layers[1].opticalDepth.clear();
+  expectRefused(e, "depth layer 1: size, bins and channels must be the entry's");
+  e = goodLayered();
+  e.layers[0].transmittance.pop_back();
+  expectRefused(e, "depth layer 0: 'transmittance' must hold H * W = 12");
+  e = goodLayered();
+  e.layers[1].attenuation[5] = NAN;
+  expectRefused(e, "depth layer 1: 'attenuation' holds NaN or infinity");
+  e = good();
+  e.layerBoundaries = { 0.0, 1.0 };
+  expectRefused(e, "layer boundaries given without depth layers");
+}
+
+TEST(DepthLayers, RoundTripInEveryEncoding)
+{
+  for (const std::string enc : { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log" })
+  {
+    ScratchDir dir;
+    const auto e = goodLayered();
+    raf::writeStore(dir / "s.raf", { e }, { enc, {} });
+    const raf::StoreReader r(dir / "s.raf");
+    const raf::StoreEntry& got = r.entry();
+    ASSERT_EQ(got.depthLayers(), 2) << enc;
+    EXPECT_EQ(got.layerBoundaries(), e.layerBoundaries) << enc;
+    for (int l = 0; l < 2; ++l)
+    {
+      const raf::EntryArrays a = got.readLayer(l);
+      const raf::EntryArrays& want = e.layers[static_cast<std::size_t>(l)];
+      ASSERT_EQ(a.attenuation.size(), want.attenuation.size());
+      ASSERT_EQ(a.opticalDepth.size(), want.opticalDepth.size());
+      if (enc == "float32")
+      {
+        EXPECT_EQ(a.attenuation, want.attenuation);
+        EXPECT_EQ(a.transmittance, want.transmittance);
+        EXPECT_EQ(a.depthMoment, want.depthMoment);
+        EXPECT_EQ(a.opticalDepth, want.opticalDepth);
+      }
+      else if (enc == "png16")
+      {
+        for (std::size_t i = 0; i < a.transmittance.size(); ++i)
+        {
+          EXPECT_NEAR(a.transmittance[i], want.transmittance[i], 1.0 / 65535.0) << enc;
+        }
+      }
+      EXPECT_GT(got.layerArrayBytes(l, "attenuation"), 0u);
+    }
+    expectError<raf::StoreError>([&]() { got.readLayer(2); }, { "no depth layer 2" });
+    EXPECT_EQ(raftest::listing(dir / "s.raf/t000000_v000/layer_01").count(
+                enc == "float32" ? "attenuation.f32" : "transmittance.png"),
+      1u)
+      << enc;
+  }
+  // Without layers: one interval, no layer files.
+  ScratchDir dir;
+  raf::writeStore(dir / "s.raf", { good() }, {});
+  const raf::StoreReader r(dir / "s.raf");
+  EXPECT_EQ(r.entry().depthLayers(), 1);
+  EXPECT_FALSE(r.entry().hasLayers());
+  EXPECT_TRUE(r.entry().layerBoundaries().empty());
+}

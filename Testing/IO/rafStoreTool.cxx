@@ -3,7 +3,8 @@
 //
 //   rafStoreTool dump STORE OUTDIR
 //       decodes every array of every entry with the C++ reader into OUTDIR/<entry>_<array>.f32
-//       (raw little-endian float32) and writes OUTDIR/summary.json describing them
+//       (raw little-endian float32), the arrays of each depth layer into
+//       OUTDIR/<entry>_layer_NN_<array>.f32, and writes OUTDIR/summary.json describing them
 //   rafStoreTool check STORE
 //       opens STORE and decodes every array and ground truth of every entry, writing nothing:
 //       status 0 when it reads cleanly, 2 with the reader's one-line error otherwise (the hostile
@@ -17,6 +18,7 @@
 #include "rafStoreReader.h"
 #include "rafStoreWriter.h"
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -44,12 +46,36 @@ void dump(const std::string& store, const std::string& out)
       arrays[name] = { { "file", file }, { "shape", e.arrayShape(name) },
         { "bytes", e.arrayBytes(name) } };
     }
+    raf::Json layers = raf::Json::array();
+    for (int l = 0; e.hasLayers() && l < e.depthLayers(); ++l)
+    {
+      raf::Json layer = raf::Json::object();
+      char tag[16];
+      std::snprintf(tag, sizeof(tag), "layer_%02d_", l);
+      for (const auto& name : e.arrayNames())
+      {
+        if (name.rfind("ground_truth", 0) == 0)
+        {
+          continue;
+        }
+        const std::vector<float> values = e.readLayerArray(l, name);
+        const std::string file = prefix + tag + name + ".f32";
+        const auto bytes = raf::float32Bytes(values.data(), values.size());
+        std::ofstream(std::filesystem::path(out) / file, std::ios::binary)
+          .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+        layer[name] = { { "file", file }, { "shape", e.arrayShape(name) },
+          { "bytes", e.layerArrayBytes(l, name) } };
+      }
+      layers.push_back(layer);
+    }
     const raf::EntryMeta d = e.describe();
     raf::Json described = { { "range", d.range }, { "opacity", d.opacity },
       { "has_camera", d.camera.has_value() }, { "extra", d.extra } };
     entries.push_back({ { "time_step", e.timeStep() }, { "view", e.view() }, { "time", e.time() },
       { "encoding", e.encoding() }, { "size", { e.width(), e.height() } }, { "bins", e.bins() },
-      { "channels", e.channels() }, { "arrays", arrays }, { "describe", described } });
+      { "channels", e.channels() }, { "arrays", arrays }, { "describe", described },
+      { "depth_layers", e.depthLayers() }, { "layer_boundaries", e.layerBoundaries() },
+      { "layers", layers } });
   }
   std::ofstream(std::filesystem::path(out) / "summary.json")
     << raf::formatJson({ { "is_store", r.isStore() }, { "entries", entries } }, "summary");
@@ -68,6 +94,10 @@ void check(const std::string& store)
     {
       e.readGroundTruth();
     }
+    for (int l = 0; e.hasLayers() && l < e.depthLayers(); ++l)
+    {
+      e.readLayer(l);
+    }
   }
 }
 
@@ -83,6 +113,11 @@ raf::EntryData entryData(const raf::StoreEntry& e)
   {
     d.groundTruth = e.readGroundTruth();
   }
+  for (int l = 0; e.hasLayers() && l < e.depthLayers(); ++l)
+  {
+    d.layers.push_back(e.readLayer(l));
+  }
+  d.layerBoundaries = e.layerBoundaries();
   return d;
 }
 

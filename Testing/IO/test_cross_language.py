@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import raf
+from raf import depthlayers
 
 TOOL = os.environ.get("RAF_STORE_TOOL")
 pytestmark = pytest.mark.skipif(not TOOL, reason="RAF_STORE_TOOL (rafStoreTool) not given")
@@ -218,3 +219,168 @@ def test_cpp_reader_refuses_damage_like_python(tmp_path):
     assert done.returncode == 2
     assert "t000001_v000/meta.json (entry time step 1, view 0)" in done.stderr
     assert "bin_003.png" in done.stderr and "truncated" in done.stderr
+
+
+# ---------------------------------------------------------------- depth layers (docs/format.md)
+
+LAYERS = 3
+
+
+def layered_entry(time_step, view, height=5, width=7, bins=6, seed=0, ground_truth=True):
+    """Keyword fields of a synthetic entry with LAYERS depth layers: each ray's 9 samples, at
+    depths 0.5 i, fall into layers of 3 consecutive samples, and each layer is the interval
+    RAF of its samples by the contract's formulas (T counted from the layer's first sample,
+    depths from the ray origin); the writer composes the entry's arrays from them. One sample
+    of opacity 1 (Tau = +inf) in the back layer of pixel (0, 0)."""
+    rng = np.random.default_rng(seed)
+    base = entry(time_step, view, height, width, bins, seed, opaque=False,
+                 ground_truth=ground_truth)
+    layers = []
+    for l in range(LAYERS):
+        F = np.zeros((height, width, bins))
+        D, Tau = np.zeros_like(F), np.zeros_like(F)
+        T = np.ones((height, width))
+        for y in range(height):
+            for x in range(width):
+                t = 1.0
+                for i in range(3 * l, 3 * l + 3):
+                    a = 1.0 if (y == x == 0 and i == 8) else rng.uniform(0.0, 0.35)
+                    k = rng.integers(bins)
+                    F[y, x, k] += a * t
+                    D[y, x, k] += a * t * 0.5 * i
+                    Tau[y, x, k] += np.inf if a >= 1.0 else -np.log1p(-a)
+                    t *= 1.0 - a
+                T[y, x] = t
+        layers.append({"attenuation": F, "transmittance": T, "depth_moment": D,
+                       "optical_depth": Tau})
+    for name in PAYLOADS:
+        del base[name]
+    base["layers"] = layers
+    base["layer_boundaries"] = [0.0, 1.5, 3.0, 4.5]
+    return base
+
+
+def layered_entries():
+    return [layered_entry(0, 0, seed=11), layered_entry(1, 0, seed=12, ground_truth=False)]
+
+
+def python_layers(store):
+    """{(time_step, view): [{name: array} per layer]} decoded by raf.open."""
+    return {(e.time_step, e.view): [{n: getattr(l, n) for n in PAYLOADS} for l in e.layers]
+            for e in raf.open(store)}
+
+
+def cpp_layers(store, out):
+    """The same decoded by the C++ reader, and its summary."""
+    summary, _ = cpp_arrays(store, out)
+    result = {}
+    for e in summary["entries"]:
+        result[(e["time_step"], e["view"])] = [
+            {n: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
+             for n, rec in layer.items()} for layer in e["layers"]]
+    return summary, result
+
+
+def assert_same_layers(got, want, encoding, atol=0.0, rtol=0.0):
+    assert got.keys() == want.keys()
+    for key in want:
+        assert len(got[key]) == len(want[key]) == LAYERS, key
+        assert_same({(key, l): g for l, g in enumerate(got[key])},
+                    {(key, l): w for l, w in enumerate(want[key])}, encoding, atol, rtol)
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_cpp_reads_python_layered_stores(tmp_path, encoding):
+    store = tmp_path / "py.raf"
+    raf.write_store(store, layered_entries(), encoding=encoding)
+    summary, got = cpp_layers(store, tmp_path / "dump")
+    for e in summary["entries"]:
+        assert e["depth_layers"] == LAYERS and e["layer_boundaries"] == [0.0, 1.5, 3.0, 4.5]
+    assert_same_layers(got, python_layers(store), encoding, model_tolerance(encoding))
+    # the entry's own arrays (the composed RAF) too
+    assert_same(cpp_arrays(store, tmp_path / "dump2")[1], python_arrays(store), encoding,
+                model_tolerance(encoding))
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_python_reads_cpp_layered_stores(tmp_path, encoding):
+    """The C++ writer writes layered entries in every encoding as the Python writer does: the
+    same decoded layers (exactly where the encoding is elementwise, within a quantum for the
+    fits, as for plain entries), and the layers of the float32 store compose to its RAF."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, layered_entries())
+    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
+    tool("encode", source, cpp, encoding)
+    raf.encode(source, py, encoding)
+    atol = 0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4
+    rtol = 0.02 if encoding == "png16-log" else 0.0
+    assert_same_layers(python_layers(cpp), python_layers(py), encoding, atol, rtol)
+    assert_same(python_arrays(cpp), python_arrays(py), encoding, atol, rtol)
+    for e, s in zip(raf.open(cpp), raf.open(source)):
+        assert e.encoding == encoding and e.depth_layers == LAYERS
+        assert e.layer_boundaries == s.layer_boundaries == [0.0, 1.5, 3.0, 4.5]
+        if encoding == "float32":
+            composed = depthlayers.compose(e.layers)
+            for n in PAYLOADS:
+                want = np.asarray(getattr(s, n), np.float64)
+                finite = np.isfinite(want)
+                assert np.array_equal(np.isfinite(composed[n]), finite), n
+                err = np.abs(composed[n][finite] - want[finite]) / np.maximum(1.0, np.abs(want[finite]))
+                assert err.max() <= 1e-6, (n, err.max())
+    # And the C++ reader agrees with raf.open on the files the C++ writer made.
+    _, got = cpp_layers(cpp, tmp_path / "dump")
+    assert_same_layers(got, python_layers(cpp), encoding, model_tolerance(encoding))
+
+
+@pytest.mark.parametrize("encoding", ("float32", "png16", "png8"))
+def test_cpp_writes_the_layer_files_python_writes(tmp_path, encoding):
+    """Layered entries: the same files, meta.json text (depth_layers record and all) and
+    payloads from both writers."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, layered_entries())
+    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
+    tool("encode", source, cpp, encoding)
+    raf.encode(source, py, encoding)
+    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
+    assert any(str(f).startswith("t000000_v000/layer_02/") for f in files)
+    assert files == sorted(p.relative_to(cpp) for p in cpp.rglob("*") if p.is_file())
+    for rel in files:
+        a, b = (cpp / rel), (py / rel)
+        if rel.suffix == ".png":
+            np.testing.assert_array_equal(raf.read_png(a), raf.read_png(b), err_msg=str(rel))
+        else:
+            assert a.read_bytes() == b.read_bytes(), rel
+
+
+def test_cpp_reader_refuses_bad_layers_like_python(tmp_path):
+    """The C++ reader takes Python's decision on damaged depth_layers records."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, [layered_entry(0, 0, seed=13)])
+    meta_path = source / "t000000_v000" / "meta.json"
+    good = json.loads(meta_path.read_text())
+    damage = {
+        "count": lambda d: d.update(count=65),
+        "depth": lambda d: d.update(depth="world"),
+        "boundaries": lambda d: d.update(boundaries=[0.0, 2.0, 1.0, 3.0]),
+        "short": lambda d: d["arrays"].pop(),
+        "extra array": lambda d: d["arrays"][1].update(rgb=d["arrays"][1]["attenuation"]),
+        "missing array": lambda d: d["arrays"][2].pop("optical_depth"),
+        "outside": lambda d: d["arrays"][0]["attenuation"].update(file="../x.f32"),
+        "wrong shape": lambda d: d["arrays"][0]["transmittance"].update(shape=[5, 6]),
+    }
+    for what, hurt in damage.items():
+        doc = json.loads(json.dumps(good))
+        hurt(doc["depth_layers"])
+        meta_path.write_text(json.dumps(doc))
+        with pytest.raises(raf.RafError):
+            raf.open(source)
+        done = tool("check", source, expect_ok=False)
+        assert done.returncode == 2 and "depth_layers" in done.stderr, (what, done.stderr)
+    # a truncated layer file: both refuse when decoding, naming it
+    meta_path.write_text(json.dumps(good))
+    f = source / "t000000_v000" / "layer_01" / "attenuation.f32"
+    f.write_bytes(f.read_bytes()[:-4])
+    with pytest.raises(raf.RafError, match="layer_01/attenuation.f32"):
+        raf.open(source)
+    done = tool("check", source, expect_ok=False)
+    assert done.returncode == 2 and "layer_01/attenuation.f32" in done.stderr
