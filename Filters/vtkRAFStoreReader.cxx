@@ -20,6 +20,7 @@
 #include "rafStoreReader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -297,17 +298,11 @@ int vtkRAFStoreReader::RequestData(
         names.emplace_back("ground_truth_rgb");
         names.emplace_back("ground_truth_transmittance");
       }
-      for (const auto& name : names)
+      // The rows asked for of a decoded (H, W, comps) array, as point array `arrayName`.
+      auto addRows = [&](const std::string& arrayName, const std::vector<float>& values, int comps)
       {
-        if (!entry->hasArray(name))
-        {
-          continue;
-        }
-        const std::vector<float> values = entry->readArray(name);
-        const auto shape = entry->arrayShape(name);
-        const int comps = shape.size() > 2 ? static_cast<int>(shape[2]) : 1;
         auto a = vtkSmartPointer<vtkFloatArray>::New();
-        a->SetName(name.c_str());
+        a->SetName(arrayName.c_str());
         a->SetNumberOfComponents(comps);
         a->SetNumberOfTuples(static_cast<vtkIdType>(nx) * ny);
         float* dst = a->GetPointer(0);
@@ -321,6 +316,32 @@ int vtkRAFStoreReader::RequestData(
             dst + static_cast<std::size_t>(j - ext[2]) * nx * comps);
         }
         pd->AddArray(a);
+      };
+      auto componentsOf = [&](const std::string& name)
+      {
+        const auto shape = entry->arrayShape(name);
+        return shape.size() > 2 ? static_cast<int>(shape[2]) : 1;
+      };
+      for (const auto& name : names)
+      {
+        if (entry->hasArray(name))
+        {
+          addRows(name, entry->readArray(name), componentsOf(name));
+        }
+      }
+      // Depth layers as the RayAttenuation filter outputs them (layer_NN_<array>), so that
+      // RAF Recolor's 'layered' method and the store writer take them.
+      for (int l = 0; entry->hasLayers() && l < entry->depthLayers(); ++l)
+      {
+        char tag[16];
+        std::snprintf(tag, sizeof(tag), "layer_%02d_", l);
+        for (const char* name : { "attenuation", "transmittance", "depth_moment", "optical_depth" })
+        {
+          if (entry->hasArray(name))
+          {
+            addRows(tag + std::string(name), entry->readLayerArray(l, name), componentsOf(name));
+          }
+        }
       }
       pd->SetActiveScalars("attenuation");
     }
@@ -337,6 +358,7 @@ int vtkRAFStoreReader::RequestData(
       fields.sampling = raf::OutputFields::Sampling{ *meta.sampleDistance, *meta.unitDistance };
     }
     fields.opacity = meta.opacity;
+    fields.layerBoundaries = entry->layerBoundaries();
     vtkRAFOutputFields::Write(fd, fields);
     // The entry's identity and its stored metadata, which only a store gives.
     addField(fd, "raf_time_step", { static_cast<double>(entry->timeStep()) });

@@ -13,7 +13,10 @@
  * the metadata has them, `raf_camera` (position, focal point, view up, view angle, parallel
  * projection, parallel scale), `raf_sampling` (sample and unit distance), `raf_opacity` ([v, a]
  * tuples); plus `raf_time_step`, `raf_view`, `raf_time`, `raf_encoding` and `raf_meta` (the
- * entry's meta.json text).
+ * entry's meta.json text). A layered entry (docs/format.md, "Depth layers") also gives its
+ * layers as the filter's DepthLayers does: point arrays `layer_NN_attenuation`,
+ * `layer_NN_transmittance` (and the entry's channels), front first, and `raf_layer_boundaries`,
+ * so that RAF Recolor's `layered` method and the store writer take them.
  *
  * Which entry: View selects the view (-1, the default, takes the lowest the store holds).
  * TimeStep selects a time step; -1 (the default) follows the pipeline's time: the reader

@@ -23,6 +23,7 @@
 #include "rafStoreWriter.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -71,6 +72,53 @@ std::vector<float> storeRows(vtkImageData* image, const char* name, int componen
     }
   }
   return out;
+}
+
+/// The depth layers of the image (the filter's DepthLayers > 1, or a layered entry read by
+/// vtkRAFStoreReader): point arrays layer_NN_attenuation, ... front first, and the boundaries
+/// raf_layer_boundaries; none when the image has no layer_00_attenuation.
+void readLayers(vtkImageData* image, vtkFieldData* fd, raf::EntryData& e)
+{
+  for (int l = 0;; ++l)
+  {
+    char tag[16];
+    std::snprintf(tag, sizeof(tag), "layer_%02d_", l);
+    const std::string p = tag;
+    if (!image->GetPointData()->GetArray((p + "attenuation").c_str()))
+    {
+      break;
+    }
+    raf::EntryArrays a;
+    a.width = e.arrays.width;
+    a.height = e.arrays.height;
+    a.bins = e.arrays.bins;
+    a.attenuation = storeRows(image, (p + "attenuation").c_str(), a.bins, true);
+    a.transmittance = storeRows(image, (p + "transmittance").c_str(), 1, true);
+    // a layer has the entry's channels (docs/format.md), whatever else the image holds
+    if (!e.arrays.depthMoment.empty())
+    {
+      a.depthMoment = storeRows(image, (p + "depth_moment").c_str(), a.bins, true);
+    }
+    if (!e.arrays.opticalDepth.empty())
+    {
+      a.opticalDepth = storeRows(image, (p + "optical_depth").c_str(), a.bins, true);
+    }
+    e.layers.push_back(std::move(a));
+  }
+  if (e.layers.empty())
+  {
+    return;
+  }
+  e.layerBoundaries = vtkRAFOutputFields::Read(fd).layerBoundaries;
+  if (e.layerBoundaries.size() != e.layers.size() + 1)
+  {
+    throw std::invalid_argument("the input has " + std::to_string(e.layers.size()) +
+      " depth layers (layer_NN_attenuation) but " +
+      (e.layerBoundaries.empty() ? std::string("no field data 'raf_layer_boundaries'")
+                                 : std::to_string(e.layerBoundaries.size()) +
+            " values of 'raf_layer_boundaries'") +
+      "; " + std::to_string(e.layers.size() + 1) + " are needed");
+  }
 }
 
 /// The entry's metadata from the image's field data (and from raf_meta when present): the one
@@ -253,6 +301,7 @@ int vtkRAFStoreWriter::WriteImage(vtkImageData* input, vtkInformation* inInfo)
       e.arrays.depthMoment = storeRows(image, "depth_moment", e.arrays.bins, false);
       e.arrays.opticalDepth = storeRows(image, "optical_depth", e.arrays.bins, false);
       e.meta = entryMeta(fd, this->ArrayName);
+      readLayers(image, fd, e);
 
       // Time step and time: given, or from the pipeline's time.
       const bool hasTime = input && input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP());

@@ -7,7 +7,10 @@
  * `optical_depth`, VTK rows bottom to top (`raf_row_order`), and the filter's field data, from
  * which the entry's metadata comes: `raf_range`, `raf_camera`, `raf_sampling`, `raf_opacity`,
  * `raf_timings`, `raf_samples`, `raf_threads`. An image read by vtkRAFStoreReader carries its
- * entry's meta.json (`raf_meta`), whose descriptive keys are kept. Ground-truth arrays are not
+ * entry's meta.json (`raf_meta`), whose descriptive keys are kept. Depth layers (the filter's
+ * DepthLayers > 1, or a layered entry read back: point arrays `layer_NN_attenuation`, ... and
+ * field data `raf_layer_boundaries`) are written as the entry's layers, in its encoding
+ * (docs/format.md, "Depth layers"). Ground-truth arrays are not
  * written (the generator, raf_generate.py, writes them).
  *
  * FileName is the store directory. Without Append a new store is written (atomically; an

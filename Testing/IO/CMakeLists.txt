@@ -4,6 +4,7 @@
 # - io.cross_language (pytest, Debian's Python): stores written by Python read by C++ (rafStoreTool
 #   dump) equal raf.open, and stores written by C++ (rafStoreTool encode/append) read by raf.open.
 # - io.paraview (pvpython): the plugin's reader proxy opens stores as raf.open does.
+# - io.paraview_layers (pvpython): depth layers through the plugin's writer and reader.
 add_executable(rafIoTests
   rafIoErrorTests.cxx
   rafIoFuzzTests.cxx
@@ -26,6 +27,13 @@ add_test(NAME io.paraview
   COMMAND "${RAF_PVPYTHON}" "${PROJECT_SOURCE_DIR}/Testing/paraview/run_pytest.py"
           "${CMAKE_CURRENT_SOURCE_DIR}/test_store_reader_paraview.py")
 set_tests_properties(io.paraview PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 300)
+
+# Depth layers through the plugin's store writer (the filter's layers in every encoding, as the
+# Python writer writes them) and reader (RAF Recolor 'layered' on a store opened with it).
+add_test(NAME io.paraview_layers
+  COMMAND "${RAF_PVPYTHON}" "${PROJECT_SOURCE_DIR}/Testing/paraview/run_pytest.py"
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_layered_store_paraview.py")
+set_tests_properties(io.paraview_layers PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 600)
 
 add_test(NAME io.paraview_mpi
   COMMAND "${RAF_MPIEXEC}" -np 2 --oversubscribe "${RAF_PVBATCH}"

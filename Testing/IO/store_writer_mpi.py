@@ -18,6 +18,7 @@ from paraview import simple
 from paraview.modules.vtkRemotingCore import vtkProcessModule
 
 import raf
+import raf.depthlayers
 from raf import pvsupport
 
 simple.LoadPlugin(pvsupport.plugin_path(), ns=globals())
@@ -47,4 +48,21 @@ try:
     raise SystemExit("the second write should fail")
 except raf.RafError as exc:
     assert "already exists" in str(exc), exc
+
+# Depth layers: every process's rows of each layer gathered too (float32: exactly the layers
+# fetch_result gathers), composing to the RAF the entry holds.
+f.DepthLayers = 3
+layered = pvsupport.fetch_result(f)
+assert len(layered["layers"]) == 3
+out3 = Path(sys.argv[1]) / "mpi-layers.raf"
+writer3 = sm.writers.RAFStoreWriter(Input=f, FileName=str(out3), Encoding=0, TimeStep=0,
+                                    Overwrite=1)
+writer3.UpdatePipeline()
+e3 = raf.open(out3).entry(0, 0)
+assert e3.depth_layers == 3 and e3.layer_boundaries == list(layered["meta"]["layer_boundaries"])
+for l, layer in enumerate(e3.layers):
+    for name in ("attenuation", "transmittance", "depth_moment"):
+        assert np.array_equal(getattr(layer, name), layered["layers"][l][name]), (l, name)
+composed = raf.depthlayers.compose(e3.layers)
+assert np.abs(composed["attenuation"] - e3.attenuation).max() <= 1e-6
 print("store written by %d processes: ok" % procs)

@@ -1,0 +1,201 @@
+"""Depth layers through the plugin's store writer and reader (issue 14, item 1), in pvpython.
+
+The truth is independent of the code under test: the RayAttenuation filter's own output (its
+layer_NN_* arrays with DepthLayers 4, and the same filter with DepthLayers 1 for the unlayered
+RAF), the Python writer's store of that output in the same encoding, and raf.reconstruct.
+
+- Writer: the filter's output written by RAFStoreWriter (the C++ writer) in every encoding is
+  read by raf.open with its 4 layers and boundaries; in float32 the layers are the filter's
+  exactly and compose to the unlayered filter output within 1e-6; in every encoding they equal
+  the Python writer's store of the same output (exactly where the encoding is elementwise, as
+  the cross-language test holds for plain entries).
+- Reader: a layered store written by the Python package, opened with File > Open
+  (RAFStoreReader, the C++ reader), gives the layers as the filter does (layer_NN_* and
+  raf_layer_boundaries), and RAF Recolor with method 'layered' (and 'auto') on it equals
+  raf.reconstruct(..., method='layered') within 1/255 (float32: within 1e-5).
+"""
+
+import numpy as np
+import pytest
+
+from paraview import servermanager as sm
+from paraview import simple
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+import raf
+from raf import depthlayers, pvsupport
+
+simple.LoadPlugin(pvsupport.plugin_path(), ns=globals())
+NS = globals()
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
+NAMES = ("attenuation", "transmittance", "depth_moment", "optical_depth")
+LAYERS = 4
+BINS = 8
+
+
+def make_filter(layers):
+    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
+    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
+                                      ImageSize=[28, 20], Azimuth=30, Elevation=20,
+                                      ComputeDepthMoment=1, ComputeOpticalDepth=1,
+                                      DepthLayers=layers, TransferFunctionMode="Preset",
+                                      Preset="Cool to Warm")
+    return src, f
+
+
+@pytest.fixture(scope="module")
+def filters():
+    src, layered = make_filter(LAYERS)
+    src1, plain = make_filter(1)
+    r = pvsupport.fetch_result(layered)
+    r1 = pvsupport.fetch_result(plain)
+    assert len(r["layers"]) == LAYERS and "layers" not in r1
+    yield layered, r, r1
+    for p in (layered, src, plain, src1):
+        simple.Delete(p)
+
+
+def python_store(path, r, encoding):
+    """The Python writer's store of the filter result ``r``."""
+    raf.write_store(path, [dict(
+        time_step=0, time=0.0, view=0, **{n: r[n] for n in NAMES}, layers=r["layers"],
+        layer_boundaries=r["meta"]["layer_boundaries"],
+        meta={"range": list(r["meta"]["range"]), "opacity": r["meta"]["opacity"],
+              "camera": r["meta"]["camera"]})], encoding=encoding)
+    return raf.open(path).single()
+
+
+def relative_error(got, want):
+    got, want = np.asarray(got, np.float64), np.asarray(want, np.float64)
+    finite = np.isfinite(want)
+    assert np.array_equal(np.isfinite(got), finite)
+    if not finite.any():
+        return 0.0
+    return float(np.max(np.abs(got[finite] - want[finite]) / np.maximum(1.0, np.abs(want[finite]))))
+
+
+def tolerances(encoding):
+    """How far two writers' stores of the same floats may decode apart (as for plain entries in
+    test_cross_language.py): 0 where the encoding is elementwise; a quantum of a fit; one
+    log step where C's log and numpy's round a code differently."""
+    atol = 0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4
+    rtol = 0.02 if encoding == "png16-log" else 0.0
+    return atol, rtol
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_the_writer_stores_the_filter_layers(filters, tmp_path, encoding):
+    f, r, r1 = filters
+    path = tmp_path / ("cpp-%s.raf" % encoding)
+    writer = sm.writers.RAFStoreWriter(Input=f, FileName=str(path), ArrayName="RTData",
+                                       Encoding=list(ENCODINGS).index(encoding), TimeStep=0)
+    errors = pvsupport.VtkErrors(writer)
+    try:
+        writer.UpdatePipeline()
+        errors.check("RAFStoreWriter")
+    finally:
+        errors.close()
+    simple.Delete(writer)
+    e = raf.open(path).single()
+    assert e.encoding == encoding and e.depth_layers == LAYERS
+    assert e.layer_boundaries == list(r["meta"]["layer_boundaries"])
+    assert tuple(e.channels) == ("depth_moment", "optical_depth")
+    assert "depth_layers" in e.meta and e.meta["depth_layers"]["depth"] == "view"
+    if encoding == "float32":
+        for l, layer in enumerate(e.layers):
+            for n in NAMES:
+                np.testing.assert_array_equal(getattr(layer, n), r["layers"][l][n],
+                                              err_msg="layer %d %s" % (l, n))
+        composed = depthlayers.compose(e.layers)
+        for n in NAMES:
+            assert relative_error(composed[n], r1[n]) <= 1e-6, n
+            np.testing.assert_array_equal(getattr(e, n), r1[n], err_msg=n)
+    # The Python writer's store of the same output, in the same encoding.
+    py = python_store(tmp_path / ("py-%s.raf" % encoding), r, encoding)
+    atol, rtol = tolerances(encoding)
+    for l, (a, b) in enumerate(zip(e.layers, py.layers)):
+        for n in NAMES:
+            np.testing.assert_allclose(getattr(a, n), getattr(b, n), atol=atol, rtol=rtol,
+                                       err_msg="%s layer %d %s" % (encoding, l, n))
+    for n in NAMES:
+        np.testing.assert_allclose(getattr(e, n), getattr(py, n), atol=atol, rtol=rtol,
+                                   err_msg="%s %s" % (encoding, n))
+
+
+def reader_image(path):
+    reader = simple.OpenDataFile(str(path / "raf.json"))
+    assert reader.GetXMLName() == "RAFStoreReader"
+    reader.UpdatePipeline()
+    return reader, sm.Fetch(reader)
+
+
+def recolored(rc):
+    rc.UpdatePipeline()
+    img = sm.Fetch(rc)
+    w, h, _ = img.GetDimensions()
+    return vtk_to_numpy(img.GetPointData().GetArray("reconstruction")).reshape(h, w, 3)[::-1] \
+        .astype(np.float64)
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_a_layered_store_opened_recolours_with_the_layered_method(filters, tmp_path, encoding):
+    _, r, _ = filters
+    path = tmp_path / ("py-%s.raf" % encoding)
+    e = python_store(path, r, encoding)
+    reader, img = reader_image(path)
+    w, h, _ = img.GetDimensions()
+    pd = img.GetPointData()
+    # the layers as the filter outputs them, equal to raf.open's decoding
+    atol = 0.0 if encoding in ("float32", "png16", "png8") else 2e-7
+    for l, layer in enumerate(e.layers):
+        for n in NAMES:
+            a = pd.GetArray("layer_%02d_%s" % (l, n))
+            assert a is not None, (l, n)
+            got = vtk_to_numpy(a).reshape(h, w, -1)[::-1]
+            want = np.asarray(getattr(layer, n)).reshape(h, w, -1)
+            np.testing.assert_allclose(got, want, rtol=0, atol=atol, err_msg="layer %d %s" % (l, n))
+    assert pd.GetArray("layer_%02d_attenuation" % LAYERS) is None
+    bounds = vtk_to_numpy(img.GetFieldData().GetArray("raf_layer_boundaries")).tolist()
+    assert bounds == e.layer_boundaries
+    factors = np.linspace(2.5, 0.2, BINS)
+    # one colour map on both sides (a named preset's table and raf's differ by ~1e-3)
+    s0, s1 = e.range
+    points = [(s0, 0.1, 0.0, 0.6), (0.5 * (s0 + s1), 0.9, 0.7, 0.1), (s1, 0.8, 0.0, 0.1)]
+    lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
+    tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
+    want = raf.reconstruct(e, tf, opacity_scale=factors, method="layered")
+    tol = 1e-5 if encoding == "float32" else 1.0 / 255.0
+    for method in ("layered", "auto"):
+        rc = NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
+                                         OpacityModulation="Per-bin factors",
+                                         BinOpacityScales=list(factors), Method=method)
+        got = recolored(rc)
+        err = np.abs(got - want).max()
+        assert err <= tol, "%s %s: %.3g > %.3g" % (encoding, method, err, tol)
+        simple.Delete(rc)
+    single = raf.reconstruct(e, tf, opacity_scale=factors, method="consistent")
+    assert np.abs(want - single).max() > 1e-3, "the layers made no difference to the model"
+    simple.Delete(reader)
+
+
+def test_a_layered_store_read_and_written_again_keeps_its_layers(filters, tmp_path):
+    _, r, _ = filters
+    src = tmp_path / "src.raf"
+    e = python_store(src, r, "float32")
+    reader = sm.sources.RAFStoreReader(FileName=str(src / "raf.json"))
+    out = tmp_path / "copy.raf"
+    writer = sm.writers.RAFStoreWriter(Input=reader, FileName=str(out), TimeStep=0, Encoding=0)
+    errors = pvsupport.VtkErrors(writer)
+    try:
+        writer.UpdatePipeline()
+        errors.check("RAFStoreWriter")
+    finally:
+        errors.close()
+    c = raf.open(out).single()
+    assert c.depth_layers == LAYERS and c.layer_boundaries == e.layer_boundaries
+    for a, b in zip(c.layers, e.layers):
+        for n in NAMES:
+            np.testing.assert_array_equal(getattr(a, n), getattr(b, n), err_msg=n)
+    assert c.meta["camera"] == e.meta["camera"]
+    for p in (writer, reader):
+        simple.Delete(p)
