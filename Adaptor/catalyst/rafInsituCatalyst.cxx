@@ -33,6 +33,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <array>
+#include <cstdio>
 #include <cstring>
 
 namespace raf
@@ -285,31 +287,69 @@ private:
         localCode = RAF_INSITU_ERROR_CATALYST;
         image.rows[0] = image.rows[1] = 0; // still take part in the gathers
       }
-      // VTK rows run bottom to top: this rank's rows reversed are the store's order.
+      // VTK rows run bottom to top: this rank's rows reversed are the store's order. Set 0 is
+      // the RAF, set 1 + l depth layer l (layer_NN_<name>; every rank has depth_layers of them).
       const int n = std::max(0, image.rows[1] - image.rows[0]);
-      std::vector<float> channels[4];
+      const std::size_t sets = 1 + static_cast<std::size_t>(c.depthLayers > 1 ? c.depthLayers : 0);
+      std::vector<std::array<std::vector<float>, 4>> channels(sets);
       const char* names[4] = { "attenuation", "transmittance", "depth_moment", "optical_depth" };
       const int comps[4] = { image.bins, 1, image.bins, image.bins };
-      for (int k = 0; k < 4; ++k)
+      for (std::size_t set = 0; set < sets; ++set)
       {
-        auto* a = vtkFloatArray::SafeDownCast(back->GetArray((prefix + names[k]).c_str()));
-        const std::size_t row = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(comps[k]);
-        if (!a || n == 0 || a->GetNumberOfValues() < static_cast<vtkIdType>(row * static_cast<std::size_t>(n)))
+        char tag[16] = "";
+        if (set > 0)
         {
-          continue;
+          std::snprintf(tag, sizeof(tag), "layer_%02d_", static_cast<int>(set - 1));
         }
-        channels[k].resize(row * static_cast<std::size_t>(n));
-        const float* src = a->GetPointer(0);
-        for (int j = 0; j < n; ++j)
+        for (int k = 0; k < 4; ++k)
         {
-          std::memcpy(channels[k].data() + row * static_cast<std::size_t>(j),
-            src + row * static_cast<std::size_t>(n - 1 - j), row * sizeof(float));
+          auto* a = vtkFloatArray::SafeDownCast(back->GetArray((prefix + tag + names[k]).c_str()));
+          const std::size_t row = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(comps[k]);
+          std::vector<float>& to = channels[set][static_cast<std::size_t>(k)];
+          if (!a || n == 0 || a->GetNumberOfValues() < static_cast<vtkIdType>(row * static_cast<std::size_t>(n)))
+          {
+            const bool needed = set > 0 && n > 0 &&
+              (k < 2 || (k == 2 && c.depthMoment) || (k == 3 && c.opticalDepth));
+            if (needed)
+            {
+              // still take part in the gathers (collective), with the error agreed after
+              to.assign(row * static_cast<std::size_t>(n), 0.0f);
+              if (localError.empty())
+              {
+                localError = "the Catalyst pipeline left no " + std::string(tag) + names[k] +
+                  " for view " + std::to_string(v);
+                localCode = RAF_INSITU_ERROR_CATALYST;
+              }
+            }
+            continue;
+          }
+          to.resize(row * static_cast<std::size_t>(n));
+          const float* src = a->GetPointer(0);
+          for (int j = 0; j < n; ++j)
+          {
+            std::memcpy(to.data() + row * static_cast<std::size_t>(j),
+              src + row * static_cast<std::size_t>(n - 1 - j), row * sizeof(float));
+          }
         }
       }
-      image.attenuation = channels[0].data();
-      image.transmittance = channels[1].data();
-      image.depthMoment = c.depthMoment ? channels[2].data() : nullptr;
-      image.opticalDepth = c.opticalDepth ? channels[3].data() : nullptr;
+      auto channelsOf = [&](std::array<std::vector<float>, 4>& set)
+      {
+        ViewImage::Channels ch;
+        ch.attenuation = set[0].data();
+        ch.transmittance = set[1].data();
+        ch.depthMoment = c.depthMoment ? set[2].data() : nullptr;
+        ch.opticalDepth = c.opticalDepth ? set[3].data() : nullptr;
+        return ch;
+      };
+      const ViewImage::Channels whole = channelsOf(channels[0]);
+      image.attenuation = whole.attenuation;
+      image.transmittance = whole.transmittance;
+      image.depthMoment = whole.depthMoment;
+      image.opticalDepth = whole.opticalDepth;
+      for (std::size_t set = 1; set < sets; ++set)
+      {
+        image.layers.push_back(channelsOf(channels[set]));
+      }
       this->Ctx.delivery->deliver(step, time, static_cast<int>(v), p, image, "catalyst",
         value("raf_timings", 0), f, writing, localError, localCode);
     }

@@ -597,12 +597,6 @@ Config readConfig(const std::string& specIn)
         where + ": 'output' " + c.output + " exists and is not a RAF store");
     }
   }
-  if (c.depthLayers > 1)
-  {
-    fail(RAF_INSITU_ERROR_CONFIG, where +
-        ": 'depth_layers' > 1 is not written in situ yet (the image delivery carries the plain "
-        "arrays only); store depth layers offline with raf_generate.py --depth-layers");
-  }
   if (c.mode == "catalyst")
   {
     c.script = findScript(v["script"], where, libraryDirectory());

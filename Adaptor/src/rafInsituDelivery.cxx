@@ -113,19 +113,34 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
     all = { spans[0], spans[1] };
   }
   const int W = image.width, N = image.bins;
-  gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.attenuation, W,
-    N, all, e.arrays.attenuation);
-  gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.transmittance,
-    W, 1, all, e.arrays.transmittance);
-  if (c.depthMoment)
+  // F, T and the channels asked for of one set of channels (the RAF's or a layer's).
+  auto gatherAll = [&](const ViewImage::Channels& from, EntryArrays& to)
   {
-    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, image.depthMoment,
-      W, N, all, e.arrays.depthMoment);
-  }
-  if (c.opticalDepth)
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.attenuation,
+      W, N, all, to.attenuation);
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.transmittance,
+      W, 1, all, to.transmittance);
+    if (c.depthMoment)
+    {
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.depthMoment,
+        W, N, all, to.depthMoment);
+    }
+    if (c.opticalDepth)
+    {
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
+        from.opticalDepth, W, N, all, to.opticalDepth);
+    }
+    to.width = W;
+    to.height = image.height;
+    to.bins = N;
+  };
+  gatherAll({ image.attenuation, image.transmittance, image.depthMoment, image.opticalDepth },
+    e.arrays);
+  // Every rank has the same layer count (the configuration's depth_layers).
+  e.layers.resize(image.layers.size());
+  for (std::size_t l = 0; l < image.layers.size(); ++l)
   {
-    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
-      image.opticalDepth, W, N, all, e.arrays.opticalDepth);
+    gatherAll(image.layers[l], e.layers[l]);
   }
   f.gather += since(t1);
   if (!writing)
@@ -147,7 +162,7 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
     // only the adaptor knows.
     const auto& fields = image.fields;
     EntryMeta& m = e.meta;
-    m = entryMetaOf(unpackOutputFields(
+    const OutputFields described = unpackOutputFields(
       [&fields](const char* name)
       {
         for (const FieldArray& a : fields)
@@ -159,7 +174,12 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
         }
         return std::vector<double>();
       },
-      "bottom_to_top"));
+      "bottom_to_top");
+    m = entryMetaOf(described);
+    if (!e.layers.empty())
+    {
+      e.layerBoundaries = described.layerBoundaries;
+    }
     if (m.timings.is_object())
     {
       m.timings["generate_s"] = generateSeconds + since(t1);

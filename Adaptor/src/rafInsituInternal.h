@@ -124,10 +124,21 @@ struct ViewImage
 {
   int width = 0, height = 0, bins = 0;
   int rows[2] = { 0, 0 }; ///< store rows [first, end)
+  /// One set of RAF channels of those rows: the whole ray's, or one depth layer's.
+  struct Channels
+  {
+    const float* attenuation = nullptr;
+    const float* transmittance = nullptr;
+    const float* depthMoment = nullptr;
+    const float* opticalDepth = nullptr;
+  };
   const float* attenuation = nullptr;
   const float* transmittance = nullptr;
   const float* depthMoment = nullptr;
   const float* opticalDepth = nullptr;
+  /// With depth_layers L > 1: the same rows of each layer's interval RAF, front first (their
+  /// boundaries are the field raf_layer_boundaries); empty otherwise.
+  std::vector<Channels> layers;
   std::vector<FieldArray> fields;
 };
 

@@ -130,6 +130,15 @@ public:
       image.transmittance = img.transmittance.data();
       image.depthMoment = c.depthMoment ? img.depthMoment.data() : nullptr;
       image.opticalDepth = c.opticalDepth ? img.opticalDepth.data() : nullptr;
+      for (const RafPiece& layer : res.layers) // the rows of res.piece, one interval RAF each
+      {
+        ViewImage::Channels ch;
+        ch.attenuation = layer.image.attenuation.data();
+        ch.transmittance = layer.image.transmittance.data();
+        ch.depthMoment = c.depthMoment ? layer.image.depthMoment.data() : nullptr;
+        ch.opticalDepth = c.opticalDepth ? layer.image.opticalDepth.data() : nullptr;
+        image.layers.push_back(ch);
+      }
       image.fields = packOutputFields(describeResult(res, req, res.timings.total));
       this->Ctx.delivery->deliver(step, time, static_cast<int>(v), p, image, "native", since(t0),
         f, writing, localError, localCode);

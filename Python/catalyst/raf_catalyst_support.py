@@ -112,11 +112,9 @@ class Config:
         self.component_index = -1 if comp == "magnitude" else comp
         size = c["size"]
         self.channel_list = tuple(c["channels"])
-        if c["depth_layers"] > 1:
-            raise _error("%s: 'depth_layers' > 1 is not written in situ yet (the image "
-                         "delivery carries the plain arrays only); store depth layers offline "
-                         "with raf_generate.py --depth-layers" % where)
-        per_pixel = 4 * (c["bins"] * (1 + len(self.channel_list)) + 1)
+        # the whole ray's RAF, and with depth layers one interval RAF per layer besides
+        per_pixel = (4 * (c["bins"] * (1 + len(self.channel_list)) + 1)
+                     * (1 if c["depth_layers"] == 1 else 1 + c["depth_layers"]))
         if per_pixel * size[0] * size[1] > options.MAX_OUTPUT_BYTES:
             raise _error("%s: 'size' %d x %d with %d bins would need %.1f GiB of output; the "
                          "limit is %g GiB" % (where, size[0], size[1], c["bins"],
@@ -185,7 +183,7 @@ class Config:
                     sample_distance=self.sample_distance, unit_distance=self.unit_distance,
                     opacity_nodes=self.opacity_nodes, channels=self.channel_list,
                     threads=self.threads, compositing=self.compositing,
-                    boundary_exchange=self.boundary_exchange)
+                    boundary_exchange=self.boundary_exchange, depth_layers=self.depth_layers)
         if self.camera_list:
             return [FilterSettings(camera=cam, **base) for cam in self.camera_list]
         return [FilterSettings(azimuth=self.azimuth + 360.0 * v / self.views, **base)
@@ -333,20 +331,30 @@ class _ExecutiveErrors:
 _IMAGE_ARRAYS = ("attenuation", "depth_moment", "optical_depth", "rgb", "transmittance")
 
 
-def image_header(local):
+def image_arrays(layers=1):
+    """The point arrays of the filter's output that are gathered: the RAF's, and with
+    ``layers`` L > 1 depth layers (DepthLayers) each layer's ``layer_NN_<array>``."""
+    names = list(_IMAGE_ARRAYS)
+    for l in range(layers if layers > 1 else 0):
+        names += ["layer_%02d_%s" % (l, n) for n in ("attenuation", "transmittance",
+                                                    "depth_moment", "optical_depth")]
+    return tuple(names)
+
+
+def image_header(local, layers=1):
     """What :func:`gather_image` needs to know of a process's piece: its extent, whether it
     has rows, and per point array (VTK type, components; 0, 0 when absent)."""
     has = local is not None and local.GetNumberOfPoints() > 0
     pd = local.GetPointData() if has else None
     header = list(local.GetExtent()) if has else [0, -1, 0, -1, 0, -1]
     header.append(1 if has else 0)
-    for name in _IMAGE_ARRAYS:
+    for name in image_arrays(layers):
         a = pd.GetArray(name) if pd is not None else None
         header += [a.GetDataType(), a.GetNumberOfComponents()] if a is not None else [0, 0]
     return [int(v) for v in header]
 
 
-def gather_image(local, controller, comm=None, headers=None):
+def gather_image(local, controller, comm=None, headers=None, layers=1):
     """The filter's output rows, distributed over the processes after its compositing, joined
     into one ``vtkImageData`` on process 0 (``None`` on the others) by one gather of the piece
     extents and one raw gather per point array: no data-object serialisation and none of
@@ -369,7 +377,7 @@ def gather_image(local, controller, comm=None, headers=None):
     if headers is not None:
         table = np.asarray(headers, dtype=np.int64).reshape(size, -1)
     else:
-        header = image_header(local)
+        header = image_header(local, layers)
         send = vtkIntArray()
         for v in header:
             send.InsertNextValue(v)
@@ -389,7 +397,7 @@ def gather_image(local, controller, comm=None, headers=None):
         merged.SetOrigin(local.GetOrigin())
         merged.SetSpacing(local.GetSpacing())
         merged.GetFieldData().ShallowCopy(local.GetFieldData())
-    for i, name in enumerate(_IMAGE_ARRAYS):
+    for i, name in enumerate(image_arrays(layers)):
         kinds = [(int(table[r, 7 + 2 * i]), int(table[r, 8 + 2 * i])) for r in range(size)
                  if table[r, 7 + 2 * i]]
         if not kinds:
@@ -439,6 +447,9 @@ def hand_over_image(fd, view, image):
         return
     pd, ifd = image.GetPointData(), image.GetFieldData()
     arrays = [pd.GetArray(n) for n in _IMAGE_ARRAYS]
+    # the depth layers (DepthLayers > 1): layer_NN_attenuation, ..., front first
+    arrays += [a for a in (pd.GetArray(i) for i in range(pd.GetNumberOfArrays()))
+               if a is not None and (a.GetName() or "").startswith("layer_")]
     arrays += [a for a in (ifd.GetArray(i) for i in range(ifd.GetNumberOfArrays()))
                if a is not None and (a.GetName() or "").startswith("raf_")]
     for a in arrays:
@@ -649,7 +660,7 @@ class Pipeline:
         # raise alike, with one line per distinct error naming the processes (rank 0 prints).
         # The same collective carries what the gather needs to know of every piece.
         local = self.filter.GetClientSideObject().GetOutputDataObject(0)
-        header = image_header(local) if not local_error else None
+        header = image_header(local, self.config.depth_layers) if not local_error else None
         comm = self._communicator()
         triples = comm.allgather((local_error, self._part, header)) if comm is not None else [
             (local_error, self._part, header)]
@@ -670,7 +681,7 @@ class Pipeline:
         comm = self._communicator()
         controller = (servermanager.vtkProcessModule.GetProcessModule().GetGlobalController()
                       if self.size > 1 else None)
-        image = gather_image(local, controller, comm, headers)
+        image = gather_image(local, controller, comm, headers, self.config.depth_layers)
         if image is False:
             return pvsupport.fetch_result(self.filter, time_value)
         return pvsupport.image_result(image) if self.rank == 0 else None

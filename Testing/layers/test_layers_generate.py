@@ -137,23 +137,3 @@ def test_bad_depth_layers_refused(tmp_path):
         assert p.returncode == 2, p.stderr
         assert "--depth-layers must be an integer in 1..64, got %s" % bad in p.stderr
         assert not (tmp_path / "x.raf").exists()
-
-
-# ---------------------------------------------------------------- in situ: refused for now
-
-GRAY_SCOTT = os.environ.get("RAF_GRAY_SCOTT", str(ROOT / "build" / "bin" / "gray_scott"))
-
-
-@pytest.mark.skipif(not os.path.exists(GRAY_SCOTT), reason="the example simulation is not built")
-@pytest.mark.parametrize("mode", ["native", "catalyst"])
-def test_insitu_depth_layers_refused(tmp_path, mode):
-    """Not written in situ yet: refused with a message rather than silently dropped."""
-    import json
-    cfg = tmp_path / "config.json"
-    cfg.write_text(json.dumps(dict(mode=mode, array="v", depth_layers=2,
-                                   output=str(tmp_path / "s.raf"))))
-    p = subprocess.run([GRAY_SCOTT, "--size", "8", "8", "8", "--steps", "1", "--config",
-                        str(cfg)], env=ENV, capture_output=True, text=True, timeout=120)
-    assert p.returncode != 0
-    assert "'depth_layers' > 1 is not written in situ yet" in p.stdout + p.stderr
-    assert not (tmp_path / "s.raf").exists()
