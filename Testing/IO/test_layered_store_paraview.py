@@ -12,7 +12,7 @@ RAF), the Python writer's store of that output in the same encoding, and raf.rec
 - Reader: a layered store written by the Python package, opened with File > Open
   (RAFStoreReader, the C++ reader), gives the layers as the filter does (layer_NN_* and
   raf_layer_boundaries), and RAF Recolor with method 'layered' (and 'auto') on it equals
-  raf.reconstruct(..., method='layered') within 1/255 (float32: within 1e-5).
+  raf.reconstruct(..., method='layered') within 1e-5 in every encoding (the brief: 1/255).
 """
 
 import numpy as np
@@ -164,7 +164,8 @@ def test_a_layered_store_opened_recolours_with_the_layered_method(filters, tmp_p
     lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
     tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
     want = raf.reconstruct(e, tf, opacity_scale=factors, method="layered")
-    tol = 1e-5 if encoding == "float32" else 1.0 / 255.0
+    # the reader decodes the floats raf.open does (within 2e-7 for the fits): far inside 1/255
+    tol = 1e-5
     for method in ("layered", "auto"):
         rc = NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
                                          OpacityModulation="Per-bin factors",
