@@ -151,3 +151,36 @@ def test_catalyst_layers_equal_the_offline_layers(offline, tmp_path):
     check_against_offline(got, offline, "catalyst np 2")
     for e in got.values():
         assert e.meta["insitu"]["path"] == "catalyst"
+
+
+def test_pipeline_script_under_the_wavelet_miniapp_writes_layers(tmp_path):
+    """The Catalyst script under ParaView's own driver (no C adaptor: the script gathers the
+    rows, layers included, and writes the entries itself) on 2 processes, against the offline
+    store of the same source with --depth-layers."""
+    import math
+    config = tmp_path / "raf_pipeline.json"
+    out = tmp_path / "wavelet.raf"
+    config.write_text(json.dumps({"output": str(out), "frequency": 2, "size": [30, 24],
+                                  "bins": 6, "channels": ["depth_moment"],
+                                  "depth_layers": 3}))
+    env = dict(ENV, RAF_CATALYST_CONFIG=str(config))
+    p = subprocess.run([str(c) for c in [
+        MPIEXEC, "-np", 2, PVBATCH, "--sym", "-m", "paraview.demos.wavelet_miniapp", "-t", 3,
+        "--size", 17, "-s", ROOT / "Python" / "catalyst" / "raf_pipeline.py",
+        "--script-version", 2]], env=env, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    got = raf.open(out).entry(time_step=2, view=0)
+    assert got.meta["compositing"]["processes"] == 2 and got.depth_layers == 3
+    maximum = 255 + 200 * math.sin(2)
+    ref_out = tmp_path / "offline.raf"
+    run([PVBATCH, GENERATE, "source:Wavelet:WholeExtent=[-8,8,-8,8,-8,8]:Maximum=%r" % maximum,
+         "--size", 30, 24, "--bins", 6, "--channels", "depth", "--depth-layers", 3,
+         "-o", ref_out])
+    ref = raf.open(ref_out).single()
+    np.testing.assert_allclose(got.layer_boundaries, ref.layer_boundaries, rtol=1e-12)
+    for l, (a, b) in enumerate(zip(got.layers, ref.layers)):
+        for n in ("attenuation", "transmittance", "depth_moment"):
+            close(getattr(a, n), getattr(b, n), "miniapp layer %d %s" % (l, n))
+    composed = depthlayers.compose(got.layers)
+    for n in ("attenuation", "transmittance", "depth_moment"):
+        close(composed[n], getattr(ref, n), "miniapp composed %s" % n)
