@@ -30,12 +30,14 @@ _STORE_HELP = "store or entry directory, raf.json or meta.json"
 
 
 def _check_arrays(r):
-    """Decode every array (and ground truth) of every entry of ``r``; return how many."""
+    """Decode every array (depth layers and ground truth included) of every entry of ``r``;
+    return how many."""
     entries = r.entries if isinstance(r, _store.Store) else [r]
     count = 0
     for e in entries:
-        for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
-            count += getattr(e, name) is not None
+        for source in [e] + list(e.layers):  # the entry's arrays, then each depth layer's
+            for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+                count += getattr(source, name) is not None
         if e.ground_truth is not None:
             e.ground_truth.rgb, e.ground_truth.transmittance  # noqa: B018 - decodes them
             count += 2

@@ -271,6 +271,43 @@ def make(root):
     count.write_bytes(raf.encode_png(np.full((3, 4), 9, np.uint8)))
     case(p.name, "refuse", "promises", "count.png")
 
+    # Depth layers (docs/format.md): their records and files under the same rules.
+    def layered(name, encoding="float32"):
+        path = root / name
+        layers = []
+        for seed in (2, 3):
+            f = fields(seed=seed)
+            layers.append({"attenuation": f["attenuation"], "transmittance": f["transmittance"]})
+        raf.write_store(path, [dict(time_step=0, time=0.0, view=0, layers=layers,
+                                    layer_boundaries=[0.0, 1.0, 2.0],
+                                    meta={"range": [0.0, 1.0]})], encoding=encoding)
+        return path
+
+    for enc in ("float32", "png16"):
+        layered("valid_layered_%s" % enc, enc)
+        case("valid_layered_%s" % enc, "accept")
+
+    p = layered("layer_name_dotdot")
+    edit_meta(p, lambda d: d["depth_layers"]["arrays"][1]["attenuation"].update(
+        file="../outside/x.f32"))
+    case(p.name, "refuse", "relative path inside the directory", "meta.json")
+
+    p = layered("layer_file_symlink")
+    f = p / ENTRY / "layer_01" / "attenuation.f32"
+    shutil.copy(f, outside / "layer_attenuation.f32")
+    f.unlink()
+    os.symlink(outside / "layer_attenuation.f32", f)
+    case(p.name, "refuse", "symbolic link", "attenuation.f32")
+
+    p = layered("layer_truncated")
+    f = p / ENTRY / "layer_00" / "transmittance.f32"
+    f.write_bytes(f.read_bytes()[:-4])
+    case(p.name, "refuse", "bytes, expected", "transmittance.f32")
+
+    p = layered("layer_count_mismatch")
+    edit_meta(p, lambda d: d["depth_layers"].update(count=3, boundaries=[0.0, 1.0, 2.0, 3.0]))
+    case(p.name, "refuse", "one per layer", "meta.json")
+
     p = store(root, "time_step_mismatch")
     edit_meta(p, lambda d: d.update(time_step=5))
     case(p.name, "refuse", "lists time step 0", "raf.json")
