@@ -505,6 +505,12 @@ vtkSmartPointer<vtkFloatArray> newArray(const char* name, int components, vtkIdT
 
 }
 
+struct vtkRayAttenuationFunction::KeptCompositor
+{
+  MPI_Comm Comm = MPI_COMM_NULL;
+  std::unique_ptr<raf::MpiCompositor> Compositor;
+};
+
 vtkRayAttenuationFunction::vtkRayAttenuationFunction()
 {
   this->SetController(vtkMultiProcessController::GetGlobalController());
@@ -743,20 +749,30 @@ int vtkRayAttenuationFunction::Execute(
         {
           const int b0 = static_cast<int>(static_cast<long long>(n) * c / chunks);
           const int e0 = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-          const vtkIdType grain = std::max<vtkIdType>(1, (e0 - b0) / (4 * std::max(1, threads)));
-          vtkSMPTools::For(b0, e0, grain,
-            [&](vtkIdType b, vtkIdType e)
+          auto run = [&](vtkIdType b, vtkIdType e)
+          {
+            try
             {
-              try
-              {
-                body(static_cast<int>(b), static_cast<int>(e));
-              }
-              catch (const std::exception& ex)
-              {
-                std::lock_guard<std::mutex> g(lock);
-                error = ex.what();
-              }
-            });
+              body(static_cast<int>(b), static_cast<int>(e));
+            }
+            catch (const std::exception& ex)
+            {
+              std::lock_guard<std::mutex> g(lock);
+              error = ex.what();
+            }
+          };
+          if (threads <= 1)
+          {
+            // One thread: this one. The STDThread backend would start a pool for every chunk
+            // and hand each chunk to another thread, which costs a wake-up per chunk (most of
+            // the render time on a loaded machine, as in situ with one thread per rank).
+            run(b0, e0);
+          }
+          else
+          {
+            const vtkIdType grain = std::max<vtkIdType>(1, (e0 - b0) / (4 * threads));
+            vtkSMPTools::For(b0, e0, grain, run);
+          }
           this->UpdateProgress(ProgressRenderStart +
             (ProgressRenderEnd - ProgressRenderStart) * static_cast<double>(e0) / n);
           if (this->GetAbortExecute())
@@ -776,7 +792,22 @@ int vtkRayAttenuationFunction::Execute(
     }
     return threads;
   };
-  raf::RafResult res = raf::computeDistributedRaf(comm, blocks, request, smp);
+  // One compositor per communicator, kept between executions (a new controller makes a new one).
+  raf::MpiCompositor* compositor = nullptr;
+  if (comm != MPI_COMM_NULL)
+  {
+    if (!this->Kept)
+    {
+      this->Kept.reset(new KeptCompositor());
+    }
+    if (!this->Kept->Compositor || this->Kept->Comm != comm)
+    {
+      this->Kept->Compositor.reset(new raf::MpiCompositor(comm));
+      this->Kept->Comm = comm;
+    }
+    compositor = this->Kept->Compositor.get();
+  }
+  raf::RafResult res = raf::computeDistributedRaf(comm, blocks, request, smp, compositor);
 
   // --- this process's rows of the image; VTK rows run bottom to top (conventions item 7)
   const int W = request.width, H = request.height;

@@ -28,6 +28,7 @@
 #include "vtkImageAlgorithm.h"
 #include "vtkSmartPointer.h"
 
+#include <memory>
 #include <vector>
 
 class vtkColorTransferFunction;
@@ -334,6 +335,11 @@ protected:
   int LastSamplingDimensions[3] = { 0, 0, 0 };
 
 private:
+  /// The compositor of the last execution with its communicator: kept, so that repeated
+  /// executions (every triggered step in situ) reuse its buffers instead of allocating them.
+  struct KeptCompositor;
+  std::unique_ptr<KeptCompositor> Kept;
+
   vtkRayAttenuationFunction(const vtkRayAttenuationFunction&) = delete;
   void operator=(const vtkRayAttenuationFunction&) = delete;
 

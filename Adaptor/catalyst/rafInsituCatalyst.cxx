@@ -36,6 +36,7 @@
 #include <array>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace raf
 {
@@ -154,6 +155,7 @@ public:
         "Catalyst could not prepare the pipeline script " + c.script + " (see its messages)");
     }
     this->Processor->AddPipeline(this->Pipeline);
+    this->importScript(c.script);
   }
 
   Figures finalize(std::string&, int&) override
@@ -352,6 +354,40 @@ private:
       }
       this->Ctx.delivery->deliver(step, time, static_cast<int>(v), p, image, "catalyst",
         value("raf_timings", 0), f, writing, localError, localCode);
+    }
+  }
+
+  /// Imports the script now, at initialize, rather than at the first triggered step (ParaView's
+  /// Python modules, the plugin, the filter on the channel: most of a second): Catalyst's v2
+  /// pipeline imports its script at its first CoProcess, so one is made here, for step -1,
+  /// before any simulation step; the script's own RequestDataDescription declines that step,
+  /// so nothing executes and nothing is written. Its channel holds an empty image; the first
+  /// real step replaces it.
+  void importScript(const std::string& script)
+  {
+    const Config& c = *this->Ctx.config;
+    vtkNew<vtkCPDataDescription> dd;
+    dd->AddInput(c.channel.c_str());
+    dd->SetTimeData(-std::numeric_limits<double>::max(), -1);
+    vtkCPInputDataDescription* idd = dd->GetInputDescriptionByName(c.channel.c_str());
+    int none[6] = { 0, -1, 0, -1, 0, -1 };
+    idd->SetWholeExtent(none);
+    vtkNew<vtkImageData> empty;
+    idd->SetGrid(empty);
+    this->Processor->CoProcess(dd); // 0: the step was declined (or the import failed)
+    // Catalyst reports a failed import only by printing it: the module is then not in
+    // sys.modules (the v2 loader names it after the file).
+    std::string name = script.substr(script.find_last_of('/') == std::string::npos ? 0 : script.find_last_of('/') + 1);
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, ".py") == 0)
+    {
+      name.resize(name.size() - 3);
+    }
+    vtkPythonScopeGilEnsurer gil;
+    PyObject* modules = PyImport_GetModuleDict(); // borrowed
+    if (!modules || !PyDict_GetItemString(modules, name.c_str()))
+    {
+      fail(RAF_INSITU_ERROR_CATALYST,
+        "Catalyst could not import the pipeline script " + script + " (see its messages above)");
     }
   }
 

@@ -205,6 +205,7 @@ const char* raf_insitu_status_name(int status)
 
 int raf_insitu_initialize(MPI_Comm comm, const char* config)
 {
+  const Clock::time_point start = Clock::now();
   State& s = state();
   lastError().clear();
   if (s.initialized)
@@ -297,6 +298,9 @@ int raf_insitu_initialize(MPI_Comm comm, const char* config)
     return code;
   }
   s.initialized = true;
+  // The set-up the paths do once (the Catalyst path imports ParaView, the plugin and its
+  // script here), reported apart from the steps.
+  s.records["raf_initialize_s"] = Record{ since(start), 1 };
   return RAF_INSITU_OK;
 }
 

@@ -61,6 +61,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
   put("raw_write_s", "raw_write_s");
   put("raf_total_s", "raf_total_s");
   put("raf_first_step_s", "raf_first_step_s");
+  put("initialize_s", "raf_initialize_s");
   put("boundary_exchange_s", "raf_exchange_s");
   put("iaf_construction_s", "raf_sampling_s");
   put("iaf_compositing_s", "raf_compositing_s");
@@ -81,7 +82,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
   for (const auto& kv : v)
   {
     static const char* known[] = { "simulation_s", "raw_write_s", "raw_bytes", "raf_total_s",
-      "raf_first_step_s",
+      "raf_first_step_s", "raf_initialize_s",
       "raf_exchange_s", "raf_sampling_s", "raf_compositing_s", "raf_gather_s", "raf_write_s",
       "raf_write_behind_s", "idle_s" };
     if (std::find_if(std::begin(known), std::end(known),
@@ -187,6 +188,7 @@ std::string reportText(const Json& r)
   row("- RAF writing (on the step: handing over)", "raf_writing_s");
   row("RAF writing, writer thread (off the step)", "raf_writing_behind_s");
   row("first triggered step (with set-up)", "raf_first_step_s");
+  row("adaptor initialize (once)", "initialize_s");
   row("adaptor, step not triggered", "idle_call_s");
   if (p.contains("raw_bytes"))
   {

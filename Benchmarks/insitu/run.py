@@ -100,27 +100,42 @@ def table(rows, args, cores):
     out = []
     out.append("| path | ranks (blocks) | threads/rank | simulation /step | raw write | RAF total | "
                "boundary exchange | IAF construction | IAF compositing | gather to rank 0 | "
-               "RAF writing | writer thread (off the step) | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
+               "RAF writing | unaccounted (waits, agreements) | writer thread (off the step) | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
                "RAF entry bytes | adaptor, untriggered step |" % args.every)
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native")):
         p = r["per_step"]
         pct = p.get("raf_percent_of_step")
         idle = p.get("idle_call_s")
-        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
+        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
                    "%s | %s | %s |" % (
                        r["path"], r["ranks"], r["blocks"], r["threads_per_rank"],
                        fmt_s(p.get("simulation_s")), fmt_s(p.get("raw_write_s")),
                        fmt_s(p.get("raf_total_s")), fmt_s(p.get("boundary_exchange_s")),
                        fmt_s(p.get("iaf_construction_s")), fmt_s(p.get("iaf_compositing_s")),
                        fmt_s(p.get("gather_s")), fmt_s(p.get("raf_writing_s")),
-                       fmt_s(p.get("raf_writing_behind_s")),
+                       fmt_s(unaccounted(p)), fmt_s(p.get("raf_writing_behind_s")),
                        "-" if pct is None else "%.0f %%" % pct,
                        "-" if pct is None else "%.1f %%" % (pct / args.every),
                        fmt_b(p.get("raw_bytes")), fmt_b(p.get("raf_entry_bytes")),
                        "-" if idle is None else "%s (%.4f %%)" % (
                            fmt_s(idle), p.get("idle_percent_of_step", 0.0))))
     return "\n".join(out)
+
+
+#: The phases the adaptor times within a rendered step (separated by barriers).
+PHASES = ("boundary_exchange_s", "iaf_construction_s", "iaf_compositing_s", "gather_s",
+          "raf_writing_s")
+
+
+def unaccounted(p):
+    """What a rendered step costs beyond its timed phases: the waits at the barriers between
+    them (ranks that finished a phase early wait for the slowest), the layout and error
+    agreements, and on the Catalyst path Python and ParaView. Each phase figure is a maximum
+    over ranks of means, so this is an estimate (never below 0)."""
+    if p.get("raf_total_s") is None:
+        return None
+    return max(0.0, p["raf_total_s"] - sum(p.get(k) or 0.0 for k in PHASES))
 
 
 def ratio_table(rows):
@@ -136,18 +151,26 @@ def ratio_table(rows):
         if not lines:
             lines = ["| ranks | native rendered step | Catalyst rendered step | Catalyst / native "
                      "(best runs) | Catalyst / native (median of the alternating pairs) | "
-                     "native first step | Catalyst first step | gather: native / Catalyst |",
-                     "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+                     "native first step | Catalyst first step | initialize: native / Catalyst | "
+                     "IAF construction: native / Catalyst | compositing: native / Catalyst | "
+                     "gather: native / Catalyst | unaccounted (waits, Python, proxies): native / "
+                     "Catalyst |",
+                     "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         pairs = sorted(x / y for x, y in zip(r.get("runs_raf_total_s", []),
                                               n.get("runs_raf_total_s", [])) if y > 0)
         median = (pairs[len(pairs) // 2] if len(pairs) % 2 else
                   0.5 * (pairs[len(pairs) // 2 - 1] + pairs[len(pairs) // 2])) if pairs else None
-        lines.append("| %d | %s | %s | %.2f x | %s | %s | %s | %s / %s |" % (
+        lines.append("| %d | %s | %s | %.2f x | %s | %s | %s | %s / %s | %s / %s | %s / %s | "
+                     "%s / %s | %s / %s |" % (
             r["ranks"], fmt_s(b.get("raf_total_s")), fmt_s(c.get("raf_total_s")),
             c["raf_total_s"] / b["raf_total_s"] if b.get("raf_total_s") else float("nan"),
             "-" if median is None else "%.2f x (%d pairs)" % (median, len(pairs)),
             fmt_s(b.get("raf_first_step_s")), fmt_s(c.get("raf_first_step_s")),
-            fmt_s(b.get("gather_s")), fmt_s(c.get("gather_s"))))
+            fmt_s(b.get("initialize_s")), fmt_s(c.get("initialize_s")),
+            fmt_s(b.get("iaf_construction_s")), fmt_s(c.get("iaf_construction_s")),
+            fmt_s(b.get("iaf_compositing_s")), fmt_s(c.get("iaf_compositing_s")),
+            fmt_s(b.get("gather_s")), fmt_s(c.get("gather_s")),
+            fmt_s(unaccounted(b)), fmt_s(unaccounted(c))))
     return "\n".join(lines)
 
 

@@ -533,6 +533,18 @@ class Pipeline:
         self.producer.MarkModified(self.producer)
         self.filter.MarkModified(self.filter)
 
+    def _adaptor_array(self):
+        """Under the C adaptor: the name of the one point array of its channel (the array it
+        validated), taken as the array to bin; None when the channel holds no such array."""
+        if self.array is not None:
+            return self.array
+        data = self.producer.GetClientSideObject().GetOutputDataObject(0)
+        pd = data.GetPointData() if data is not None and data.IsA("vtkImageData") else None
+        if pd is None or pd.GetNumberOfArrays() != 1 or not pd.GetArrayName(0):
+            return None
+        self.array = pd.GetArrayName(0)
+        return self.array
+
     def _local_description(self, time_value):
         """This process's view of the channel, without raising: (array name or None, error
         message or "", source metadata). Every process must reach the filter's collective
@@ -640,22 +652,33 @@ class Pipeline:
         if self.array is None:
             raise _error("channel %r has no point arrays" % self.config.channel)
 
-    def _update(self, time_value):
-        """Run the filter (collective) and agree on its outcome over the processes: all raise
-        alike, with one line per distinct error naming the processes. Returns this process's
-        output and every process's :func:`image_header` (None on one process)."""
+    def _update(self, time_value, agree=True):
+        """Run the filter (collective) and, with ``agree``, agree on its outcome over the
+        processes: all raise alike, with one line per distinct error naming the processes.
+        Returns this process's output and every process's :func:`image_header` (None on one
+        process, or without ``agree``: then this process's error is raised as it is, for a
+        caller that agrees itself, as the C adaptor does after the step)."""
         from raf import pvsupport
         errors = pvsupport.VtkErrors(self.filter)
         quiet = _ExecutiveErrors(self.filter)
         local_error = ""
         try:
-            self.filter.UpdatePipeline(time_value)
+            # The VTK filter itself, asked for this process's piece as ParaView's proxy update
+            # asks (piece = rank of size, no ghost levels): the same execution without the
+            # server-manager round trip (command stream, information properties) per step.
+            # The properties are on the filter already: the proxy pushes each one when set.
+            self.filter.GetClientSideObject().UpdateTimeStep(
+                float(time_value), self.rank, self.size, 0)
             errors.check("RayAttenuation filter")
         except Exception as exc:
             local_error = str(exc)
         finally:
             errors.close()
             quiet.close()
+        if not agree:
+            if local_error:
+                raise _error(local_error)
+            return self.filter.GetClientSideObject().GetOutputDataObject(0), None
         # Every process learns every process's outcome before the collective gather: all
         # raise alike, with one line per distinct error naming the processes (rank 0 prints).
         # The same collective carries what the gather needs to know of every piece.
@@ -706,8 +729,15 @@ class Pipeline:
         start = time.perf_counter()
         if self.filter is None:
             self.setup()
-        name, error, source = self._local_description(time_value)
-        self._agree(name, error)
+        source = None
+        if hand_over is not None and self._adaptor_array():
+            # The C adaptor made the channel from the block it validated and agreed on before
+            # the step (the array by name, its components, the layout); it agrees on this
+            # step's errors after it. Nothing to check or agree on here first.
+            pass
+        else:
+            name, error, source = self._local_description(time_value)
+            self._agree(name, error)
         settings = c.view_settings(self.array)
         figures = dict(exchange=0.0, sampling=0.0, compositing=0.0, gather=0.0, write=0.0,
                        bytes=0, views=len(settings))
@@ -717,7 +747,7 @@ class Pipeline:
                 pvsupport.configure(self.filter, s, opacity=self.opacity)
                 self._configured = s
             if hand_over is not None:
-                local, _ = self._update(time_value)
+                local, _ = self._update(time_value, agree=False)
                 hand_over_image(hand_over, view, local)
                 result = None
             else:
