@@ -48,11 +48,11 @@ def run_once(args, ranks, mode, work):
     if raw.exists():
         shutil.rmtree(raw)
     raw.mkdir()
-    threads = max(1, os.cpu_count() // ranks)
+    threads = args.threads or max(1, os.cpu_count() // ranks)
     config = {"mode": mode, "output": str(store), "overwrite": True, "array": "v",
               "bins": args.bins, "size": [args.image, args.image], "azimuth": 30,
               "elevation": 25, "opacity": [[0.0, 0.0], [0.08, 0.0], [0.2, 0.05], [0.35, 0.2]],
-              "threads": threads, "separate_phases": True}
+              "threads": threads, "separate_phases": not args.unseparated}
     (work / "config.json").write_text(json.dumps(config))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     env.setdefault("RAF_PLUGIN", str(args.build / "lib" / "paraview-plugins" / "RAF" / "RAF.so"))
@@ -197,11 +197,16 @@ def report_text(md, rows, machine, setup, args):
         "",
         "Per step, as the adaptor measures it (`insitu_report.json` in each store; times are "
         "each rank's mean, maximum over ranks; bytes summed over ranks). The RAF columns are "
-        "per rendered step; phases are separated by barriers (`separate_phases`), so each is "
-        "its own time; the first rendered step (set-up) is left out of the means. \"RAF %% of "
-        "step\" is the RAF time of a rendered step over one simulation step; the next column "
-        "spreads it over the %d steps between renders. The last column is a call of "
-        "`raf_insitu_execute` on a step that renders nothing." % setup["every"],
+        "per rendered step; %s; the first rendered step (set-up) is left out of the means. "
+        "\"RAF %% of step\" is the RAF time of a rendered step over one simulation step; the next "
+        "column spreads it over the %d steps between renders. The last column is a call of "
+        "`raf_insitu_execute` on a step that renders nothing." % (
+            "phases are separated by barriers (`separate_phases`), so each is its own time and "
+            "\"unaccounted\" holds the waits at the barriers"
+            if setup.get("separate_phases", True) else
+            "phases are not separated (`separate_phases` false, as a simulation runs): the "
+            "total has no barrier waits, the phase times overlap and include the waits for "
+            "other ranks inside each phase", setup["every"]),
         "",
         md,
         "",
@@ -241,6 +246,12 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--catalyst", type=int, nargs="*", default=[2],
                     help="rank counts to also run on the Catalyst path")
+    ap.add_argument("--threads", type=int, default=0,
+                    help="threads per rank (default: the cores shared out over the ranks)")
+    ap.add_argument("--unseparated", action="store_true",
+                    help="no barriers between the phases (separate_phases false, as a "
+                         "simulation runs): the RAF total without the barriers' waits, phase "
+                         "times that overlap")
     ap.add_argument("--build", type=Path, default=ROOT / "build")
     ap.add_argument("--mpiexec", default="mpiexec")
     ap.add_argument("-o", "--output", type=Path, default=HERE / "results")
@@ -284,7 +295,8 @@ def main(argv=None):
                "date": time.strftime("%Y-%m-%d %H:%M:%S")}
     setup = {"grid": [args.size] * 3, "dtype": "float64", "steps": args.steps,
              "every": args.every, "image": [args.image, args.image], "bins": args.bins,
-             "views": 1, "encoding": "float32", "repeat": args.repeat}
+             "views": 1, "encoding": "float32", "repeat": args.repeat,
+             "separate_phases": not args.unseparated}
     (args.output / "table1.json").write_text(json.dumps(
         {"machine": machine, "setup": setup, "rows": rows}, indent=2) + "\n")
     md = table(rows, args, cores)
