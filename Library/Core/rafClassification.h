@@ -27,6 +27,14 @@
 #include <cstdint>
 #include <vector>
 
+/// The marcher's per-sample helpers must be inlined into its loops (GCC otherwise keeps some out
+/// of line once the loops grow, a call per sample).
+#if defined(__GNUC__)
+#define RAF_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define RAF_ALWAYS_INLINE inline
+#endif
+
 namespace raf
 {
 class ClassificationTable
@@ -42,7 +50,7 @@ public:
   /// Classifies a sample value: its alpha >= 0, its bin and, when wantTau, its optical depth.
   /// Returns false when the sample certainly contributes nothing (NaN, or alpha 0 found on a slow
   /// path); true with alpha = 0 (and tau = 0) is possible and equally harmless.
-  bool classify(double v, bool wantTau, double& alpha, double& tau, int& bin) const
+  RAF_ALWAYS_INLINE bool classify(double v, bool wantTau, double& alpha, double& tau, int& bin) const
   {
     const double w = (v - this->S0) * this->InvH;
     if (w >= 0.0 && w < Cells) // false for NaN and for values outside [s0, s1]
@@ -92,7 +100,7 @@ public:
   /// True when every value in [lo, hi] (either may be infinite) has alpha = 0, also allowing for
   /// the rounding of trilinear interpolation between values in that range. Conservative: false
   /// means "maybe not". lo > hi (no values) is empty.
-  bool zeroOn(double lo, double hi) const
+  RAF_ALWAYS_INLINE bool zeroOn(double lo, double hi) const
   {
     if (lo > hi)
     {
@@ -167,7 +175,7 @@ class ColorTable
 public:
   ColorTable(const PiecewiseLinear<3>& color, const BinSpec& bins);
 
-  void operator()(double v, double rgb[3]) const
+  RAF_ALWAYS_INLINE void operator()(double v, double rgb[3]) const
   {
     const double w = (v - this->S0) * this->InvH;
     if (w >= 0.0 && w < ClassificationTable::Cells)

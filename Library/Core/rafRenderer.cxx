@@ -114,7 +114,7 @@ struct MarchContext
   }
 };
 
-inline int cellOf(double u, int maxCell)
+RAF_ALWAYS_INLINE int cellOf(double u, int maxCell)
 {
   // u >= -tiny inside the owner box: truncation is floor there, and the clamps are GridView's
   const int i = static_cast<int>(u);
@@ -123,7 +123,9 @@ inline int cellOf(double u, int maxCell)
 
 /// Number of samples after the current one (at index position u, in cell i) that surely stay in
 /// the same macro-cell, with a margin of 1e-9 cells for the rounding of their positions.
-inline std::int64_t samplesLeftInMacroCell(const double u[3], const double du[3], const int cell[3])
+/// invDu[a] = 1 / |du[a]| (infinite where du[a] = 0).
+RAF_ALWAYS_INLINE std::int64_t samplesLeftInMacroCell(
+  const double u[3], const double du[3], const double invDu[3], const int cell[3])
 {
   double steps = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a)
@@ -142,7 +144,7 @@ inline std::int64_t samplesLeftInMacroCell(const double u[3], const double du[3]
     {
       continue;
     }
-    steps = std::min(steps, (dist - 1e-9) / std::abs(du[a]));
+    steps = std::min(steps, (dist - 1e-9) * invDu[a]);
   }
   if (!(steps >= 1.0))
   {
@@ -151,74 +153,128 @@ inline std::int64_t samplesLeftInMacroCell(const double u[3], const double du[3]
   return steps > 1e15 ? std::int64_t(1e15) : static_cast<std::int64_t>(steps);
 }
 
-constexpr double PrefetchAhead = 6.0;
+/// Samples are interpolated in batches of this many before the integrator classifies and
+/// composites them: the samples of a batch are independent, so the processor overlaps their
+/// loads and interpolations instead of waiting on one sample's chain of dependent operations
+/// (position, cell, corners, interpolation, table, compositing) before it can start the next.
+constexpr int Batch = 32;
 
-/// Marches one ray over its owned samples, front to back, calling visit.sample(v, t) for every
-/// sample that may contribute; returns the number of owned samples (skipped ones included).
-/// Positions are taken in grid-index units as u0 + (m dt) du, so they do not drift; consecutive
-/// samples in the same cell reuse its 8 corner values; macro-cells on which the classification is
-/// 0 for their whole value range are stepped over (the sample index still advances, so t_m is
-/// unchanged for the samples after them).
-template <typename T, typename Visit>
-std::uint64_t marchSamples(const MarchContext& ctx, const T* data, const Ray& ray,
-  std::int64_t first, std::int64_t last, Visit& visit)
+/// Where the samples of a batch are: the offset of each one's cell (its corner 000) in the
+/// block's values, its position inside the cell and its ray parameter t.
+struct SampleBatch
 {
-  double u0[3], di[3], du[3];
-  for (int a = 0; a < 3; ++a)
+  std::int64_t offset[Batch];
+  double fx[Batch], fy[Batch], fz[Batch];
+  double t[Batch];
+  int n = 0;
+};
+
+/// Locates the sample at parameter t (u0 + t di in grid-index units, the cell index clamped as
+/// GridView::sample does) and asks for the cache lines of its cell's four x-pairs of corners,
+/// which are loaded when the batch is interpolated: a ray through a volume larger than the
+/// caches misses at about every new cell.
+template <typename T>
+RAF_ALWAYS_INLINE void locate(const MarchContext& ctx, const T* data, const double u0[3], const double di[3],
+  double t, SampleBatch& b)
+{
+  const double u[3] = { u0[0] + t * di[0], u0[1] + t * di[1], u0[2] + t * di[2] };
+  const int i = cellOf(u[0], ctx.maxCell[0]), j = cellOf(u[1], ctx.maxCell[1]),
+            k = cellOf(u[2], ctx.maxCell[2]);
+  const std::int64_t off = i + ctx.sy * j + ctx.sz * k;
+  const T* q = data + off;
+  __builtin_prefetch(q);
+  __builtin_prefetch(q + ctx.sy);
+  __builtin_prefetch(q + ctx.sz);
+  __builtin_prefetch(q + ctx.sz + ctx.sy);
+  const int s = b.n++;
+  b.offset[s] = off;
+  b.fx[s] = u[0] - i;
+  b.fy[s] = u[1] - j;
+  b.fz[s] = u[2] - k;
+  b.t[s] = t;
+}
+
+/// Trilinear interpolation of the batch's samples: GridView::sample's arithmetic.
+template <typename T>
+RAF_ALWAYS_INLINE void interpolate(const MarchContext& ctx, const T* data, const SampleBatch& b, double* v)
+{
+  const std::int64_t sy = ctx.sy, sz = ctx.sz;
+  for (int s = 0; s < b.n; ++s)
   {
-    u0[a] = (ray.origin[a] - ctx.lo[a]) * ctx.inv[a];
-    di[a] = ray.direction[a] * ctx.inv[a];
-    du[a] = di[a] * ctx.dt;
-  }
-  int macro[3] = { -1, -1, -1 }; // the last macro-cell found not empty
-  for (std::int64_t m = first; m <= last; ++m)
-  {
-    const double t = static_cast<double>(m) * ctx.dt;
-    const double u[3] = { u0[0] + t * di[0], u0[1] + t * di[1], u0[2] + t * di[2] };
-    const int i = cellOf(u[0], ctx.maxCell[0]), j = cellOf(u[1], ctx.maxCell[1]),
-              k = cellOf(u[2], ctx.maxCell[2]);
-    const int mi = i >> MinMaxGrid::Shift, mj = j >> MinMaxGrid::Shift, mk = k >> MinMaxGrid::Shift;
-    if (mi != macro[0] || mj != macro[1] || mk != macro[2])
-    {
-      double lo, hi;
-      if (ctx.minmax.range(i, j, k, lo, hi) && ctx.table.zeroOn(lo, hi))
-      {
-        const int here[3] = { i, j, k };
-        m += samplesLeftInMacroCell(u, du, here);
-        macro[0] = -1;
-        continue;
-      }
-      macro[0] = mi;
-      macro[1] = mj;
-      macro[2] = mk;
-    }
-    // The corners are reloaded at every sample (from L1): cheaper than a data-dependent branch
-    // on "same cell as before", which mispredicts about every other sample at dt = h / 2.
-    {
-      // the cell PrefetchAhead samples on: its four x-pairs of corners are on their way to the
-      // cache when the marcher gets there (a ray through a large volume misses at every new cell)
-      const double tp = t + PrefetchAhead * ctx.dt;
-      const T* pq = data + cellOf(u0[0] + tp * di[0], ctx.maxCell[0]) +
-        ctx.sy * cellOf(u0[1] + tp * di[1], ctx.maxCell[1]) +
-        ctx.sz * cellOf(u0[2] + tp * di[2], ctx.maxCell[2]);
-      __builtin_prefetch(pq);
-      __builtin_prefetch(pq + ctx.sy);
-      __builtin_prefetch(pq + ctx.sz);
-      __builtin_prefetch(pq + ctx.sz + ctx.sy);
-    }
-    const T* q = data + i + ctx.sy * j + ctx.sz * k;
-    const double c000 = q[0], c100 = q[1], c010 = q[ctx.sy], c110 = q[ctx.sy + 1];
-    const double c001 = q[ctx.sz], c101 = q[ctx.sz + 1], c011 = q[ctx.sz + ctx.sy],
-                 c111 = q[ctx.sz + ctx.sy + 1];
-    // GridView::sample's arithmetic
-    const double fx = u[0] - i, fy = u[1] - j, fz = u[2] - k;
+    const T* q = data + b.offset[s];
+    const double c000 = q[0], c100 = q[1], c010 = q[sy], c110 = q[sy + 1];
+    const double c001 = q[sz], c101 = q[sz + 1], c011 = q[sz + sy], c111 = q[sz + sy + 1];
+    const double fx = b.fx[s], fy = b.fy[s], fz = b.fz[s];
     const double c00 = c000 + fx * (c100 - c000);
     const double c10 = c010 + fx * (c110 - c010);
     const double c01 = c001 + fx * (c101 - c001);
     const double c11 = c011 + fx * (c111 - c011);
     const double c0 = c00 + fy * (c10 - c00);
     const double c1 = c01 + fy * (c11 - c01);
-    visit.sample(c0 + fz * (c1 - c0), t);
+    v[s] = c0 + fz * (c1 - c0);
+  }
+}
+
+/// Marches one ray over its owned samples [first, last], front to back, handing the samples
+/// that may contribute to visit.samples(v, t, n) in order, in batches of up to Batch; returns
+/// the number of owned samples (skipped ones included). Positions are taken in grid-index units
+/// as u0 + (m dt) du, so they do not drift. The samples are walked as runs that surely stay in
+/// one macro-cell; a run whose macro-cell has zero opacity for its whole value range is stepped
+/// over (the sample index still advances, so t_m is unchanged for the samples after it). Which
+/// zero-opacity samples are skipped does not change the result: each adds exactly 0 to F, D and
+/// Tau and multiplies T by exactly 1.
+template <typename T, typename Visit>
+std::uint64_t marchSamples(const MarchContext& ctx, const T* data, const Ray& ray,
+  std::int64_t first, std::int64_t last, Visit& visit)
+{
+  double u0[3], di[3], du[3], invDu[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    u0[a] = (ray.origin[a] - ctx.lo[a]) * ctx.inv[a];
+    di[a] = ray.direction[a] * ctx.inv[a];
+    du[a] = di[a] * ctx.dt;
+    invDu[a] = 1.0 / std::abs(du[a]);
+  }
+  SampleBatch batch;
+  double v[Batch];
+  const auto flush = [&]()
+  {
+    interpolate(ctx, data, batch, v);
+    visit.samples(v, batch.t, batch.n);
+    batch.n = 0;
+  };
+  std::int64_t m = first;
+  while (m <= last)
+  {
+    const double t = static_cast<double>(m) * ctx.dt;
+    const double u[3] = { u0[0] + t * di[0], u0[1] + t * di[1], u0[2] + t * di[2] };
+    const int here[3] = { cellOf(u[0], ctx.maxCell[0]), cellOf(u[1], ctx.maxCell[1]),
+      cellOf(u[2], ctx.maxCell[2]) };
+    const std::int64_t sure = samplesLeftInMacroCell(u, du, invDu, here);
+    double lo, hi;
+    if (ctx.minmax.range(here[0], here[1], here[2], lo, hi) && ctx.table.zeroOn(lo, hi))
+    {
+      m += sure + 1;
+      continue;
+    }
+    const std::int64_t end = std::min(last, m + sure); // the run: samples m..end
+    while (m <= end)
+    {
+      const int take = static_cast<int>(std::min<std::int64_t>(Batch - batch.n, end - m + 1));
+      for (int s = 0; s < take; ++s)
+      {
+        locate(ctx, data, u0, di, static_cast<double>(m + s) * ctx.dt, batch);
+      }
+      m += take;
+      if (batch.n == Batch)
+      {
+        flush();
+      }
+    }
+  }
+  if (batch.n > 0)
+  {
+    flush();
   }
   return static_cast<std::uint64_t>(last - first + 1);
 }
@@ -269,25 +325,41 @@ public:
     this->T = 1.0;
   }
 
-  void sample(double v, double t)
+  /// n <= Batch consecutive samples: all classified first (independent of each other), then
+  /// composited in order. A sample that contributes nothing enters the compositing loop as
+  /// alpha = tau = 0 in bin 0, which adds exactly 0 and multiplies T by exactly 1: the same
+  /// floats as leaving it out, without a branch.
+  void samples(const double* v, const double* t, int n)
   {
-    double alpha, tau = 0.0;
-    int k;
-    if (!this->Table.classify(v, this->WantTau, alpha, tau, k))
+    double alpha[Batch], tau[Batch];
+    int bin[Batch];
+    for (int s = 0; s < n; ++s)
     {
-      return;
+      tau[s] = 0.0;
+      if (!this->Table.classify(v[s], this->WantTau, alpha[s], tau[s], bin[s]))
+      {
+        alpha[s] = 0.0;
+        tau[s] = 0.0;
+        bin[s] = 0;
+      }
     }
-    const double w = alpha * this->T;
-    this->F[k] += w;
-    if (this->WantD)
+    double T = this->T;
+    for (int s = 0; s < n; ++s)
     {
-      this->D[k] += w * t;
+      const double w = alpha[s] * T;
+      const int k = bin[s];
+      this->F[k] += w;
+      if (this->WantD)
+      {
+        this->D[k] += w * t[s];
+      }
+      if (this->WantTau)
+      {
+        this->Tau[k] += tau[s];
+      }
+      T *= 1.0 - alpha[s];
     }
-    if (this->WantTau)
-    {
-      this->Tau[k] += tau;
-    }
-    this->T *= 1.0 - alpha;
+    this->T = T;
   }
 
   void end(std::int64_t pixel)
@@ -366,6 +438,14 @@ public:
     this->CurD = this->WantD ? this->LD.data() + base : nullptr;
     this->CurTau = this->WantTau ? this->LTau.data() + base : nullptr;
     this->CurT = &this->LT[static_cast<std::size_t>(l)];
+  }
+
+  void samples(const double* v, const double* t, int n)
+  {
+    for (int s = 0; s < n; ++s)
+    {
+      this->sample(v[s], t[s]);
+    }
   }
 
   void sample(double v, double t)
@@ -484,32 +564,45 @@ public:
     this->T = 1.0;
   }
 
-  void sample(double v, double)
+  /// As RafIntegrator::samples: classified and coloured first, then composited in order; a
+  /// sample that contributes nothing enters as alpha = 0 with colour 0 (adds exactly 0).
+  void samples(const double* v, const double*, int n)
   {
-    double alpha, tau = 0.0;
-    int k;
-    if (!this->Table.classify(v, false, alpha, tau, k))
+    double alpha[Batch], c[Batch][3];
+    for (int s = 0; s < n; ++s)
     {
-      return;
+      double tau = 0.0;
+      int k;
+      if (!this->Table.classify(v[s], false, alpha[s], tau, k))
+      {
+        alpha[s] = 0.0;
+        c[s][0] = c[s][1] = c[s][2] = 0.0;
+      }
+      else if (this->Colors)
+      {
+        (*this->Colors)(v[s], c[s]);
+      }
+      else
+      {
+        const ColorFunction::RGB& b = this->Color.ofBin(k);
+        c[s][0] = b[0];
+        c[s][1] = b[1];
+        c[s][2] = b[2];
+      }
     }
-    double c[3];
-    if (this->Colors)
+    double T = this->T, C0 = this->C[0], C1 = this->C[1], C2 = this->C[2];
+    for (int s = 0; s < n; ++s)
     {
-      (*this->Colors)(v, c);
+      const double w = alpha[s] * T;
+      C0 += w * c[s][0];
+      C1 += w * c[s][1];
+      C2 += w * c[s][2];
+      T *= 1.0 - alpha[s];
     }
-    else
-    {
-      const ColorFunction::RGB& b = this->Color.ofBin(k);
-      c[0] = b[0];
-      c[1] = b[1];
-      c[2] = b[2];
-    }
-    const double w = alpha * this->T;
-    for (int i = 0; i < 3; ++i)
-    {
-      this->C[i] += w * c[i];
-    }
-    this->T *= 1.0 - alpha;
+    this->T = T;
+    this->C[0] = C0;
+    this->C[1] = C1;
+    this->C[2] = C2;
   }
 
   void end(std::int64_t pixel)
