@@ -162,10 +162,11 @@ public:
 
   ///@{
   /// Depth layers L (1..64, default 1 = none; RAF mode only): with L > 1 the output also holds
-  /// the interval RAF of each of L fixed view-depth slabs of the volume's box
-  /// (docs/conventions.md item 16) as point arrays layer_NN_attenuation, layer_NN_transmittance
-  /// (and layer_NN_depth_moment, layer_NN_optical_depth with those channels), NN = 00 front, and
-  /// the L + 1 slab boundaries (view depths) as field data raf_layer_boundaries. The plain arrays
+  /// the interval RAF of each of L depth intervals of every pixel's ray, closed where the
+  /// accumulated opacity reaches l / L of the pixel's total (docs/conventions.md item 16), as
+  /// point arrays layer_NN_attenuation, layer_NN_transmittance (and layer_NN_depth_moment,
+  /// layer_NN_optical_depth with those channels), NN = 00 front, and the L + 1 fractions
+  /// 0, 1/L, ..., 1 as field data raf_layer_boundaries. The plain arrays
   /// stay the RAF of the whole ray, which the layers compose to.
   vtkSetClampMacro(DepthLayers, int, 1, 64);
   vtkGetMacro(DepthLayers, int);

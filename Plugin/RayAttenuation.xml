@@ -266,7 +266,7 @@
                          label="Depth Layers"
                          number_of_elements="1" default_values="1">
         <IntRangeDomain name="range" min="1" max="64"/>
-        <Documentation>RAF mode: also output the interval RAF of each of L fixed view-depth slabs of the volume (arrays layer_NN_attenuation, layer_NN_transmittance and the chosen channels, NN = 00 at the front; boundaries in the field data raf_layer_boundaries). Composed front to back they give the plain RAF; opacity changes are reconstructed far more exactly from them (method "layered"). 1 = no layers.</Documentation>
+        <Documentation>RAF mode: also output the interval RAF of each of L depth intervals of every pixel's ray, each holding about 1/L of its accumulated opacity (arrays layer_NN_attenuation, layer_NN_transmittance and the chosen channels, NN = 00 at the front; the fractions 0, 1/L, ..., 1 in the field data raf_layer_boundaries). Composed front to back they give the plain RAF; opacity changes are reconstructed far more exactly from them (method "layered"). 1 = no layers.</Documentation>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="BinOpacityScales"

@@ -81,7 +81,7 @@ struct Config
   bool opacityNeedsResampling = false; ///< a node with midpoint != 0.5 or sharpness != 0
   double sampleDistance = 0.0, unitDistance = 1.0;
   bool depthMoment = false, opticalDepth = false;
-  int depthLayers = 1; ///< interval RAFs of L view-depth slabs besides the RAF (docs/format.md)
+  int depthLayers = 1; ///< interval RAFs of L per-pixel depth intervals besides the RAF (docs/format.md)
   std::string encoding = "float32";
   Json encodingParams; ///< null or an object
   std::string output;  ///< absolute path of the store

@@ -12,7 +12,9 @@ with ``PerBinColors``, so the error is the modulation's alone), the volumes' own
 opacity functions (``datasets.py``). The real volumes are used when the test-data folder is
 present, the closed-form Marschner-Lobb volume always.
 
-For every L the methods the RAF supports are compared (``layered`` from L = 2); "best" is the
+The layers are the renderer's per-pixel intervals closed by accumulated opacity (conventions
+item 16: 8 L fine view-depth slabs merged at each pixel into L intervals of about 1 / L of its
+opacity each). For every L the methods the RAF supports are compared (``layered`` from L = 2); "best" is the
 method with the smallest worst case over all cases. The stores are then written in every
 encoding (``--encodings``) with their layers, read back and reconstructed with ``auto``, which
 gives error against bytes per pixel (all arrays of the entry and of its layers).
@@ -46,6 +48,12 @@ BINS = 16
 ENCODINGS = ("float32", "png16", "png16-log", "png8", "gmm", "gmm-fixed", "kde")
 #: Issue 14, target of item 2: the worst case of the best method at L = 4 (8-bit units).
 TARGET_MEAN, TARGET_MAX = 0.1, 16
+
+
+def fine_slab_count(layers):
+    """K, the fine slabs of a render with L layers (rafDepthIntervals.h: 8 per layer, at most
+    256)."""
+    return 1 if layers <= 1 else layers * max(1, min(8, 256 // layers))
 
 
 def cases(bins):
@@ -100,59 +108,7 @@ def entry_bytes(e):
     return total + sum(sum(l.payload_bytes().values()) for l in e.layers)
 
 
-def regroup(fine, assign, count):
-    """Interval RAFs of ``count`` groups of consecutive fine slabs (``fine``: list of K arrays
-    dicts, front first), ``assign`` (K, H, W) the group of each fine slab at each pixel
-    (non-decreasing along K): the contract's composition of the slabs of each group."""
-    H, W = fine[0]["transmittance"].shape
-    out = []
-    for l in range(count):
-        acc = {n: np.zeros(fine[0][n].shape) for n in ("attenuation", "depth_moment",
-                                                        "optical_depth")}
-        acc["transmittance"] = np.ones((H, W))
-        for k, f in enumerate(fine):
-            m = assign[k] == l
-            T = acc["transmittance"]
-            for n in ("attenuation", "depth_moment"):
-                acc[n] = np.where(m[..., None], acc[n] + T[..., None] * f[n], acc[n])
-            acc["optical_depth"] = np.where(m[..., None], acc["optical_depth"]
-                                            + f["optical_depth"], acc["optical_depth"])
-            acc["transmittance"] = np.where(m, T * f["transmittance"], T)
-        out.append(Layer(acc))
-    return out
-
-
-def adaptive_intervals(scene, ds, K, counts, factors, gts):
-    """Emulation of per-pixel intervals of equal attenuation (not what the renderer does; the
-    candidate for a next interval rule): the RAF is rendered with K fixed slabs, and at each
-    pixel the slabs are grouped into L intervals at the planes where the accumulated opacity
-    1 - T crosses l / L of the pixel's total (each fine slab goes to the interval of its mid
-    opacity). The ``layered`` method then runs on the L groups."""
-    scene.settings.depth_layers = K
-    res = scene.raf()
-    r = LayeredRaf(res, ds.opacity)
-    fine = res["layers"]
-    colors = color_function(ds.colors)(bin_centers(r.bins, r.range))
-    T = np.cumprod(np.stack([f["transmittance"].astype(np.float64) for f in fine]), 0)
-    before = np.concatenate([np.ones((1,) + T.shape[1:]), T[:-1]])
-    mid = 1.0 - 0.5 * (before + T)
-    total = 1.0 - T[-1] + 1e-30
-    out = {"fine_slabs": K}
-    for L in counts:
-        if L == 1:
-            continue
-        assign = np.clip(np.floor(mid / total * L), 0, L - 1).astype(int)
-        r.layers = regroup(fine, assign, L)
-        errs = {name: error(raf.reconstruct(r, colors, opacity_scale=s, method="layered"),
-                            gts[name][0]) for name, s in factors.items()}
-        out[str(L)] = {"cases": errs, "worst": worst(list(errs.values()))}
-        print("layers: %s adaptive L=%d (from %d slabs) worst mean %.3f max %d" % (
-            ds.name, L, K, out[str(L)]["worst"]["mean"], out[str(L)]["worst"]["max"]),
-            flush=True)
-    return out
-
-
-def measure_dataset(ds, size, counts, encodings, tmp, emulate=0):
+def measure_dataset(ds, size, counts, encodings, tmp):
     from pvscene import Scene
 
     scene = Scene(ds, size=(size, size), bins=BINS)
@@ -185,8 +141,6 @@ def measure_dataset(ds, size, counts, encodings, tmp, emulate=0):
         print("layers: %s L=%d best %s worst mean %.3f max %d" % (
             ds.name, L, best, per_method[best]["worst"]["mean"],
             per_method[best]["worst"]["max"]), flush=True)
-    if emulate:
-        out["adaptive"] = adaptive_intervals(scene, ds, emulate, counts, factors, gts)
     # error against bytes per pixel: every encoding of every L, read back, method auto
     out["encodings"] = {}
     pixels = size * size
@@ -317,21 +271,21 @@ def report(doc):
                 x["best"], x["methods"][x["best"]]["worst"]["mean"],
                 x["methods"][x["best"]]["worst"]["max"]))
         lines.append("| %s | %s |" % (name, " | ".join(cells)))
-    if any("adaptive" in d for d in doc["datasets"].values()):
-        lines += ["", "## Emulated per-pixel intervals of equal attenuation, method layered "
-                  "(mean / max)", "",
-                  "Not the renderer's rule: the RAF rendered with %d fixed slabs, grouped at "
-                  "each pixel into L intervals where 1 - T crosses l / L of the pixel's total "
-                  "(the candidate rule for the L = 4 target)." % next(
-                      d["adaptive"]["fine_slabs"] for d in doc["datasets"].values()
-                      if "adaptive" in d), "",
-                  "| dataset | " + " | ".join("L = %d" % L for L in all_L if L > 1) + " |",
-                  "|---" * (len([L for L in all_L if L > 1]) + 1) + "|"]
-        for name, d in doc["datasets"].items():
-            ad = d.get("adaptive", {})
-            lines.append("| %s | %s |" % (name, " | ".join(
-                "%.3f / %d" % (ad[str(L)]["worst"]["mean"], ad[str(L)]["worst"]["max"])
-                if str(L) in ad else "—" for L in all_L if L > 1)))
+    lines += ["", "## What a layered render holds (16 bins, F, T, D and Tau; conventions item 16)", "",
+              "A render keeps the RAF, K = 8 L fine slabs and the L layers at once; the store "
+              "and the output keep the RAF and the L layers. Render seconds: one process, "
+              "loaded machine, indicative only.", "",
+              "| L | fine slabs K | working bytes/px | output bytes/px | composited images | "
+              "render s (per dataset) |", "|---|---|---|---|---|---|"]
+    per_image = 4 * (3 * BINS + 1)
+    for L in all_L:
+        K = fine_slab_count(L)
+        working = (1 + (K + L if L > 1 else 0)) * per_image
+        output = (1 + (L if L > 1 else 0)) * per_image
+        secs = ", ".join("%.2f" % d["layers"][str(L)]["render_s"] for d in doc["datasets"].values()
+                         if str(L) in d["layers"])
+        lines.append("| %d | %s | %d | %d | %d | %s |" % (
+            L, K if L > 1 else "—", working, output, 1 + (K if L > 1 else 0), secs))
     lines += ["", "## Every method's worst case (mean / max)", ""]
     for name, d in doc["datasets"].items():
         methods = list(modulation.METHODS)
@@ -372,8 +326,6 @@ def main():
     p.add_argument("--datasets", default="marschner_lobb,neghip,hcci_oh,csafe_heptane")
     p.add_argument("--layers", default="1,2,4,8")
     p.add_argument("--encodings", default=",".join(ENCODINGS))
-    p.add_argument("--emulate", type=int, default=64,
-                   help="fine slabs of the emulated per-pixel adaptive intervals (0: none)")
     p.add_argument("-o", "--output", default=os.path.join(HERE, "results"))
     a = p.parse_args()
     counts = [int(x) for x in a.layers.split(",")]
@@ -391,8 +343,7 @@ def main():
                 doc["skipped"].append(name)
                 continue
             t0 = time.perf_counter()
-            doc["datasets"][name] = measure_dataset(ds, a.size, counts, encodings, tmp,
-                                                    a.emulate)
+            doc["datasets"][name] = measure_dataset(ds, a.size, counts, encodings, tmp)
             doc["datasets"][name]["seconds"] = time.perf_counter() - t0
     if all("4" in d["layers"] for d in doc["datasets"].values()) and doc["datasets"]:
         # the best method over all datasets at L = 4: smallest worst case over every case

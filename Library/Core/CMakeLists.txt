@@ -4,6 +4,7 @@ add_library(raf_core STATIC
   rafCamera.cxx
   rafCompositeSchedule.cxx
   rafDepthSlabs.cxx
+  rafDepthIntervals.cxx
   rafFootprint.cxx
   rafImage.cxx
   rafClassification.cxx

@@ -1,6 +1,7 @@
 #include "rafRenderer.h"
 
 #include "rafClassification.h"
+#include "rafDepthIntervals.h"
 #include "rafDepthSlabs.h"
 #include "rafMinMaxGrid.h"
 
@@ -412,6 +413,8 @@ public:
     , LD(WantD ? static_cast<std::size_t>(L) * N : 0)
     , LTau(WantTau ? static_cast<std::size_t>(L) * N : 0)
     , LT(static_cast<std::size_t>(L))
+    , LQ(target.slabDepth ? static_cast<std::size_t>(L) : 0)
+    , WantQ(target.slabDepth != nullptr)
   {
   }
 
@@ -427,6 +430,7 @@ public:
     std::fill(this->LD.begin(), this->LD.end(), 0.0);
     std::fill(this->LTau.begin(), this->LTau.end(), 0.0);
     std::fill(this->LT.begin(), this->LT.end(), 1.0);
+    std::fill(this->LQ.begin(), this->LQ.end(), 0);
     this->enter(0);
   }
 
@@ -438,6 +442,7 @@ public:
     this->CurD = this->WantD ? this->LD.data() + base : nullptr;
     this->CurTau = this->WantTau ? this->LTau.data() + base : nullptr;
     this->CurT = &this->LT[static_cast<std::size_t>(l)];
+    this->CurQ = this->WantQ ? &this->LQ[static_cast<std::size_t>(l)] : nullptr;
   }
 
   void samples(const double* v, const double* t, int n)
@@ -452,12 +457,16 @@ public:
   {
     double alpha, tau = 0.0;
     int k;
-    if (!this->Table.classify(v, this->WantTau, alpha, tau, k))
+    if (!this->Table.classify(v, this->WantTau || this->WantQ, alpha, tau, k))
     {
       return;
     }
     const double w = alpha * this->T;
     const double wl = alpha * *this->CurT;
+    if (this->WantQ)
+    {
+      *this->CurQ += fixedOpticalDepth(tau);
+    }
     this->F[k] += w;
     this->CurF[k] += wl;
     if (this->WantD)
@@ -483,6 +492,10 @@ public:
       store(this->Target.layers[l], pixel, this->LF.data() + base, this->LT[static_cast<std::size_t>(l)],
         this->WantD ? this->LD.data() + base : nullptr,
         this->WantTau ? this->LTau.data() + base : nullptr);
+    }
+    if (this->WantQ)
+    {
+      std::copy(this->LQ.begin(), this->LQ.end(), this->Target.slabDepth + pixel * this->L);
     }
   }
 
@@ -520,7 +533,10 @@ private:
   double F[MaxBins], D[MaxBins], Tau[MaxBins];
   double T = 1.0;
   std::vector<double> LF, LD, LTau, LT; ///< L x N per slab (LT: L)
+  std::vector<std::uint64_t> LQ;        ///< fixed-point optical depth per slab
+  const bool WantQ;
   double *CurF = nullptr, *CurD = nullptr, *CurTau = nullptr, *CurT = nullptr;
+  std::uint64_t* CurQ = nullptr;
 };
 
 template <typename T>

@@ -68,6 +68,10 @@ struct RafTarget
   /// as the identity (F = D = Tau = 0, T = 1), like every touched pixel.
   const DepthSlabs* slabs = nullptr;
   const RafTarget* layers = nullptr;
+  /// With slabs: pixel-major, L values per pixel, each slab's optical depth as the sum of its
+  /// samples' fixedOpticalDepth (rafDepthIntervals.h; exact, so every decomposition of a ray
+  /// gives the same sums). Optional; written for every touched pixel.
+  std::uint64_t* slabDepth = nullptr;
 };
 
 struct DvrTarget

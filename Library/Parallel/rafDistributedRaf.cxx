@@ -1,5 +1,6 @@
 #include "rafDistributedRaf.h"
 
+#include "rafDepthIntervals.h"
 #include "rafDepthSlabs.h"
 
 #include "rafFootprint.h"
@@ -236,6 +237,64 @@ void copyRegion(const LocalBlock& b, const Extent& region, ScalarType type, cons
     }
 }
 
+/// The fine slabs' fixed-point optical depths (W x H pixels, `perRow` = W K values a row) summed
+/// over the ranks, each rank receiving the rows `mine` it holds after compositing. Integer sums:
+/// equal to the serial render's sums whatever the decomposition.
+std::vector<std::uint64_t> reduceSlabDepth(MPI_Comm comm, const std::vector<std::uint64_t>& depth,
+  std::size_t perRow, const RowSpan& mine, CompositeStats& stats)
+{
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  int span[2] = { mine.begin, mine.end };
+  std::vector<int> spans(2 * static_cast<std::size_t>(size));
+  MPI_Allgather(span, 2, MPI_INT, spans.data(), 2, MPI_INT, comm);
+  std::vector<int> counts(static_cast<std::size_t>(size));
+  std::vector<std::uint64_t> send;
+  for (int r = 0; r < size; ++r)
+  {
+    const RowSpan rows{ spans[2 * static_cast<std::size_t>(r)], spans[2 * static_cast<std::size_t>(r) + 1] };
+    const std::size_t n = static_cast<std::size_t>(rows.size()) * perRow;
+    if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    {
+      throw std::runtime_error("depth layers: too many fine-slab values in one rank's rows");
+    }
+    counts[static_cast<std::size_t>(r)] = static_cast<int>(n);
+    const auto from = depth.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(rows.begin) * perRow);
+    send.insert(send.end(), from, from + static_cast<std::ptrdiff_t>(n));
+  }
+  std::vector<std::uint64_t> out(static_cast<std::size_t>(mine.size()) * perRow);
+  MPI_Reduce_scatter(send.data(), out.data(), counts.data(), MPI_UINT64_T, MPI_SUM, comm);
+  // what this rank contributes to the other ranks' rows
+  stats.bytesSent += (send.size() - out.size()) * sizeof(std::uint64_t);
+  return out;
+}
+
+/// result.layers: the K composited fine slabs replaced by the L per-pixel intervals of
+/// conventions item 16 (`depth`: the fine slabs' optical depths of the result's rows).
+void mergeLayers(RafResult& result, const std::vector<std::uint64_t>& depth, int layers)
+{
+  if (layers <= 1)
+  {
+    return;
+  }
+  std::vector<const RafImage*> fine;
+  for (const RafPiece& p : result.layers)
+  {
+    fine.push_back(&p.image);
+  }
+  std::vector<RafImage> merged = mergeFineSlabs(fine, depth.data(), layers);
+  std::vector<RafPiece> out;
+  for (RafImage& m : merged)
+  {
+    RafPiece p;
+    p.rows = result.piece.rows;
+    p.valid = result.piece.valid;
+    p.image = std::move(m);
+    out.push_back(std::move(p));
+  }
+  result.layers = std::move(out);
+}
+
 Extent intersection(const Extent& x, const Extent& y)
 {
   Extent e;
@@ -300,8 +359,11 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         throw std::invalid_argument(msg.str());
       }
       const double channels = 1.0 + (req.depthMoment ? 1 : 0) + (req.opticalDepth ? 1 : 0);
-      // the whole ray's RAF, and with layers one interval RAF per layer besides
-      const double copies = req.dvr || req.depthLayers == 1 ? 1.0 : 1.0 + req.depthLayers;
+      // the whole ray's RAF, and with layers one interval RAF per fine slab and per layer
+      // besides (the fine slabs are merged into the layers at the end)
+      const double copies = req.dvr || req.depthLayers == 1
+        ? 1.0
+        : 1.0 + fineSlabCount(req.depthLayers) + req.depthLayers;
       validateImageSize(req.width, req.height,
         4.0 * (req.dvr ? 4.0 : copies * (req.bins * channels + 1.0)), req.maximumOutputBytes);
       if (req.customRange)
@@ -543,12 +605,16 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   }
 
   RafImage image(req.width, req.height, N, !req.dvr && req.depthMoment, !req.dvr && req.opticalDepth);
-  // Depth layers: fixed slabs of the whole box, the same on every rank (camera and box are)
+  // Depth layers (conventions item 16): K fine slabs of the whole box, the same on every rank
+  // (camera and box are), each with its exact fixed-point optical depth per pixel; merged into
+  // the L per-pixel intervals once composited
   const int layerCount = req.dvr ? 1 : req.depthLayers;
-  const DepthSlabs slabs = layerCount > 1 ? DepthSlabs(result.camera, global, layerCount) : DepthSlabs();
+  const int fineCount = layerCount > 1 ? fineSlabCount(layerCount) : 1;
+  const DepthSlabs slabs = layerCount > 1 ? DepthSlabs(result.camera, global, fineCount) : DepthSlabs();
   std::vector<RafImage> layerImages;
   std::vector<RafTarget> layerTargets;
-  for (int l = 0; l < (layerCount > 1 ? layerCount : 0); ++l)
+  std::vector<std::uint64_t> slabDepth;
+  for (int l = 0; l < (layerCount > 1 ? fineCount : 0); ++l)
   {
     layerImages.emplace_back(req.width, req.height, N, req.depthMoment, req.opticalDepth);
   }
@@ -558,7 +624,9 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   }
   if (layerCount > 1)
   {
-    result.layerBoundaries = slabs.boundaries();
+    result.layerBoundaries = intervalFractions(layerCount);
+    slabDepth.assign(static_cast<std::size_t>(req.width) * static_cast<std::size_t>(req.height) *
+        static_cast<std::size_t>(fineCount), 0);
   }
   PixelRect rect;
   const Clock::time_point samplingStart = Clock::now();
@@ -598,6 +666,7 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
       {
         rafTarget.slabs = &slabs;
         rafTarget.layers = layerTargets.data();
+        rafTarget.slabDepth = slabDepth.data();
       }
       DvrTarget dvrTarget;
       dvrTarget.rgb = image.attenuation.data();
@@ -636,6 +705,7 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
       p.image = std::move(li);
       result.layers.push_back(std::move(p));
     }
+    mergeLayers(result, slabDepth, layerCount);
     result.totalSamples = result.localSamples;
   }
   else
@@ -652,14 +722,22 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
     compositor->SetSynchronousSends(req.synchronousSends);
     result.piece = compositor->composite(schedule, order, std::move(image), rect);
     result.composite = compositor->stats();
-    // Each depth layer over the ranks in the same visibility order: every rank's samples of a
-    // slab are an interval of that slab's samples, so this is the serial layer
+    // Each fine slab over the ranks in the same visibility order: every rank's samples of a
+    // slab are an interval of that slab's samples, so this is the serial slab
     for (RafImage& li : layerImages)
     {
       result.layers.push_back(compositor->composite(schedule, order, std::move(li), rect));
       result.composite.messagesSent += compositor->stats().messagesSent;
       result.composite.bytesSent += compositor->stats().bytesSent;
       result.composite.seconds += compositor->stats().seconds;
+    }
+    if (layerCount > 1)
+    {
+      // the slabs' optical depths summed over the ranks (integers: the serial sums exactly),
+      // each rank getting its own rows
+      std::vector<std::uint64_t> mine = reduceSlabDepth(comm, slabDepth,
+        static_cast<std::size_t>(req.width) * fineCount, result.piece.rows, result.composite);
+      mergeLayers(result, mine, layerCount);
     }
     unsigned long long local = result.localSamples, total = 0;
     MPI_Allreduce(&local, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);

@@ -51,8 +51,9 @@ struct RafRequest
   std::vector<std::array<double, 2>> opacity;
   std::vector<double> binOpacityScale;
   bool depthMoment = false, opticalDepth = false;
-  /// Depth layers L (docs/conventions.md item 16): L > 1 also gives the interval RAF of each of L
-  /// fixed view-depth slabs of the whole volume's box (RAF only; 1 = none).
+  /// Depth layers L (docs/conventions.md item 16): L > 1 also gives, per pixel, the interval RAF
+  /// of each of L intervals of the ray closed by accumulated opacity, made of whole fine
+  /// view-depth slabs of the volume's box (fineSlabCount(L) of them; RAF only; 1 = none).
   int depthLayers = 1;
   /// DVR colour: piecewise (x, r, g, b) points; empty = white.
   std::vector<double> colorX;
@@ -102,8 +103,10 @@ struct RafTimings
 struct RafResult
 {
   RafPiece piece;            ///< this rank's rows of the final image; DVR: rgb in `attenuation` (3)
-  /// With depthLayers L > 1: the same rows of each layer's interval RAF (front first), each
-  /// composited over the ranks on its own, and the L + 1 view depths bounding the slabs.
+  /// With depthLayers L > 1: the same rows of each layer's interval RAF (front first), the fine
+  /// slabs composited over the ranks each on its own and then merged per pixel into the L
+  /// intervals (rafDepthIntervals.h), and the L + 1 fractions of accumulated opacity that close
+  /// the intervals (0, 1/L, ..., 1).
   std::vector<RafPiece> layers;
   std::vector<double> layerBoundaries;
   double range[2] = { 0, 1 };

@@ -33,8 +33,9 @@ struct OutputFields
     double sampleDistance = 0.0, unitDistance = 1.0;
   };
   std::optional<Sampling> sampling;
-  /// raf_layer_boundaries [L + 1]: with depth layers (L > 1), the view depths bounding the
-  /// slabs, front first (docs/conventions.md item 16); the layers' images are the point arrays
+  /// raf_layer_boundaries [L + 1]: with depth layers (L > 1), the fractions 0, 1/L, ..., 1 of
+  /// the accumulated opacity closing the per-pixel intervals (docs/conventions.md item 16); the
+  /// layers' images are the point arrays
   /// layer_NN_attenuation etc. Empty: no layers.
   std::vector<double> layerBoundaries;
   /// raf_opacity [n x 2]: the opacity points (v, a) the image was computed with.

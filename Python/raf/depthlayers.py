@@ -2,8 +2,9 @@
 
 A layered entry keeps, for every pixel, the interval attenuation function (F, T, and D and Tau
 when the entry has those channels) of each of L depth intervals of the ray instead of one RAF
-(``docs/format.md``, "Depth layers"; the intervals are fixed slabs of the view depth,
-``docs/conventions.md``). Each interval is a RAF of its own samples, with ``T_i`` counted from the
+(``docs/format.md``, "Depth layers"; the intervals are chosen per pixel, each holding about 1 / L
+of the pixel's accumulated opacity, made of whole fine view-depth slabs, ``docs/conventions.md``
+item 16). Each interval is a RAF of its own samples, with ``T_i`` counted from the
 interval's first sample, so the intervals compose front to back with the contract's operator
 (section 7):
 
@@ -65,7 +66,8 @@ def compose(layers):
 
 
 def slab_boundaries(camera, lo, hi, count):
-    """The L + 1 view depths bounding the fixed depth slabs of a box (``docs/conventions.md``).
+    """The ``count`` + 1 view depths bounding equal view-depth slabs of a box: the renderer's fine
+    slabs with ``count`` = K (``docs/conventions.md`` item 16).
 
     View depth is ``z(p) = (p - position) . f`` with f the unit view direction: the distance of
     a point from the plane through the eye perpendicular to the view. The slabs divide

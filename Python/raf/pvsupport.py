@@ -104,7 +104,7 @@ class FilterSettings:
     compositing: str = "2-3 swap"   # or "direct send", "gather" (MPI runs)
     boundary_exchange: str = "automatic"  # or "off", "on"
     max_samples_per_ray: float = 1e6  # refuse rays that could take more samples (bounded work)
-    depth_layers: int = 1       # interval RAFs of L view-depth slabs besides the RAF (1 = none)
+    depth_layers: int = 1       # interval RAFs of L per-pixel depth intervals besides the RAF (1 = none)
     extra: dict = field(default_factory=dict)
 
 

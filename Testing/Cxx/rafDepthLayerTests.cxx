@@ -1,7 +1,11 @@
 // Depth layers (docs/conventions.md item 16) against analytic cases: the slab boundaries of a box
 // seen along an axis, the split of a ray's samples at exactly the samples the rule puts in the
 // next slab, and the interval RAFs of a constant volume, whose samples per slab are counted by
-// hand. The whole ray's RAF of a layered render is the unlayered render, bit for bit.
+// hand. The whole ray's RAF of a layered render is the unlayered render, bit for bit. The
+// per-pixel intervals closed by accumulated opacity: the interval of each fine slab for slabs of
+// hand-picked optical depth, and a ray through a volume whose every fine slab halves (or
+// divides by sqrt 2) the light, whose interval boundaries are worked out by hand.
+#include "rafDepthIntervals.h"
 #include "rafDepthSlabs.h"
 #include "rafImage.h"
 #include "rafRenderer.h"
@@ -10,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -218,4 +223,132 @@ TEST(DepthLayers, TargetWithoutLayerArraysIsRefused)
   std::vector<raf::RafTarget> targets{ layers[0].target(), layers[1].target() };
   target.layers = targets.data();
   EXPECT_THROW(renderer.renderRaf(raf::BinSpec(1, 0.0, 1.0), target, 0, 2), std::invalid_argument);
+}
+
+TEST(DepthIntervals, FineSlabsGoToTheIntervalOfTheirMiddleOpacity)
+{
+  // Slabs letting through 3/4, 2/3, 1, 1/2, 1/2 and 1 of the light that reaches them: the
+  // accumulated opacity after each is 1/4, 1/2, 1/2, 3/4, 7/8, 7/8, so their middles are 1/8,
+  // 3/8, 1/2, 5/8, 13/16, 7/8 of which L = 2 puts the first two (below 7/16) in interval 0.
+  const auto fixed = [](double transmitted) { return raf::fixedOpticalDepth(-std::log(transmitted)); };
+  const std::uint64_t q[6] = { fixed(0.75), fixed(2.0 / 3.0), 0, fixed(0.5), fixed(0.5), 0 };
+  int got[6];
+  raf::assignIntervals(q, 6, 2, got);
+  const int want2[6] = { 0, 0, 1, 1, 1, 1 };
+  for (int j = 0; j < 6; ++j)
+  {
+    EXPECT_EQ(got[j], want2[j]) << "slab " << j;
+  }
+  // L = 4: thresholds 7/32, 14/32, 21/32 on the middles 4/32, 12/32, 16/32, 20/32, 26/32, 28/32
+  raf::assignIntervals(q, 6, 4, got);
+  const int want4[6] = { 0, 1, 2, 2, 3, 3 };
+  for (int j = 0; j < 6; ++j)
+  {
+    EXPECT_EQ(got[j], want4[j]) << "slab " << j;
+  }
+  // an empty pixel keeps everything in interval 0; an opaque sample is capped, not infinite
+  const std::uint64_t none[3] = { 0, 0, 0 };
+  raf::assignIntervals(none, 3, 2, got);
+  EXPECT_EQ(got[0] + got[1] + got[2], 0);
+  EXPECT_EQ(raf::fixedOpticalDepth(std::numeric_limits<double>::infinity()),
+    static_cast<std::uint64_t>(raf::MaxSampleDepth * raf::FixedDepthScale));
+  EXPECT_EQ(raf::fixedOpticalDepth(std::nan("")), 0u);
+  EXPECT_EQ(raf::fixedOpticalDepth(-1.0), 0u);
+  EXPECT_EQ(raf::fineSlabCount(1), 1);
+  EXPECT_EQ(raf::fineSlabCount(4), 4 * raf::FineSlabsPerLayer);
+  EXPECT_EQ(raf::fineSlabCount(64) % 64, 0);
+  EXPECT_LE(raf::fineSlabCount(64), raf::MaxFineSlabs);
+}
+
+TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
+{
+  // A constant volume in [-1, 1]^3 seen down z from z = 10 in parallel, dt = u = 1/64, so every
+  // ray takes the samples m = 576..704 (t = 9..11, 129 of them), each of optical depth ln(2) / 8.
+  // L = 2 renders 16 fine slabs of 8 samples (the last 9): each halves the light, so after slab
+  // j the opacity is 1 - 2^-(j+1), and the middles 1/4, 5/8, ... put only slab 0 below half of
+  // the total (1 - 2^-16.125): layer 0 is 8 samples, layer 1 the other 121.
+  // L = 4 renders 32 slabs of 4 (the last 5), each dividing the light by sqrt 2: the middles
+  // 1 - 0.854 2^(-j/2) = 0.146, 0.396, 0.573, 0.698, 0.787, ... against 1/4, 1/2, 3/4 of the
+  // total give layers of 4, 4, 8 and 113 samples.
+  ASSERT_EQ(raf::FineSlabsPerLayer, 8) << "the hand-worked slabs below assume 8 per layer";
+  raftest::Volume vol(9, 9, 9, { -1.0, -1.0, -1.0 }, { 0.25, 0.25, 0.25 });
+  vol.fill([](double, double, double) { return 1.0; });
+  const raf::CameraSpec cam = lookDownZ(10.0, true);
+  const int W = 3, H = 2, P = W * H;
+  const raf::RayCamera camera(cam, W, H);
+  raf::SamplingSettings sampling;
+  sampling.sampleDistance = 1.0 / 64.0;
+  sampling.unitDistance = 1.0 / 64.0;
+  const double alpha = 1.0 - std::pow(2.0, -0.125);
+  const raf::OpacityFunction opacity({ { 0.0, alpha }, { 2.0, alpha } });
+  const raf::Renderer renderer(camera, vol.block(), sampling, opacity);
+  const raf::BinSpec bins(2, 0.0, 2.0);
+  raf::RafImage plain(W, H, 2, true, true);
+  raftest::renderWhole(renderer, bins, plain);
+
+  struct Case
+  {
+    int layers;
+    std::vector<int> samples; // per layer, by hand
+  };
+  for (const Case& c : { Case{ 2, { 8, 121 } }, Case{ 4, { 4, 4, 8, 113 } } })
+  {
+    const int K = raf::fineSlabCount(c.layers);
+    const raf::DepthSlabs slabs(cam, vol.grid.bounds(), K);
+    raf::RafImage whole(W, H, 2, true, true);
+    std::vector<raf::RafImage> fine(static_cast<std::size_t>(K), raf::RafImage(W, H, 2, true, true));
+    std::vector<raf::RafTarget> targets;
+    for (raf::RafImage& f : fine)
+    {
+      targets.push_back(f.target(false));
+    }
+    std::vector<std::uint64_t> depth(static_cast<std::size_t>(P * K), 0);
+    raf::RafTarget target = whole.target(false);
+    target.slabs = &slabs;
+    target.layers = targets.data();
+    target.slabDepth = depth.data();
+    renderer.renderRaf(bins, target, 0, H);
+    std::vector<const raf::RafImage*> pointers;
+    for (const raf::RafImage& f : fine)
+    {
+      pointers.push_back(&f);
+    }
+    const std::vector<raf::RafImage> layers = raf::mergeFineSlabs(pointers, depth.data(), c.layers);
+    ASSERT_EQ(layers.size(), static_cast<std::size_t>(c.layers));
+    for (int p = 0; p < P; ++p)
+    {
+      int first = 576;
+      for (int l = 0; l < c.layers; ++l)
+      {
+        const int n = c.samples[static_cast<std::size_t>(l)];
+        double D = 0.0, T = 1.0;
+        for (int i = 0; i < n; ++i)
+        {
+          D += alpha * T * (first + i) / 64.0;
+          T *= 1.0 - alpha;
+        }
+        EXPECT_NEAR(T, std::pow(2.0, -n / 8.0), 1e-12);
+        const raf::RafImage& img = layers[static_cast<std::size_t>(l)];
+        EXPECT_EQ(img.attenuation[2 * p + 0], 0.0f);
+        EXPECT_NEAR(img.attenuation[2 * p + 1], 1.0 - T, 1e-6) << "L " << c.layers << " layer " << l;
+        EXPECT_NEAR(img.transmittance[p], T, 1e-6) << "L " << c.layers << " layer " << l;
+        EXPECT_NEAR(img.depthMoment[2 * p + 1], D, 2e-5) << "L " << c.layers << " layer " << l;
+        EXPECT_NEAR(img.opticalDepth[2 * p + 1], n * std::log(2.0) / 8.0, 1e-5)
+          << "L " << c.layers << " layer " << l;
+        first += n;
+      }
+      // composing the layers gives the unlayered RAF
+      raf::RafImage composed(1, 1, 2, true, true);
+      for (const raf::RafImage& img : layers)
+      {
+        raf::compositeOver(2, 1, composed.attenuation.data(), composed.transmittance.data(),
+          composed.depthMoment.data(), composed.opticalDepth.data(), &img.attenuation[2 * p],
+          &img.transmittance[p], &img.depthMoment[2 * p], &img.opticalDepth[2 * p]);
+      }
+      EXPECT_NEAR(composed.attenuation[1], plain.attenuation[2 * p + 1], 1e-6);
+      EXPECT_NEAR(composed.transmittance[0], plain.transmittance[p], 1e-6);
+      EXPECT_NEAR(composed.depthMoment[1], plain.depthMoment[2 * p + 1], 1e-5);
+      EXPECT_NEAR(composed.opticalDepth[1], plain.opticalDepth[2 * p + 1], 1e-5);
+    }
+  }
 }

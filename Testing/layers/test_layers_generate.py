@@ -3,8 +3,9 @@ DepthLayers) on 1, 2, 3, 4 and 8 MPI processes against the serial store without 
 
 The truth is the unlayered serial store of the same volume and view: the stored layers composed
 front to back with the contract's operator must give it within 1e-6 (relative to values above 1),
-the entry's own arrays too, and every layer on P processes must be the serial layer (the slabs are
-fixed in space, so each process's samples of a slab are an interval of that slab's samples).
+the entry's own arrays too, and every layer on P processes must be the serial layer (the fine
+slabs are fixed in space, so each process's samples of a slab are an interval of that slab's
+samples, and the per-pixel intervals are chosen from exact integer optical depths).
 For every encoding, the layered and unlayered stores are written again in that encoding
 (``raf.encode``): the layered entry's arrays equal the unlayered entry's within 1e-6 (the
 layered render computes the whole ray's RAF with the same operations, and the encoding sees the
@@ -78,12 +79,10 @@ def test_serial_layers_compose_to_the_unlayered_store(serial):
     # the rays do cross several slabs: the layers are not one interval and identities
     crossed = sum(bool((l.transmittance < 0.999).any()) for l in layered.layers)
     assert crossed >= 3
-    # the boundaries are the box's view-depth slabs (docs/conventions.md item 16)
-    b = layered.layer_boundaries
-    n = int(RAW[1])
-    want = depthlayers.slab_boundaries(layered.meta["camera"], (0.0, 0.0, 0.0),
-                                       (n - 1.0, n - 1.0, n - 1.0), LAYERS)
-    np.testing.assert_allclose(b, want, rtol=1e-12)
+    # the boundaries are the fractions of accumulated opacity closing the per-pixel intervals
+    # (docs/conventions.md item 16)
+    np.testing.assert_allclose(layered.layer_boundaries, np.arange(LAYERS + 1) / LAYERS,
+                               rtol=0, atol=1e-15)
     # auto picks the layered method, and it reproduces the unmodulated image
     assert modulation.check_method("auto", modulation.channels_of(layered)) == "layered"
     img = raf.reconstruct(layered, "viridis", opacity_scale=1.0)
