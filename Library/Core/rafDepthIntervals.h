@@ -21,7 +21,7 @@ namespace raf
 /// Fine slabs rendered per depth layer (the measured choice, docs/conventions.md item 16).
 constexpr int FineSlabsPerLayer = 8;
 /// Most fine slabs of one render (L = 64 gets 4 per layer).
-constexpr int MaxFineSlabs = 256;
+constexpr int MaxFineSlabs = MaxDepthSlabs;
 
 /// Fine slabs of a render with L depth layers: L times FineSlabsPerLayer, at most MaxFineSlabs
 /// (a multiple of L). 1 for L = 1.

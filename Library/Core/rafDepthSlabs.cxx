@@ -12,10 +12,10 @@ DepthSlabs::DepthSlabs(const CameraSpec& camera, const Box& box, int count)
   : Count(count)
   , Eye(camera.position)
 {
-  if (count < 1 || count > MaxDepthLayers)
+  if (count < 1 || count > MaxDepthSlabs)
   {
     std::ostringstream msg;
-    msg << "depth layers " << count << " is outside 1.." << MaxDepthLayers;
+    msg << "depth slabs " << count << " is outside 1.." << MaxDepthSlabs;
     throw std::invalid_argument(msg.str());
   }
   const Vec3 f = camera.focalPoint - camera.position;

@@ -16,6 +16,8 @@ namespace raf
 {
 /// Most depth layers a RAF may have (the options table; raf.depthlayers.MAX_LAYERS in Python).
 constexpr int MaxDepthLayers = options::MaxDepthLayers;
+/// Most slabs of one render: the fine slabs a layered RAF is merged from (rafDepthIntervals.h).
+constexpr int MaxDepthSlabs = 256;
 
 class DepthSlabs
 {
@@ -24,7 +26,7 @@ public:
   DepthSlabs() = default;
   /// `count` equal slabs of the view depth z(p) = (p - P) . f of `box` (P the camera position, f
   /// the unit view direction): [z_min, z_max] spans the depths of the box's 8 corners, both raised
-  /// to 0 when negative. Throws std::invalid_argument unless 1 <= count <= MaxDepthLayers.
+  /// to 0 when negative. Throws std::invalid_argument unless 1 <= count <= MaxDepthSlabs.
   DepthSlabs(const CameraSpec& camera, const Box& box, int count);
 
   int count() const { return this->Count; }

@@ -548,7 +548,7 @@ std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray,
   {
     return 0;
   }
-  std::int64_t cut[MaxDepthLayers + 1];
+  std::int64_t cut[MaxDepthSlabs + 1];
   visit.slabs().split(ray, ctx.dt, first, last, cut);
   for (int l = 0; l < visit.slabs().count(); ++l)
   {

@@ -364,8 +364,11 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
       const double copies = req.dvr || req.depthLayers == 1
         ? 1.0
         : 1.0 + fineSlabCount(req.depthLayers) + req.depthLayers;
+      // and the fine slabs' 8-byte optical depths
+      const double slabDepthBytes = req.dvr || req.depthLayers == 1 ? 0.0 : 8.0 * fineSlabCount(req.depthLayers);
       validateImageSize(req.width, req.height,
-        4.0 * (req.dvr ? 4.0 : copies * (req.bins * channels + 1.0)), req.maximumOutputBytes);
+        4.0 * (req.dvr ? 4.0 : copies * (req.bins * channels + 1.0)) + slabDepthBytes,
+        req.maximumOutputBytes);
       if (req.customRange)
       {
         BinSpec(req.bins, req.range[0], req.range[1]);

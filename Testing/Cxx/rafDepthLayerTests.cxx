@@ -67,7 +67,7 @@ TEST(DepthSlabs, BoundariesSpanTheBoxAlongTheView)
   EXPECT_DOUBLE_EQ(inside.boundaries().front(), 0.0);
   EXPECT_DOUBLE_EQ(inside.boundaries().back(), 1.5);
   EXPECT_THROW(raf::DepthSlabs(lookDownZ(10.0, false), unitBox(), 0), std::invalid_argument);
-  EXPECT_THROW(raf::DepthSlabs(lookDownZ(10.0, false), unitBox(), raf::MaxDepthLayers + 1),
+  EXPECT_THROW(raf::DepthSlabs(lookDownZ(10.0, false), unitBox(), raf::MaxDepthSlabs + 1),
     std::invalid_argument);
 }
 
@@ -258,6 +258,11 @@ TEST(DepthIntervals, FineSlabsGoToTheIntervalOfTheirMiddleOpacity)
   EXPECT_EQ(raf::fineSlabCount(4), 4 * raf::FineSlabsPerLayer);
   EXPECT_EQ(raf::fineSlabCount(64) % 64, 0);
   EXPECT_LE(raf::fineSlabCount(64), raf::MaxFineSlabs);
+  // every layer count has slabs the renderer takes
+  for (int L = 1; L <= raf::MaxDepthLayers; ++L)
+  {
+    EXPECT_NO_THROW(raf::DepthSlabs(lookDownZ(10.0, true), unitBox(), raf::fineSlabCount(L))) << L;
+  }
 }
 
 TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
@@ -291,7 +296,12 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
     int layers;
     std::vector<int> samples; // per layer, by hand
   };
-  for (const Case& c : { Case{ 2, { 8, 121 } }, Case{ 4, { 4, 4, 8, 113 } } })
+  // L = 16: 128 fine slabs of one sample (the last two); slab j lets through 2^-1/8, its middle
+  // opacity 1 - 2^(-j/8) (1 + 2^-1/8) / 2 against l / 16 of the total (worked out in double,
+  // none within 1e-3 of a threshold) puts 1, 1, 0, 1, 1, 1, 2, 1, 2, 1, 2, 3, 3, 5, 8 samples in
+  // layers 0..14 (layer 2 empty: the identity) and the other 97 in layer 15.
+  for (const Case& c : { Case{ 2, { 8, 121 } }, Case{ 4, { 4, 4, 8, 113 } },
+         Case{ 16, { 1, 1, 0, 1, 1, 1, 2, 1, 2, 1, 2, 3, 3, 5, 8, 97 } } })
   {
     const int K = raf::fineSlabCount(c.layers);
     const raf::DepthSlabs slabs(cam, vol.grid.bounds(), K);
