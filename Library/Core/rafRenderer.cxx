@@ -158,7 +158,7 @@ RAF_ALWAYS_INLINE std::int64_t samplesLeftInMacroCell(
 /// composites them: the samples of a batch are independent, so the processor overlaps their
 /// loads and interpolations instead of waiting on one sample's chain of dependent operations
 /// (position, cell, corners, interpolation, table, compositing) before it can start the next.
-constexpr int Batch = 32;
+constexpr int Batch = 64;
 
 /// Where the samples of a batch are: the offset of each one's cell (its corner 000) in the
 /// block's values, its position inside the cell and its ray parameter t.
