@@ -126,6 +126,66 @@ CompositeSchedule::CompositeSchedule(
     }
     this->GroupIndex.push_back(std::move(index));
   }
+  // Slots: the order in which a group's members take the even split of the image. Members are
+  // sorted by the middle of the rows they hold entering the stage (ties: front first), so each
+  // new span lies inside, or mostly inside, the rows its member already holds: for a power of
+  // two every member keeps half of its rows and sends the other half (binary swap's volume,
+  // 1/2 + 1/4 + ... of the image), instead of handing rows to the member next in visibility
+  // order. Any order composites correctly (the receives name the children); this one moves
+  // the fewest rows and lets every member composite in place.
+  const std::size_t Pz = static_cast<std::size_t>(processes);
+  this->Slot.assign(this->Stages.size(), std::vector<int>(Pz, 0));
+  this->Member.assign(this->Stages.size(), std::vector<int>(Pz, 0));
+  std::vector<int> at;
+  for (int st = 0; st < this->stages(); ++st)
+  {
+    std::vector<int>& slot = this->Slot[static_cast<std::size_t>(st)];
+    std::vector<int>& member = this->Member[static_cast<std::size_t>(st)];
+    for (const Group& g : this->Stages[static_cast<std::size_t>(st)])
+    {
+      if (st == 0)
+      {
+        for (int q = g.first(); q < g.last(); ++q)
+        {
+          slot[static_cast<std::size_t>(q)] = q - g.first();
+          member[static_cast<std::size_t>(q)] = q;
+        }
+        continue;
+      }
+      // Each child (a group of the stage before) holds its rows split in slot order, so its
+      // members are already sorted by the middle of their rows: merge the children's lists.
+      const int children = static_cast<int>(g.bounds.size()) - 1;
+      at.assign(static_cast<std::size_t>(children), 0);
+      for (int k = 0; k < g.members(); ++k)
+      {
+        int best = -1;
+        std::int64_t bestMiddle = 0;
+        for (int c = 0; c < children; ++c)
+        {
+          const int first = g.bounds[static_cast<std::size_t>(c)];
+          const int n = g.bounds[static_cast<std::size_t>(c) + 1] - first;
+          const int m = at[static_cast<std::size_t>(c)];
+          if (m >= n)
+          {
+            continue;
+          }
+          const RowSpan r = evenSplit(height, n, m);
+          const std::int64_t middle = static_cast<std::int64_t>(r.begin) + r.end;
+          if (best < 0 || middle < bestMiddle)
+          {
+            best = c;
+            bestMiddle = middle;
+          }
+        }
+        const Group& child = this->Stages[static_cast<std::size_t>(st) - 1][static_cast<std::size_t>(
+          this->GroupIndex[static_cast<std::size_t>(st) - 1][static_cast<std::size_t>(
+            g.bounds[static_cast<std::size_t>(best)])])];
+        const int q = this->memberAt(st - 1, child, at[static_cast<std::size_t>(best)]++);
+        slot[static_cast<std::size_t>(q)] = k;
+        member[static_cast<std::size_t>(g.first() + k)] = q;
+      }
+    }
+  }
 }
 
 const CompositeSchedule::Group& CompositeSchedule::groupOf(int stage, int position) const
@@ -141,7 +201,17 @@ RowSpan CompositeSchedule::spanAfter(int stage, int position) const
   {
     return position == g.root ? RowSpan{ 0, this->Height } : RowSpan{ 0, 0 };
   }
-  return evenSplit(this->Height, g.members(), position - g.first());
+  return evenSplit(this->Height, g.members(), this->slotOf(stage, position));
+}
+
+int CompositeSchedule::slotOf(int stage, int position) const
+{
+  return this->Slot[static_cast<std::size_t>(stage)][static_cast<std::size_t>(position)];
+}
+
+int CompositeSchedule::memberAt(int stage, const Group& g, int slot) const
+{
+  return this->Member[static_cast<std::size_t>(stage)][static_cast<std::size_t>(g.first() + slot)];
 }
 
 RowSpan CompositeSchedule::spanBefore(int stage, int position) const
@@ -215,7 +285,7 @@ void CompositeSchedule::plan(int stage, int position, StagePlan& plan) const
   membersMeeting(this->Height, g.members(), plan.before, m0, m1);
   for (int m = m0; m < m1; ++m)
   {
-    const int r = g.first() + m;
+    const int r = this->memberAt(stage, g, m);
     const RowSpan out = intersect(plan.before, evenSplit(this->Height, g.members(), m));
     if (r != position && !out.empty())
     {
@@ -235,7 +305,8 @@ void CompositeSchedule::plan(int stage, int position, StagePlan& plan) const
     }
     for (int m = c0; m < c1; ++m)
     {
-      const int r = first + m;
+      // the child is a group of the stage before: its member in slot m holds split m of it
+      const int r = stage > 0 ? this->memberAt(stage - 1, this->groupOf(stage - 1, first), m) : first + m;
       const RowSpan in = intersect(this->spanBefore(stage, r), plan.after);
       if (!in.empty())
       {

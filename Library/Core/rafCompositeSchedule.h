@@ -6,8 +6,9 @@
 // Every process starts holding its full-image IAF. A stage partitions the positions into groups
 // of consecutive children; a child is a run of consecutive positions that together hold one
 // composited image, split by rows among them. Inside a group the image is split anew into one
-// row span per member; each member sends every other member the rows of its span that fall in
-// theirs, and composites what it receives in child order (front child first). The operator is
+// row span per member, handed out in the order of the rows the members hold (so that each keeps
+// rows it has: binary swap's volume for a power of two); each member sends every other member
+// the rows of its span that fall in theirs, and composites what it receives in child order (front child first). The operator is
 // associative, so any grouping of consecutive children gives the serial result.
 //
 //  - TwoThreeSwap (Yu, Wang, Ma, SC08): each stage groups the current children 2 by 2 (the last
@@ -104,12 +105,19 @@ private:
   RowSpan spanAfter(int stage, int position) const;
   RowSpan spanBefore(int stage, int position) const;
   const Group& groupOf(int stage, int position) const;
+  /// The split of its group's rows that `position` takes in `stage` (0 = the top rows).
+  int slotOf(int stage, int position) const;
+  /// The member of group g (of `stage`) that takes split `slot`.
+  int memberAt(int stage, const Group& g, int slot) const;
 
   CompositeStrategy Strategy;
   int P, Height;
   std::vector<std::vector<Group>> Stages;
   /// GroupIndex[s][q] = index in Stages[s] of the group holding position q.
   std::vector<std::vector<int>> GroupIndex;
+  /// Slot[s][q] = the split position q takes in stage s; Member[s][g.first() + k] = the
+  /// position of group g taking split k.
+  std::vector<std::vector<int>> Slot, Member;
 };
 }
 
