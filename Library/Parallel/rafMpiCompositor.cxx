@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -175,10 +176,10 @@ MpiCompositor::Segments MpiCompositor::pack(
   const int C = this->segments();
   const Layout l = this->layout(r);
   out.resize(l.total);
-  Header h{ r.x0, r.x1, r.y0, r.y1, 0 };
+  Header h{ r.x0, r.x1, r.y0, r.y1, 0, 0, 0, 0 };
   if (r.empty())
   {
-    h = Header{ 0, 0, 0, 0, 0 };
+    h = Header{ 0, 0, 0, 0, 0, 0, 0, 0 };
     std::memcpy(out.data(), &h, sizeof h);
     seg.data[0] = out.data();
     seg.bytes[0] = sizeof h;
@@ -427,6 +428,42 @@ void MpiCompositor::compact(RafPiece& piece, int base) const
   img.bins = N;
 }
 
+int MpiCompositor::chunkRows() const
+{
+  if (this->ChunkBytes == 0)
+  {
+    return std::numeric_limits<int>::max();
+  }
+  const std::size_t perPixel = static_cast<std::size_t>(this->Bins) *
+      (1 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0)) + 1;
+  const std::size_t row = std::max<std::size_t>(1, perPixel * sizeof(float) * this->Width);
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(this->ChunkBytes / row, 1 << 30)));
+}
+
+void MpiCompositor::chunkSends(const Transfer& t, const PixelRect& valid, int K,
+  std::vector<PixelRect>& data, std::vector<RowSpan>& cover) const
+{
+  data.clear();
+  cover.clear();
+  const PixelRect v = clipRows(valid, t.rows);
+  if (v.empty())
+  {
+    data.push_back(PixelRect{});
+    cover.push_back(t.rows);
+    return;
+  }
+  for (int y = v.y0; y < v.y1;)
+  {
+    const int end = static_cast<int>(std::min<std::int64_t>(v.y1, (static_cast<std::int64_t>(y) / K + 1) * K));
+    data.push_back(PixelRect{ v.x0, v.x1, y, end });
+    cover.push_back(RowSpan{ y, end });
+    y = end;
+  }
+  // the identity rows above and below the valid rectangle travel with the first and last piece
+  cover.front().begin = t.rows.begin;
+  cover.back().end = t.rows.end;
+}
+
 RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::vector<int>& order,
   RafImage&& local, const PixelRect& valid)
 {
@@ -465,90 +502,194 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
   current.image = std::move(local);
   int base = 0; // the image row of current's first storage row
   this->Stats = CompositeStats{};
+  const int C = this->segments();
+  const int K = this->chunkRows();
+  std::vector<PixelRect> dataRects;
+  std::vector<RowSpan> covers;
 
   for (int s = 0; s < schedule.stages(); ++s)
   {
     const StagePlan plan = schedule.plan(s, me);
     const int tag = stageTag(s);
-    this->Requests.clear();
 
-    // 1. Receives first, each into a buffer large enough for its whole row span: 1 + C messages
-    // per piece, each into its own part of the buffer.
-    const int C = this->segments();
-    std::vector<Piece> pieces;
+    // The stage's rows are cut into chunks of K rows on a grid fixed in the image (both sides
+    // compute the same K), and every transfer travels as pieces of at most one chunk each, so
+    // that a piece is composited while the next ones arrive and while it is still in cache.
+    // Per chunk, the children composited so far are [lo, hi] (or `seed`, the one child partly
+    // done): a piece of child hi + 1 goes behind, one of lo - 1 in front; others wait.
+    const int firstChunk = plan.after.empty() ? 0 : plan.after.begin / K;
+    const int chunks = plan.after.empty() ? 0 : (plan.after.end - 1) / K - firstChunk + 1;
+    const int children = std::max(plan.children, 1);
+    std::vector<int> remaining(static_cast<std::size_t>(chunks) * children, 0);
+    std::vector<int> lo(static_cast<std::size_t>(chunks), -1), hi(lo), seed(lo);
+    const auto chunkRange = [&](const RowSpan& rows, int& j0, int& j1)
+    {
+      const RowSpan in = intersect(rows, plan.after);
+      j0 = in.empty() ? 0 : in.begin / K - firstChunk;
+      j1 = in.empty() ? 0 : (in.end - 1) / K - firstChunk + 1;
+    };
     const Transfer* own = nullptr;
     for (const Transfer& t : plan.receives)
     {
-      if (t.peer == me)
+      own = t.peer == me ? &t : own;
+      int j0, j1;
+      chunkRange(t.rows, j0, j1);
+      for (int j = j0; j < j1; ++j)
       {
-        own = &t;
-        continue;
+        ++remaining[static_cast<std::size_t>(j) * children + t.child];
       }
-      const std::size_t k = pieces.size();
-      if (this->RecvBuffers.size() <= k)
-      {
-        this->RecvBuffers.resize(k + 1);
-      }
-      Buffer& buf = this->RecvBuffers[k];
-      const PixelRect rows{ 0, this->Width, t.rows.begin, t.rows.end };
-      const Layout l = this->layout(rows);
-      buf.resize(l.total);
-      Piece piece{};
-      piece.header = buf.data();
-      piece.child = t.child;
-      for (int i = 0; i < C; ++i)
-      {
-        const std::size_t end = i + 1 < C ? l.at[i + 1] : l.total;
-        MPI_Request req;
-        check(MPI_Irecv(buf.data() + l.at[i], static_cast<int>(end - l.at[i]), MPI_BYTE,
-                order[static_cast<std::size_t>(t.peer)], tag, this->Comm, &req),
-          "MPI_Irecv");
-        this->Requests.push_back(req);
-        if (i > 0)
-        {
-          piece.channel[i - 1] = reinterpret_cast<const float*>(buf.data() + l.at[i]);
-        }
-      }
-      pieces.push_back(piece);
     }
-    const std::size_t receives = this->Requests.size();
+    const auto absorb = [&](int j)
+    {
+      int* left = remaining.data() + static_cast<std::size_t>(j) * children;
+      while (hi[j] + 1 < plan.children && left[hi[j] + 1] == 0)
+      {
+        ++hi[j];
+      }
+      while (lo[j] - 1 >= 0 && left[lo[j] - 1] == 0)
+      {
+        --lo[j];
+      }
+    };
+    const auto done = [&](int j, int c)
+    {
+      if (--remaining[static_cast<std::size_t>(j) * children + c] > 0)
+      {
+        return;
+      }
+      if (lo[j] < 0)
+      {
+        lo[j] = hi[j] = c;
+        seed[j] = -1;
+      }
+      else if (c == hi[j] + 1)
+      {
+        hi[j] = c;
+      }
+      else
+      {
+        lo[j] = c;
+      }
+      absorb(j);
+    };
 
-    // 2. Sends: only the runs of the valid rectangle in the peer's rows.
-    if (this->SendBuffers.size() < plan.sends.size())
+    // 1. Receives: per peer a ring of `Depth` slots, each for one piece of at most K rows
+    // (1 + C messages). A peer's first piece says how many follow; slots are posted again as
+    // their pieces are composited, in order, so MPI matches them to the peer's pieces in order.
+    struct Incoming
     {
-      this->SendBuffers.resize(plan.sends.size());
-    }
-    for (std::size_t i = 0; i < plan.sends.size(); ++i)
+      const Transfer* transfer;
+      int total = -1; ///< pieces the peer sends (known from its first header)
+      int posted = 0, consumed = 0;
+      int cursor = 0; ///< rows accounted for so far
+      std::size_t slotBytes = 0;
+      Layout layout;
+    };
+    std::vector<Incoming> incoming;
+    for (const Transfer& t : plan.receives)
     {
-      const Transfer& t = plan.sends[i];
-      const Segments seg =
-        this->pack(current, base, clipRows(current.valid, t.rows), this->SendBuffers[i]);
-      const int dest = order[static_cast<std::size_t>(t.peer)];
-      for (int m = 0; m < C; ++m)
+      if (t.peer != me)
       {
-        // MPI's send buffers are const void* only since MPI 3
-        void* data = const_cast<void*>(seg.data[m]);
-        const int bytes = static_cast<int>(seg.bytes[m]);
-        MPI_Request req;
-        check(this->Synchronous
-            ? MPI_Issend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req)
-            : MPI_Isend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req),
-          "MPI_Isend");
-        this->Requests.push_back(req);
-        this->Stats.bytesSent += seg.bytes[m];
+        Incoming in;
+        in.transfer = &t;
+        in.cursor = t.rows.begin;
+        in.layout = this->layout(PixelRect{ 0, this->Width, 0, std::min(K, t.rows.size()) });
+        incoming.push_back(in);
+      }
+    }
+    const int D = RingDepth;
+    const std::size_t slots = incoming.size() * D;
+    if (this->RecvBuffers.size() < slots)
+    {
+      this->RecvBuffers.resize(slots);
+    }
+    std::vector<Piece> pieces(slots);
+    std::vector<char> slotState(slots, 0); // 0 free, 1 posted, 2 held (arrived, waiting)
+    this->Requests.assign(slots * C, MPI_REQUEST_NULL);
+    const auto post = [&](std::size_t k)
+    {
+      Incoming& in = incoming[k];
+      for (int d = 0; d < D; ++d)
+      {
+        const std::size_t slot = k * D + d;
+        if (slotState[slot] != 0)
+        {
+          continue;
+        }
+        if (in.total < 0 ? in.posted > 0 : in.posted >= in.total)
+        {
+          return;
+        }
+        Buffer& buf = this->RecvBuffers[slot];
+        buf.resize(in.layout.total);
+        Piece& piece = pieces[slot];
+        piece = Piece{};
+        piece.header = buf.data();
+        piece.child = in.transfer->child;
+        piece.seq = in.posted;
+        for (int i = 0; i < C; ++i)
+        {
+          const std::size_t end = i + 1 < C ? in.layout.at[i + 1] : in.layout.total;
+          check(MPI_Irecv(buf.data() + in.layout.at[i], static_cast<int>(end - in.layout.at[i]),
+                  MPI_BYTE, order[static_cast<std::size_t>(in.transfer->peer)], tag, this->Comm,
+                  &this->Requests[slot * C + i]),
+            "MPI_Irecv");
+          if (i > 0)
+          {
+            piece.channel[i - 1] = reinterpret_cast<const float*>(buf.data() + in.layout.at[i]);
+          }
+        }
+        slotState[slot] = 1;
+        ++in.posted;
+      }
+    };
+    for (std::size_t k = 0; k < incoming.size(); ++k)
+    {
+      post(k);
+    }
+
+    // 2. Sends: the pieces of the valid rectangle in each peer's rows, all posted at once.
+    this->SendRequests.clear();
+    std::size_t sendPieces = 0;
+    for (const Transfer& t : plan.sends)
+    {
+      this->chunkSends(t, current.valid, K, dataRects, covers);
+      const int dest = order[static_cast<std::size_t>(t.peer)];
+      const int n = static_cast<int>(dataRects.size());
+      for (int i = 0; i < n; ++i, ++sendPieces)
+      {
+        if (this->SendBuffers.size() <= sendPieces)
+        {
+          this->SendBuffers.resize(sendPieces + 1);
+        }
+        Buffer& buf = this->SendBuffers[sendPieces];
+        const Segments seg = this->pack(current, base, dataRects[static_cast<std::size_t>(i)], buf);
+        Header h;
+        std::memcpy(&h, buf.data(), sizeof h);
+        h.cover0 = covers[static_cast<std::size_t>(i)].begin;
+        h.cover1 = covers[static_cast<std::size_t>(i)].end;
+        h.more = n - 1 - i;
+        std::memcpy(buf.data(), &h, sizeof h);
+        for (int m = 0; m < C; ++m)
+        {
+          // MPI's send buffers are const void* only since MPI 3
+          void* data = const_cast<void*>(seg.data[m]);
+          const int bytes = static_cast<int>(seg.bytes[m]);
+          MPI_Request req;
+          check(this->Synchronous
+              ? MPI_Issend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req)
+              : MPI_Isend(data, bytes, MPI_BYTE, dest, tag, this->Comm, &req),
+            "MPI_Isend");
+          this->SendRequests.push_back(req);
+          this->Stats.bytesSent += seg.bytes[m];
+        }
       }
       this->Stats.messagesSent += 1;
     }
 
     // 3. The new piece: own rows kept in place or copied in (the identity elsewhere), then the
-    // received pieces composited as they arrive. Children [lo, hi] are complete; a piece of
-    // child hi + 1 goes behind, one of lo - 1 in front; others wait in their buffers. Storage is
-    // reused from an earlier stage's piece (spans only shrink).
-    std::vector<int> remaining(static_cast<std::size_t>(std::max(plan.children, 1)), 0);
-    for (const Transfer& t : plan.receives)
-    {
-      ++remaining[static_cast<std::size_t>(t.child)];
-    }
+    // received pieces composited as they arrive. Storage is reused from an earlier stage's
+    // piece (spans only shrink).
     RafPiece next;
     int nextBase = plan.after.begin;
     // In place: the new rows lie inside the rows held, all of them this process's own. Sends
@@ -556,43 +697,6 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     // which are disjoint from this one's, and they complete before the storage changes hands.
     const bool inPlace = own && own->rows == plan.after && !plan.after.empty() &&
       plan.after.begin >= current.rows.begin && plan.after.end <= current.rows.end;
-    if (!inPlace)
-    {
-      next.image = std::move(this->Spare);
-    }
-    int lo = -1, hi = -1, seed = -1;
-    const auto absorb = [&]()
-    {
-      while (hi + 1 < plan.children && remaining[static_cast<std::size_t>(hi + 1)] == 0)
-      {
-        ++hi;
-      }
-      while (lo - 1 >= 0 && remaining[static_cast<std::size_t>(lo - 1)] == 0)
-      {
-        --lo;
-      }
-    };
-    const auto done = [&](int c)
-    {
-      if (--remaining[static_cast<std::size_t>(c)] > 0)
-      {
-        return;
-      }
-      if (lo < 0)
-      {
-        lo = hi = c;
-        seed = -1;
-      }
-      else if (c == hi + 1)
-      {
-        hi = c;
-      }
-      else
-      {
-        lo = c;
-      }
-      absorb();
-    };
     if (inPlace)
     {
       // outside the valid rectangle the rows are the identity already
@@ -600,56 +704,136 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       next.rows = plan.after;
       next.valid = clipRows(current.valid, own->rows);
       nextBase = base;
-      seed = own->child;
-      done(own->child);
-    }
-    else if (own)
-    {
-      this->startFrom(next, plan.after, current, base, clipRows(current.valid, own->rows));
-      seed = own->child;
-      done(own->child);
     }
     else
     {
-      this->startFrom(next, plan.after, current, base, PixelRect{});
+      next.image = std::move(this->Spare);
+      this->startFrom(next, plan.after, current, base,
+        own ? clipRows(current.valid, own->rows) : PixelRect{});
     }
-    std::vector<int> held;
-    std::vector<MPI_Request> pending(this->Requests.begin(), this->Requests.begin() + receives);
-    for (std::size_t left = receives; left > 0; --left)
+    if (own)
+    {
+      int j0, j1;
+      chunkRange(own->rows, j0, j1);
+      for (int j = j0; j < j1; ++j)
+      {
+        seed[j] = own->child;
+        done(j, own->child);
+      }
+    }
+    // A piece arrived: each chunk of the rows it covers becomes an item of its child, the one
+    // its data lies in (if any) waiting in its slot, the others identity (nothing to composite,
+    // but they take their turn in the chunk's order like any piece).
+    struct Item
+    {
+      int chunk, child;
+      std::ptrdiff_t slot; ///< -1: identity
+    };
+    std::vector<Item> held;
+    const auto tryItem = [&](const Item& it) -> bool
+    {
+      const int j = it.chunk, c = it.child;
+      const bool behind = lo[j] < 0 ? (seed[j] < 0 || seed[j] == c) : c == hi[j] + 1;
+      const bool inFront = lo[j] >= 0 && c == lo[j] - 1;
+      if (!behind && !inFront)
+      {
+        return false;
+      }
+      if (lo[j] < 0)
+      {
+        seed[j] = c;
+      }
+      if (it.slot >= 0)
+      {
+        this->compositeMessage(next, nextBase, pieces[static_cast<std::size_t>(it.slot)], inFront);
+      }
+      if (remaining[static_cast<std::size_t>(j) * children + c] <= 0)
+      {
+        throw std::runtime_error("compositing: a chunk received twice (schedule inconsistent)");
+      }
+      done(j, c);
+      return true;
+    };
+    std::size_t left = incoming.size(); // first pieces; the rest counted once their total is known
+    std::vector<int> seq(slots, 0);
+    while (left > 0)
     {
       int index = MPI_UNDEFINED;
       MPI_Status status;
-      check(MPI_Waitany(static_cast<int>(receives), pending.data(), &index, &status),
+      check(MPI_Waitany(static_cast<int>(this->Requests.size()), this->Requests.data(), &index, &status),
         "MPI_Waitany (receives)");
+      if (index == MPI_UNDEFINED)
+      {
+        throw std::logic_error("compositing: waiting for pieces that were never asked for");
+      }
       int count = 0;
       MPI_Get_count(&status, MPI_BYTE, &count);
-      Piece& arrived = pieces[static_cast<std::size_t>(index / C)];
+      const std::size_t slot = static_cast<std::size_t>(index / C);
+      const std::size_t k = slot / D;
+      Incoming& in = incoming[k];
+      Piece& arrived = pieces[slot];
       arrived.bytes[index % C] = static_cast<std::size_t>(count);
+      if (index % C == 0)
+      {
+        Header h;
+        if (arrived.bytes[0] < sizeof h)
+        {
+          throw std::runtime_error("compositing: a message is shorter than its header");
+        }
+        std::memcpy(&h, arrived.header, sizeof h);
+        const PixelRect r{ h.x0, h.x1, h.y0, h.y1 };
+        const bool first = in.total < 0;
+        if (h.more < 0 || (!first && h.more != in.total - 1 - arrived.seq) ||
+          h.cover0 < in.transfer->rows.begin || h.cover1 > in.transfer->rows.end ||
+          h.cover1 <= h.cover0 ||
+          (!r.empty() && (r.y0 < h.cover0 || r.y1 > h.cover1 || r.y0 / K != (r.y1 - 1) / K)))
+        {
+          throw std::runtime_error("compositing: a message's rows do not follow the schedule");
+        }
+        if (first)
+        {
+          in.total = 1 + h.more;
+          left += static_cast<std::size_t>(h.more);
+          post(k);
+        }
+      }
       if (++arrived.arrived < C)
       {
         continue;
       }
-      held.push_back(index / C);
+      Header h;
+      std::memcpy(&h, arrived.header, sizeof h);
+      const PixelRect r{ h.x0, h.x1, h.y0, h.y1 };
+      const int dataChunk = !r.empty() && h.runs > 0 ? r.y0 / K - firstChunk : -1;
+      int j0, j1;
+      chunkRange(RowSpan{ h.cover0, h.cover1 }, j0, j1);
+      for (int j = j0; j < j1; ++j)
+      {
+        held.push_back(Item{ j, arrived.child, j == dataChunk ? static_cast<std::ptrdiff_t>(slot) : -1 });
+      }
+      --left;
+      ++in.consumed;
+      if (dataChunk < 0)
+      {
+        slotState[slot] = 0; // nothing to composite: the slot takes the next piece now
+        post(k);
+      }
       for (bool progress = true; progress;)
       {
         progress = false;
         for (std::size_t i = 0; i < held.size(); ++i)
         {
-          const Piece& piece = pieces[static_cast<std::size_t>(held[i])];
-          const int c = piece.child;
-          const bool behind = lo < 0 ? (seed < 0 || seed == c) : c == hi + 1;
-          const bool inFront = lo >= 0 && c == lo - 1;
-          if (!behind && !inFront)
+          const Item it = held[i];
+          if (!tryItem(it))
           {
             continue;
           }
-          if (lo < 0)
-          {
-            seed = c;
-          }
-          this->compositeMessage(next, nextBase, piece, inFront);
           held.erase(held.begin() + static_cast<std::ptrdiff_t>(i));
-          done(c);
+          if (it.slot >= 0)
+          {
+            slotState[static_cast<std::size_t>(it.slot)] = 0;
+            post(static_cast<std::size_t>(it.slot) / D);
+          }
           progress = true;
           break;
         }
@@ -659,9 +843,16 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     {
       throw std::logic_error("compositing: received pieces left over (schedule inconsistent)");
     }
-    check(MPI_Waitall(static_cast<int>(this->Requests.size() - receives),
-            this->Requests.data() + receives, MPI_STATUSES_IGNORE),
+    check(MPI_Waitall(static_cast<int>(this->SendRequests.size()), this->SendRequests.data(),
+            MPI_STATUSES_IGNORE),
       "MPI_Waitall (sends)");
+    for (const Incoming& in : incoming)
+    {
+      if (in.consumed != in.total)
+      {
+        throw std::logic_error("compositing: pieces missing (schedule inconsistent)");
+      }
+    }
     if (!inPlace)
     {
       this->Spare = std::move(current.image);

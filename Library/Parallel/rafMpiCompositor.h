@@ -7,16 +7,21 @@
 // full-image IAF and the rectangle outside which it is the identity (F = 0, T = 1, D = Tau = 0);
 // only that rectangle is ever sent.
 //
-// Every receive of a stage is posted before its sends, all non-blocking, so no pairing can
-// deadlock, also with synchronous sends (SetSynchronousSends, used by a test to prove it).
-// Buffers are kept between stages and calls: keep one MpiCompositor per filter or adaptor.
+// All communication is non-blocking and every process posts all its sends of a stage before it
+// waits for anything, so no pairing can deadlock, also with synchronous sends
+// (SetSynchronousSends, used by a test to prove it). Buffers are kept between stages and calls:
+// keep one MpiCompositor per filter or adaptor.
 //
 // Messages are run-length encoded: only the runs of non-identity pixels of the rectangle travel
 // (identity gaps shorter than MinGap pixels are sent as they are, which is harmless: the identity
-// changes nothing it is composited with). Received pieces are composited as they arrive
-// (MPI_Waitany): a piece is composited as soon as its child is next to the children already
-// composited, behind them or in front of them (the operator is associative). When the rows a
-// process keeps lie inside the rows it held (every 2-3 swap stage of a power-of-two group, the
+// changes nothing it is composited with). A transfer travels in pieces of one chunk of rows
+// each (about ChunkBytes, on a grid of rows fixed in the image), and each piece is composited as
+// soon as it arrives (MPI_Waitany) while the next ones are on their way: the piece just received
+// is still in cache when it is composited, and a peer's pieces are received into a ring of
+// RingDepth buffers of one chunk each rather than into one buffer of the whole transfer. In
+// every chunk a piece is composited as soon as its child is next to the children already
+// composited there, behind them or in front of them (the operator is associative). When the rows
+// a process keeps lie inside the rows it held (every 2-3 swap stage of a power-of-two group, the
 // direct-send stage), the pieces are composited in place into the storage it already holds: its
 // own rows are neither copied nor reset (outside its valid rectangle they are the identity
 // already). Otherwise its own rows are copied into new storage and only the rest of the new rows
@@ -67,6 +72,14 @@ public:
   /// ordering mistake into a hang that the deadlock test catches.
   void SetSynchronousSends(bool on) { this->Synchronous = on; }
 
+  /// Pieces travel in chunks of about this many bytes (whole rows of all channels, at least one
+  /// row): each chunk is composited as soon as it arrives, while the next ones are on their way
+  /// and while it is still in cache. 0 sends every transfer as one piece.
+  static constexpr std::size_t DefaultChunkBytes = 512 * 1024;
+  void SetChunkBytes(std::size_t bytes) { this->ChunkBytes = bytes; }
+  /// Pieces of one peer received at a time (buffers of one chunk each).
+  static constexpr int RingDepth = 3;
+
   /// Composites `local` (this process's IAF, full image) by `schedule`; returns this process's
   /// part of the result. `local` is consumed (its storage is reused).
   /// Preconditions (collective): every rank of the communicator calls it with the same schedule
@@ -96,7 +109,7 @@ private:
       this->size = n;
     }
   };
-  /// A transfer travels as 1 + C messages with the same tag (MPI keeps their order): the Header
+  /// A piece of a transfer travels as 1 + C messages with the same tag (MPI keeps their order): the Header
   /// with `runs` Run records, then one message per channel (F: N floats per pixel of the runs, in
   /// run order; T; D and Tau when present). Channels are sent straight from the image when the
   /// runs are whole rows (a dense full-width rectangle: one contiguous block per channel), and
@@ -105,6 +118,8 @@ private:
   {
     std::int32_t x0, x1, y0, y1;
     std::int32_t runs;
+    std::int32_t cover0, cover1; ///< the rows this piece accounts for (its own, identity around)
+    std::int32_t more;           ///< pieces of the same transfer still to come
   };
   struct Run
   {
@@ -133,6 +148,7 @@ private:
     std::size_t bytes[MaxSegments];
     int child;
     int arrived;
+    int seq; ///< the peer's pieces are numbered in the order sent
   };
 
   int segments() const { return 3 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0); }
@@ -151,6 +167,13 @@ private:
   void compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const;
   /// The piece's rows moved to the front of its storage (first row `base`), the rest cut off.
   void compact(RafPiece& piece, int base) const;
+  /// Rows per chunk: ChunkBytes of all channels, at least one row (0 bytes: no chunking).
+  int chunkRows() const;
+  /// The pieces of transfer t: one per chunk of K rows that the valid rectangle meets (data
+  /// rectangles) and the rows each accounts for (the identity rows above and below the valid
+  /// rectangle go with the first and last piece; a transfer outside it is one empty piece).
+  void chunkSends(const Transfer& t, const PixelRect& valid, int K, std::vector<PixelRect>& data,
+    std::vector<RowSpan>& cover) const;
 
   MPI_Comm Comm;
   int Rank = 0;
@@ -160,7 +183,8 @@ private:
   CompositeStats Stats;
   std::vector<Buffer> SendBuffers, RecvBuffers;
   RafImage Spare; ///< storage of an earlier stage's piece, reused by the next one
-  std::vector<MPI_Request> Requests;
+  std::vector<MPI_Request> Requests, SendRequests;
+  std::size_t ChunkBytes = DefaultChunkBytes;
   mutable std::vector<Run> RunScratch;
 };
 

@@ -503,9 +503,15 @@ TEST(Compositor, ReusedObjectEqualsSerialComposition)
 {
   raf::MpiCompositor compositor(MPI_COMM_WORLD);
   int call = 0;
+  // chunks of the default size (larger than these images: one piece per transfer), of one row,
+  // of a few rows (pieces that start inside the valid rectangle and transfers whose rows begin
+  // inside a chunk), and no chunking
+  for (std::size_t chunk : { raf::MpiCompositor::DefaultChunkBytes, std::size_t(1),
+         std::size_t(3000), std::size_t(0) })
   for (raf::CompositeStrategy strategy : { raf::CompositeStrategy::TwoThreeSwap,
          raf::CompositeStrategy::DirectSend, raf::CompositeStrategy::Gather })
   {
+    compositor.SetChunkBytes(chunk);
     for (int variant = 0; variant < 5; ++variant, ++call)
     {
       const int W = 37 + 13 * variant, H = 29 + 5 * variant, N = variant == 1 ? 1 : 5 + variant;
@@ -549,7 +555,7 @@ TEST(Compositor, ReusedObjectEqualsSerialComposition)
           }
         }
       }
-      EXPECT_LT(worst, 1e-5) << raf::strategyName(strategy) << " call " << call;
+      EXPECT_LT(worst, 1e-5) << raf::strategyName(strategy) << " call " << call << " chunk " << chunk;
       int rows = piece.rows.size(), total = 0;
       MPI_Allreduce(&rows, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
       EXPECT_EQ(total, H);
