@@ -18,6 +18,7 @@
 #include "rafGrid.h"
 #include "rafImage.h"
 #include "rafRenderer.h"
+#include "rafMpiCompositor.h"
 #include "rafTransferFunction.h"
 
 #include <mpi.h>
@@ -330,10 +331,30 @@ int over()
       best = std::min(best, now() - t0);
     }
     const double px = static_cast<double>(S) * S;
-    char line[300];
+    // The same on one chunk of the compositor (MpiCompositor::DefaultChunkBytes of F and T), in
+    // cache: what the operator costs when it is not waiting for memory (back T = 1 so that the
+    // repeated front T stays a normal float).
+    const std::int64_t chunkPx = static_cast<std::int64_t>(
+      raf::MpiCompositor::DefaultChunkBytes / (sizeof(float) * (N + 1)));
+    std::fill_n(back.transmittance.data(), chunkPx, 1.0f);
+    const int reps = 50;
+    double cached = 1e30;
+    for (int r = 0; r < 20; ++r)
+    {
+      const double t0 = now();
+      for (int q = 0; q < reps; ++q)
+      {
+        raf::compositeOver(N, chunkPx, front.attenuation.data(), front.transmittance.data(),
+          nullptr, nullptr, back.attenuation.data(), back.transmittance.data(), nullptr, nullptr);
+      }
+      cached = std::min(cached, (now() - t0) / reps);
+    }
+    char line[400];
     std::snprintf(line, sizeof line,
-      "%s{\"bins\": %d, \"seconds\": %.6g, \"pixels_per_s\": %.6g, \"floats_per_s\": %.6g}",
-      first ? "" : ", ", N, best, px / best, px * (N + 1) / best);
+      "%s{\"bins\": %d, \"seconds\": %.6g, \"pixels_per_s\": %.6g, \"floats_per_s\": %.6g, "
+      "\"chunk_pixels\": %lld, \"in_cache_pixels_per_s\": %.6g}",
+      first ? "" : ", ", N, best, px / best, px * (N + 1) / best,
+      static_cast<long long>(chunkPx), chunkPx / cached);
     json += line;
     first = false;
   }

@@ -73,9 +73,20 @@ def compositing_wins(comp):
     return wins, len(comp["runs"])
 
 
-def transfer_bound_ratios(comp, limits, mode):
+# Cores of the machine the run was made on (run.json; main() sets it): with P ranks on fewer
+# cores, every rank gets about cores / P of one, which the second, scaled bound allows for.
+CORES = 2
+
+
+def oversubscription(procs):
+    """How many ranks share a core: P / cores when P exceeds the cores, else 1."""
+    return max(1.0, procs / float(CORES))
+
+
+def transfer_bound_ratios(comp, limits, mode, scaled=False):
     """2-3 swap time over the transfer bound of the limits table, `mode` rows at the largest
-    image size."""
+    image size. `scaled`: the bound times P / cores for P above the cores (ranks time-sliced;
+    a second column beside the target, not the target's definition)."""
     if not comp or not limits:
         return []
     import math
@@ -99,6 +110,8 @@ def transfer_bound_ratios(comp, limits, mode):
             continue
         msgs = max(1.0, x.get("messages", r["processes"]) / r["processes"])
         b = x["bytes_sent_max_rank"] / bw_at(x["bytes_sent_max_rank"] / msgs)
+        if scaled:
+            b *= oversubscription(r["processes"])
         out.append((r, x["seconds"] / b))
     return out
 
@@ -153,6 +166,11 @@ def target_rows(render, comp, limits):
     tb = transfer_bound_ratios(comp, limits, "dense")
     rows.append(("dense compositing (2-3 swap) within 3x of the transfer bound",
                  rng([x[1] for x in tb]), all(x[1] <= 3 for x in tb) if tb else None))
+    two = [x[1] for x in tb if x[0]["processes"] <= CORES]
+    rows.append(("(the same, P <= %d cores only: no time slicing)" % CORES, rng(two), None))
+    ts = transfer_bound_ratios(comp, limits, "dense", scaled=True)
+    rows.append(("(the same over the bound scaled by P / %d cores for P > %d: ranks time-sliced)"
+                 % (CORES, CORES), rng([x[1] for x in ts]), None))
     return rows
 
 
@@ -449,6 +467,18 @@ def section_limits(d, limits, comp, lines):
                         "and written once)" % (r["bins"], r["pixels_per_s"], r["floats_per_s"],
                                                 r["floats_per_s"] * 12 / 1e9)
                         for r in ov["runs"]) + ".", ""]
+    cached = [r for r in ov["runs"] if r.get("in_cache_pixels_per_s")]
+    if cached:
+        lines += ["The same operator on one compositor chunk in cache (%s): %s. Out of cache it "
+                  "runs at about the stream bandwidth above, so it waits for memory, not for "
+                  "arithmetic (the loops over bins are vectorised by the compiler); in cache it "
+                  "is several times faster, which is why the compositor receives and composites "
+                  "in chunks of about 512 KiB rather than whole row spans." % (
+                      ", ".join("%d pixels at %d bins" % (r["chunk_pixels"], r["bins"]) for r in cached),
+                      "; ".join("%d bins: %.2g pixels/s (%.1f GB/s)" % (
+                          r["bins"], r["in_cache_pixels_per_s"],
+                          r["in_cache_pixels_per_s"] * (r["bins"] + 1) * 12 / 1e9) for r in cached)),
+                  ""]
     if comp:
         import math
         pts = sorted((x["bytes"], x["bytes_per_s"]) for x in pp["points"])
@@ -471,9 +501,14 @@ def section_limits(d, limits, comp, lines):
         lines += ["**Compositing time over the transfer bound** (the bytes the busiest rank sends, "
                   "at the ping-pong bandwidth measured for its mean message size; 1 = the "
                   "schedule runs at wire speed; above 1 the rest is packing, compositing, waiting "
-                  "and, for P > 2, time slicing on 2 cores):", "",
-                  "| mode | image | bins | P | 2-3 swap | direct send | gather | best IceT |",
-                  "|---|---|---|---|---|---|---|---|"]
+                  "and, for P > 2, time slicing on 2 cores). The last column divides 2-3 swap's "
+                  "time by the same bound times P / %d for P > %d instead: P ranks on %d cores "
+                  "each get about %d / P of a core, and the ping-pong that measured the bandwidth "
+                  "ran two ranks on two idle cores (the target is the first column):" % (
+                      CORES, CORES, CORES, CORES), "",
+                  "| mode | image | bins | P | 2-3 swap | direct send | gather | best IceT "
+                  "| 2-3 swap, bound x P / %d |" % CORES,
+                  "|---|---|---|---|---|---|---|---|---|"]
         for r in sorted(comp["runs"], key=lambda r: (r["mode"], r["image"], r["bins"], r["processes"])):
             if r["image"] != max(x["image"] for x in comp["runs"]):
                 continue
@@ -484,6 +519,9 @@ def section_limits(d, limits, comp, lines):
             ic = min(r["icet"], key=lambda x: x["seconds"])
             b = bound(dict(ic, messages=r["processes"] * ic["calls"]), r["processes"])
             cells.append(fmt(ic["seconds"] / b) if b > 0 else "-")
+            sw = [x for x in r["project"] if x["strategy"] == "2-3 swap"][0]
+            b = bound(sw, r["processes"]) * oversubscription(r["processes"])
+            cells.append(fmt(sw["seconds"] / b) if b > 0 else "-")
             lines.append("| %s | %d^2 | %d | %d | %s |" % (r["mode"], r["image"], r["bins"],
                                                          r["processes"], " | ".join(cells)))
         lines += [""]
@@ -647,7 +685,7 @@ def section_memory(d, comp, lines):
               "against the bytes of one full IAF image, W x H x (N + 1) floats. Construction: "
               "allocating the IAF (identity) and ray marching into it. Compositing: starting "
               "from the local IAF (already resident), the project's compositor allocates receive "
-              "buffers (each sized for the sender's whole row span) and the first stage's new "
+              "buffers (a ring of a few chunks of about 512 KiB per peer) and the first stage's new "
               "rows (later stages reuse the storage of earlier ones); IceT: "
               "the first call at a new image size grows IceT's own buffers (kept in its "
               "context), plus the W x H x 4 float buffer the RGBA images are packed into (the "
@@ -674,6 +712,8 @@ def section_memory(d, comp, lines):
 def main():
     d = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "results")
     run = load(d, "run") or {}
+    global CORES
+    CORES = int((run.get("machine") or {}).get("cpus") or CORES)
     limits = load(d, "limits")
     model = load(d, "model")
     comp = load(d, "compositing")
