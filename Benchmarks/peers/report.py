@@ -195,7 +195,24 @@ def section_targets(d, render, comp, limits, lines):
     for i, (label, _, met) in enumerate(table[0]):
         lines.append("| %s | %s | %s |" % (label, " | ".join(t[i][1] or "-" for t in table),
                                           "-" if met is None else ("yes" if met else "**no**")))
-    lines += ["", "In situ (Gray-Scott, 8 ranks, 64^3, 256^2, 16 bins, 4 entries per 1000 steps, "
+    lines += [""]
+    tb = transfer_bound_ratios(comp, limits, "dense")
+    if tb:
+        above = [x for x in tb if x[1] > 3]
+        ts = {id(x[0]): x[1] for x in transfer_bound_ratios(comp, limits, "dense", scaled=True)}
+        lines += ["Dense compositing against the transfer bound: %d of %d rows within 3x%s. The "
+                  "bound is what the busiest rank sends at the ping-pong bandwidth of two ranks on "
+                  "two idle cores; what a stage adds to it is the over operator on the received "
+                  "rows (memory-bound: F and T read twice and written once) and, for P > %d, "
+                  "time slicing: P ranks on %d cores each get about %d / P of a core, while the "
+                  "bound does not change. Over the bound scaled by P / %d the rows lie at %s." % (
+                      len(tb) - len(above), len(tb),
+                      (" (above: %s)" % ", ".join("%d bins P = %d %.2fx" % (
+                          x[0]["bins"], x[0]["processes"], x[1]) for x in above)) if above else "",
+                      CORES, CORES, CORES, CORES,
+                      ", ".join("%d bins P = %d %.2fx" % (x[0]["bins"], x[0]["processes"],
+                                                          ts[id(x[0])]) for x in tb)), ""]
+    lines += ["In situ (Gray-Scott, 8 ranks, 64^3, 256^2, 16 bins, 4 entries per 1000 steps, "
               "native path): measured by `Benchmarks/insitu/run.py`, see its results.", ""]
 
 
@@ -345,7 +362,15 @@ def section_compositing(d, comp, limits, lines, plt, slower):
         "from far away (zoom 0.4): each block covers a few per cent of the image. Times: slowest "
         "rank, best of 3 (P <= 4) or 2 (P = 6, 8) runs, each after a barrier. `IceT+pack` adds packing the RGBA images from the IAF "
         "and copying the composited pixels out of IceT's buffer (which the next call reuses). "
-        "P > 2 oversubscribes the 2 cores, so all of these include time slicing.", ""]
+        "P > 2 oversubscribes the 2 cores, so all of these include time slicing. The project's "
+        "compositor: 2-3 swap hands out each group's new row spans in the order of the rows its "
+        "members hold (for a power of two binary swap's 1/2 + 1/4 + ... of the image per rank, "
+        "every stage in place); each transfer travels in chunks of about 2 MiB of rows, each "
+        "composited as soon as it arrives (MPI_Waitany over a ring of chunk buffers per peer) "
+        "while the next ones are on their way and while it is still in cache; whole rows go "
+        "straight from the image, partial ones run-length encoded; a rank's last stage writes "
+        "into fresh storage chunk by chunk when its rows do not start its storage (no final "
+        "move of the result).", ""]
     bad = [(r, x) for r in runs for x in r["icet"]
            if max(x["max_abs_diff_F_vs_2-3_swap"], x["max_abs_diff_T_vs_2-3_swap"]) > 1e-5]
     maxdiff = max([max(x["max_abs_diff_F_vs_2-3_swap"], x["max_abs_diff_T_vs_2-3_swap"])
@@ -473,7 +498,7 @@ def section_limits(d, limits, comp, lines):
                   "runs at about the stream bandwidth above, so it waits for memory, not for "
                   "arithmetic (the loops over bins are vectorised by the compiler); in cache it "
                   "is several times faster, which is why the compositor receives and composites "
-                  "in chunks of about 512 KiB rather than whole row spans." % (
+                  "in chunks of about 2 MiB rather than whole row spans." % (
                       ", ".join("%d pixels at %d bins" % (r["chunk_pixels"], r["bins"]) for r in cached),
                       "; ".join("%d bins: %.2g pixels/s (%.1f GB/s)" % (
                           r["bins"], r["in_cache_pixels_per_s"],
@@ -685,7 +710,7 @@ def section_memory(d, comp, lines):
               "against the bytes of one full IAF image, W x H x (N + 1) floats. Construction: "
               "allocating the IAF (identity) and ray marching into it. Compositing: starting "
               "from the local IAF (already resident), the project's compositor allocates receive "
-              "buffers (a ring of a few chunks of about 512 KiB per peer) and the first stage's new "
+              "buffers (a ring of a few chunks of about 2 MiB per peer) and the first stage's new "
               "rows (later stages reuse the storage of earlier ones); IceT: "
               "the first call at a new image size grows IceT's own buffers (kept in its "
               "context), plus the W x H x 4 float buffer the RGBA images are packed into (the "

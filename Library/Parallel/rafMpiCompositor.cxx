@@ -7,6 +7,43 @@
 #include <sstream>
 #include <stdexcept>
 
+#ifdef RAF_COMPOSITOR_PROFILE
+// Benchmark builds only (the libraries never define it): CPU seconds of this thread per phase,
+// summed over calls, for the benchmark to print: 0 packing, 1 waiting in MPI_Waitany (and the
+// receive copies MPI makes there), 2 the over operator, 3 own rows copied into new storage,
+// 4 waiting for the sends, 5 the final move of the rows, 6 posting receives and sends.
+#include <ctime>
+namespace raf
+{
+double compositorProfile[7];
+}
+namespace
+{
+struct ProfileScope
+{
+  int phase;
+  double t0;
+  static double cpu()
+  {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+  }
+  explicit ProfileScope(int k)
+    : phase(k)
+    , t0(cpu())
+  {
+  }
+  ~ProfileScope() { raf::compositorProfile[phase] += cpu() - t0; }
+};
+}
+#define RAF_PROFILE_CAT(a, b) a##b
+#define RAF_PROFILE_NAME(line) RAF_PROFILE_CAT(rafProfileScope, line)
+#define RAF_PROFILE(k) const ProfileScope RAF_PROFILE_NAME(__LINE__)(k)
+#else
+#define RAF_PROFILE(k)
+#endif
+
 namespace raf
 {
 RafImage identityImage(int width, int rows, int bins, bool depth, bool tau)
@@ -345,8 +382,7 @@ void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg,
   into.valid = unite(into.valid, r);
 }
 
-void MpiCompositor::startFrom(
-  RafPiece& next, const RowSpan& rows, const RafPiece& from, int fromBase, const PixelRect& r)
+void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const PixelRect& r)
 {
   const int W = this->Width, N = this->Bins;
   RafImage& img = next.image;
@@ -354,13 +390,21 @@ void MpiCompositor::startFrom(
   img.width = W;
   img.height = rows.size();
   img.bins = N;
-  // storage reused from an earlier stage only shrinks here: no value is written twice
+  // storage reused from an earlier stage or call only shrinks here: no value is written twice
   img.attenuation.resize(px * N);
   img.transmittance.resize(px);
   img.depthMoment.resize(this->Depth ? px * N : 0);
   img.opticalDepth.resize(this->Tau ? px * N : 0);
   next.rows = rows;
   next.valid = r;
+}
+
+void MpiCompositor::placeRows(RafPiece& next, const RafPiece& from, int fromBase,
+  const PixelRect& r, const RowSpan& span) const
+{
+  const int W = this->Width, N = this->Bins;
+  RafImage& img = next.image;
+  const RowSpan rows = next.rows;
   auto identity = [&](std::size_t first, std::size_t count)
   {
     std::fill_n(img.attenuation.data() + first * N, count * N, 0.0f);
@@ -387,7 +431,7 @@ void MpiCompositor::startFrom(
       std::copy_n(from.image.opticalDepth.data() + fromPixel * N, count * N, img.opticalDepth.data() + to * N);
     }
   };
-  for (int y = rows.begin; y < rows.end; ++y)
+  for (int y = std::max(span.begin, rows.begin); y < std::min(span.end, rows.end); ++y)
   {
     const std::size_t row = static_cast<std::size_t>(y - rows.begin) * W;
     if (r.empty() || y < r.y0 || y >= r.y1)
@@ -663,7 +707,12 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
           this->SendBuffers.resize(sendPieces + 1);
         }
         Buffer& buf = this->SendBuffers[sendPieces];
-        const Segments seg = this->pack(current, base, dataRects[static_cast<std::size_t>(i)], buf);
+        Segments seg;
+        {
+          RAF_PROFILE(0);
+          seg = this->pack(current, base, dataRects[static_cast<std::size_t>(i)], buf);
+        }
+        RAF_PROFILE(6);
         Header h;
         std::memcpy(&h, buf.data(), sizeof h);
         h.cover0 = covers[static_cast<std::size_t>(i)].begin;
@@ -695,22 +744,42 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     // In place: the new rows lie inside the rows held, all of them this process's own. Sends
     // still in flight from this storage (whole rows) read only rows of other members' new spans,
     // which are disjoint from this one's, and they complete before the storage changes hands.
+    // In the last stage, rows kept in place but not at the front of their storage would have to
+    // be moved there afterwards (a pass over all of them): they are composited into new storage
+    // instead, each chunk copied in just before its pieces are composited there, in cache.
+    const bool last = s + 1 == schedule.stages();
     const bool inPlace = own && own->rows == plan.after && !plan.after.empty() &&
-      plan.after.begin >= current.rows.begin && plan.after.end <= current.rows.end;
+      plan.after.begin >= current.rows.begin && plan.after.end <= current.rows.end &&
+      !(last && base != plan.after.begin);
+    const PixelRect ownRect = own ? clipRows(current.valid, own->rows) : PixelRect{};
+    std::vector<char> placed;
     if (inPlace)
     {
       // outside the valid rectangle the rows are the identity already
       next.image = std::move(current.image);
       next.rows = plan.after;
-      next.valid = clipRows(current.valid, own->rows);
+      next.valid = ownRect;
       nextBase = base;
     }
     else
     {
       next.image = std::move(this->Spare);
-      this->startFrom(next, plan.after, current, base,
-        own ? clipRows(current.valid, own->rows) : PixelRect{});
+      this->startFrom(next, plan.after, ownRect);
+      placed.assign(static_cast<std::size_t>(chunks), 0);
     }
+    // chunk j of the new rows holds the own rows (the identity elsewhere) from here on
+    const auto place = [&](int j)
+    {
+      if (inPlace || placed[static_cast<std::size_t>(j)])
+      {
+        return;
+      }
+      placed[static_cast<std::size_t>(j)] = 1;
+      const int y0 = (firstChunk + j) * K;
+      RAF_PROFILE(3);
+      this->placeRows(next, current, base, ownRect,
+        RowSpan{ y0, static_cast<int>(std::min<std::int64_t>(static_cast<std::int64_t>(y0) + K, plan.after.end)) });
+    };
     if (own)
     {
       int j0, j1;
@@ -745,6 +814,8 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       }
       if (it.slot >= 0)
       {
+        place(j);
+        RAF_PROFILE(2);
         this->compositeMessage(next, nextBase, pieces[static_cast<std::size_t>(it.slot)], inFront);
       }
       if (remaining[static_cast<std::size_t>(j) * children + c] <= 0)
@@ -760,8 +831,11 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     {
       int index = MPI_UNDEFINED;
       MPI_Status status;
-      check(MPI_Waitany(static_cast<int>(this->Requests.size()), this->Requests.data(), &index, &status),
-        "MPI_Waitany (receives)");
+      {
+        RAF_PROFILE(1);
+        check(MPI_Waitany(static_cast<int>(this->Requests.size()), this->Requests.data(), &index, &status),
+          "MPI_Waitany (receives)");
+      }
       if (index == MPI_UNDEFINED)
       {
         throw std::logic_error("compositing: waiting for pieces that were never asked for");
@@ -843,9 +917,16 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
     {
       throw std::logic_error("compositing: received pieces left over (schedule inconsistent)");
     }
-    check(MPI_Waitall(static_cast<int>(this->SendRequests.size()), this->SendRequests.data(),
-            MPI_STATUSES_IGNORE),
-      "MPI_Waitall (sends)");
+    for (int j = 0; j < chunks; ++j)
+    {
+      place(j); // chunks whose pieces were all the identity
+    }
+    {
+      RAF_PROFILE(4);
+      check(MPI_Waitall(static_cast<int>(this->SendRequests.size()), this->SendRequests.data(),
+              MPI_STATUSES_IGNORE),
+        "MPI_Waitall (sends)");
+    }
     for (const Incoming& in : incoming)
     {
       if (in.consumed != in.total)
@@ -863,6 +944,7 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
   if (base != current.rows.begin || current.image.height != current.rows.size())
   {
     // the result's rows to the front of the storage they were composited in
+    RAF_PROFILE(5);
     this->compact(current, base);
   }
   if (schedule.stages() == 0)

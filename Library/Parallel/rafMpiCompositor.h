@@ -75,7 +75,7 @@ public:
   /// Pieces travel in chunks of about this many bytes (whole rows of all channels, at least one
   /// row): each chunk is composited as soon as it arrives, while the next ones are on their way
   /// and while it is still in cache. 0 sends every transfer as one piece.
-  static constexpr std::size_t DefaultChunkBytes = 512 * 1024;
+  static constexpr std::size_t DefaultChunkBytes = 2 * 1024 * 1024;
   void SetChunkBytes(std::size_t bytes) { this->ChunkBytes = bytes; }
   /// Pieces of one peer received at a time (buffers of one chunk each).
   static constexpr int RingDepth = 3;
@@ -158,10 +158,12 @@ private:
   /// The runs of `r` into `out`, and the messages to send: channels copied into `out`, or left
   /// where they are in `from` when the runs are whole rows.
   Segments pack(const RafPiece& from, int base, const PixelRect& r, Buffer& out) const;
-  /// The new piece of `rows` (base rows.begin): the process's own rectangle `r` of `from`
-  /// copied in, the identity everywhere else (each value written once).
-  void startFrom(RafPiece& next, const RowSpan& rows, const RafPiece& from, int fromBase,
-    const PixelRect& r);
+  /// The new piece of `rows` (base rows.begin), sized; its values are set by placeRows.
+  void startFrom(RafPiece& next, const RowSpan& rows, const PixelRect& r);
+  /// Rows `span` of the new piece: the process's own rectangle `r` of `from` copied in, the
+  /// identity everywhere else (each value written once).
+  void placeRows(RafPiece& next, const RafPiece& from, int fromBase, const PixelRect& r,
+    const RowSpan& span) const;
   /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
   /// everything `into` holds.
   void compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const;
