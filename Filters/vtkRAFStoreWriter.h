@@ -50,7 +50,8 @@ public:
     GMM = 3,
     GMM_FIXED = 4,
     KDE = 5,
-    PNG16_LOG = 6
+    PNG16_LOG = 6,
+    PNG_LIGHT = 7
   };
 
   ///@{
@@ -61,9 +62,10 @@ public:
 
   ///@{
   /// The payload encoding (default FLOAT32, lossless; PNG16_LOG quantises uniformly in
-  /// ln(value) and stays within 2/255 of FLOAT32 under opacity modulation, docs/format.md) and its
-  /// parameters as a JSON object (empty: the encoding's defaults).
-  vtkSetClampMacro(Encoding, int, FLOAT32, PNG16_LOG);
+  /// ln(value) and stays within 2/255 of FLOAT32 under opacity modulation; PNG_LIGHT codes F and
+  /// T on a curve of the light, 20x smaller than FLOAT32 or more without depth channels,
+  /// docs/format.md) and its parameters as a JSON object (empty: the encoding's defaults).
+  vtkSetClampMacro(Encoding, int, FLOAT32, PNG_LIGHT);
   vtkGetMacro(Encoding, int);
   vtkSetStringMacro(EncodingParameters);
   vtkGetStringMacro(EncodingParameters);

@@ -84,6 +84,7 @@
           <Entry value="4" text="gmm-fixed"/>
           <Entry value="5" text="kde"/>
           <Entry value="6" text="png16-log (compact, survives modulation)"/>
+          <Entry value="7" text="png-light (most compact without depth channels)"/>
         </EnumerationDomain>
         <Documentation>How the payloads are stored (docs/format.md, "Encodings").</Documentation>
       </IntVectorProperty>

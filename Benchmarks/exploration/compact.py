@@ -2,6 +2,8 @@
 float32 store under opacity factors 0.2-2, on the real volumes (plain Python with numpy).
 
     /usr/bin/python3 Benchmarks/exploration/compact.py [--stores DIR] [-o results/compact.json]
+    /usr/bin/python3 Benchmarks/exploration/compact.py --without-channels \
+        -o results/compact_default.json        (the generator's default store: F and T only)
 
 The stores come from ``render_stores.py`` (pvbatch; 512^2, 16 bins, channels depth and tau,
 float32). For every store and candidate (an encoding with its parameters) this encodes the
@@ -11,7 +13,9 @@ factors of ``FACTORS``, with the method ``auto`` picks (``consistent``) and with
 a store without channels gets), and compares every image with the same reconstruction of the
 float32 store (8-bit max and mean difference). Sizes are of F and T (the RAF without channels)
 and of everything. Write times are given as a ratio to writing the float32 store in the same
-process, so that a loaded machine does not distort them.
+process, so that a loaded machine does not distort them. With ``--without-channels`` every
+store is first reduced to F and T (what ``raf_generate.py`` writes by default), and the method
+is ``layers``, the one ``auto`` picks there.
 """
 
 import argparse
@@ -31,6 +35,7 @@ import numpy as np  # noqa: E402
 import raf  # noqa: E402
 
 CANDIDATES = [
+    ("png-light", {}), ("png-light", {"step": 0.004}),
     ("png16-log", {}), ("png16-log", {"step": 0.008}), ("png16-log", {"step": 0.016}),
     ("png16", {"level": 9}), ("png16", {"level": 6}), ("png8", {"level": 9}), ("gmm", {}),
     ("kde", {}),
@@ -69,9 +74,22 @@ def timed_encode(src, dst, encoding, params):
     return time.perf_counter() - t0
 
 
-def measure(store, tmp, candidates=CANDIDATES):
+def without_channels(store, tmp):
+    """A float32 copy of the one-entry ``store`` with only F and T."""
+    e = raf.open(store).single()
+    out = os.path.join(tmp, "ft.raf")
+    meta = {k: v for k, v in e.meta.items() if k in ("range", "camera", "opacity", "array",
+                                                     "range_mode", "source")}
+    raf.write_store(out, [dict(time_step=0, time=0.0, view=0, attenuation=e.attenuation,
+                               transmittance=e.transmittance, meta=meta, encoding="float32")])
+    return out
+
+
+def measure(store, tmp, candidates=CANDIDATES, channels=True):
+    if not channels:
+        store = without_channels(store, tmp)
     base = raf.open(store).single()
-    methods = ["consistent", "layers"]
+    methods = ["consistent", "layers"] if channels else ["layers"]
     ref = images(base, methods)
     t_float = timed_encode(store, os.path.join(tmp, "f32.raf"), "float32", {})
     f32_rt = payload_bytes(base, ("attenuation", "transmittance"))
@@ -92,7 +110,8 @@ def measure(store, tmp, candidates=CANDIDATES):
             "write_time_vs_float32": t / t_float,
             "plain_max": int(max(diffs[k].max() for k in diffs if k.startswith("plain"))),
             "modulated_max": int(max(diffs[k].max() for k in mod)),
-            "modulated_max_consistent": int(max(diffs[k].max() for k in mod if "consistent" in k)),
+            "modulated_max_consistent": int(max((diffs[k].max() for k in mod if "consistent" in k),
+                                                default=-1)),
             "modulated_max_layers": int(max(diffs[k].max() for k in mod if "layers" in k)),
             "modulated_mean": float(max(diffs[k].mean() for k in mod)),
             "worst_case": max(mod, key=lambda k: diffs[k].max()),
@@ -105,6 +124,8 @@ def measure(store, tmp, candidates=CANDIDATES):
                   rows[-1]["modulated_max"], rows[-1]["modulated_max_consistent"],
                   rows[-1]["modulated_max_layers"]), flush=True)
     shutil.rmtree(os.path.join(tmp, "f32.raf"))
+    if not channels:
+        shutil.rmtree(store)
     return {"float32_bytes_raf": f32_rt, "float32_bytes_all": f32_all, "candidates": rows}
 
 
@@ -115,15 +136,21 @@ def main():
     p.add_argument("-o", "--output", default=os.path.join(HERE, "results", "compact.json"))
     p.add_argument("--candidates", type=int, default=len(CANDIDATES),
                    help="measure only the first N candidates")
+    p.add_argument("--without-channels", action="store_true",
+                   help="reduce every store to F and T first (the generator's default store)")
+    p.add_argument("--only", help="comma-separated store names (without .raf) to measure")
     a = p.parse_args()
     doc = {"factors": {k: v.tolist() for k, v in factors(16).items()}, "stores": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for name in sorted(os.listdir(a.stores)):
             if not name.endswith(".raf"):
                 continue
+            if a.only and name[:-4] not in a.only.split(","):
+                continue
             print(name, flush=True)
             doc["stores"][name] = measure(os.path.join(a.stores, name), tmp,
-                                          CANDIDATES[:a.candidates])
+                                          CANDIDATES[:a.candidates],
+                                          channels=not a.without_channels)
     os.makedirs(os.path.dirname(a.output), exist_ok=True)
     with open(a.output + ".partial", "w") as fh:
         json.dump(doc, fh, indent=1)

@@ -2,6 +2,7 @@
 
 #include "rafGmm.h"
 #include "rafKde.h"
+#include "rafLight.h"
 #include "rafOptions.h"
 #include "rafPng.h"
 #include "rafStoreError.h"
@@ -90,7 +91,7 @@ const std::vector<std::string>& paramNames(const std::string& encoding)
   {
     return png;
   }
-  if (encoding == LogEncoding)
+  if (encoding == LogEncoding || encoding == light::Encoding)
   {
     return logNames;
   }
@@ -569,8 +570,15 @@ int encodingVersion(const std::string& encoding)
   return encoding == "float32" ? layout::FormatVersion : layout::EncodedVersion;
 }
 
-std::string arrayEncoding(const std::string& entryEncoding, const std::string& name)
+std::string arrayEncoding(const std::string& entryEncoding, const std::string& name, bool channels)
 {
+  if (entryEncoding == light::Encoding)
+  {
+    // F and T as light codes without depth channels; with them every array in png16-log
+    // (the depth methods need F's relative precision; Python: raf.encodings.array_encoding).
+    return !channels && (name == "attenuation" || name == "transmittance") ? entryEncoding
+                                                                          : LogEncoding;
+  }
   if (entryEncoding == "float32" || entryEncoding == "png16" || entryEncoding == "png8" ||
     entryEncoding == LogEncoding || name == "attenuation")
   {
@@ -626,6 +634,23 @@ Json checkEncodingParams(
     {
       const int fallback = encoding == LogEncoding ? LogDefaultLevel : DefaultLevel;
       out[key] = v.is_null() ? fallback : intParam(v, "level", where, 0, 9);
+    }
+    else if (key == "step" && encoding == light::Encoding)
+    {
+      if (v.is_null())
+      {
+        out[key] = light::DefaultStep;
+      }
+      else if (isJsonNumber(v) && v.get<double>() >= light::MinStep &&
+        v.get<double>() <= light::MaxStep)
+      {
+        out[key] = v.get<double>();
+      }
+      else
+      {
+        badParam(where + ": encoding parameter 'step' must be a number in 0.0001..0.1, got " +
+          shortJson(v));
+      }
     }
     else if (key == "step")
     {
@@ -963,6 +988,10 @@ std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, 
   if (encoding == "png16" || encoding == "png8" || encoding == LogEncoding)
   {
     return std::make_unique<PlanesPayload>(directory, record, shape, name, where, encoding);
+  }
+  if (encoding == light::Encoding)
+  {
+    return light::open(directory, record, shape, name, where);
   }
   if (encoding == "kde")
   {

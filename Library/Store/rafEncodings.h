@@ -34,8 +34,10 @@ bool isKnownEncoding(const std::string& encoding);
 /// Entry format version of an encoding: 1 for float32, 2 for the others.
 int encodingVersion(const std::string& encoding);
 /// The encoding of array `name` in an entry of `encoding` (png16 for T and the channels of the
-/// model encodings).
-std::string arrayEncoding(const std::string& entryEncoding, const std::string& name);
+/// model encodings; png-light: F and T in png-light when the entry has no depth `channels`,
+/// every array in png16-log when it has).
+std::string arrayEncoding(
+  const std::string& entryEncoding, const std::string& name, bool channels = false);
 
 /// `params` (a JSON object or null) of `encoding` for an entry of `bins` bins, validated and
 /// completed with the defaults, in the order the Python package writes them:

@@ -3,7 +3,9 @@
 #include "rafAtomicFiles.h"
 #include "rafCinemaIndex.h"
 #include "rafEncodings.h"
+#include "rafLight.h"
 #include "rafPng.h"
+#include "rafPreview.h"
 #include "rafStoreError.h"
 #include "rafStoreLayout.h"
 #include "rafStoreReader.h"
@@ -286,15 +288,17 @@ void checkLayers(const EntryData& e, const std::string& where)
   }
 }
 
-/// A record with every file name in it ("file", "count" strings, "files" lists, at any depth)
-/// put under `prefix`, as the layers' records are (Python raf.writer._prefixed).
+/// A record with every file name in it ("file", "count" and png-light's "transmittance" strings,
+/// "files" lists, at any depth) put under `prefix`, as the layers' records are (Python
+/// raf.writer.layerfiles.prefixed).
 Json prefixed(const Json& record, const std::string& prefix)
 {
   Json out = Json::object();
   for (auto it = record.begin(); it != record.end(); ++it)
   {
     const Json& v = it.value();
-    if ((it.key() == "file" || it.key() == "count") && v.is_string())
+    if ((it.key() == "file" || it.key() == "count" || it.key() == "transmittance") &&
+      v.is_string())
     {
       out[it.key()] = prefix + v.get<std::string>();
     }
@@ -327,6 +331,24 @@ Json encodeArrays(const EntryArrays& a, const Encoding& encoding, const Json& pa
 {
   Json records = Json::object();
   EncodedFiles own;
+  const bool hasChannels = !a.depthMoment.empty() || !a.opticalDepth.empty();
+  Json arrayParams = params;
+  if (encoding.name == light::Encoding && !hasChannels)
+  {
+    auto [f, t] = light::encode(
+      a.attenuation.data(), a.transmittance.data(), a.width, a.height, a.bins, params, own);
+    records["attenuation"] = prefix.empty() ? f : prefixed(f, prefix);
+    records["transmittance"] = prefix.empty() ? t : prefixed(t, prefix);
+    for (auto& file : own)
+    {
+      files.emplace_back(prefix + file.first, std::move(file.second));
+    }
+    return records;
+  }
+  if (encoding.name == light::Encoding)
+  {
+    arrayParams["step"] = 0.004; // the channels' png16-log planes, at that encoding's default
+  }
   for (const auto& name : layout::payloadNames())
   {
     const std::vector<float>& values = name == "attenuation" ? a.attenuation
@@ -342,7 +364,7 @@ Json encodeArrays(const EntryArrays& a, const Encoding& encoding, const Json& pa
       channels->push_back(name);
     }
     const Json r = encodeArray(name, values.data(), layout::payloadShape(name, a.width, a.height, a.bins),
-      arrayEncoding(encoding.name, name), params, where, own,
+      arrayEncoding(encoding.name, name, hasChannels), arrayParams, where, own,
       name == "depth_moment" ? a.attenuation.data() : nullptr);
     records[name] = prefix.empty() ? r : prefixed(r, prefix);
   }
@@ -500,6 +522,12 @@ PreparedEntry prepare(const EntryData& e, const Encoding& encoding)
     layers["boundaries"] = e.layerBoundaries;
     layers["arrays"] = layerRecords;
     meta["depth_layers"] = layers;
+  }
+  if (!e.groundTruth || e.groundTruth->png == GroundTruth::Png::None)
+  {
+    // data.csv lists an image for every entry: without a ground-truth image, a preview.
+    out.files.emplace_back(layout::PreviewPng,
+      preview::png(a.attenuation.data(), a.transmittance.data(), a.width, a.height, a.bins));
   }
   out.metaText = formatJson(meta, out.where + ": meta");
   out.record = Json::object();

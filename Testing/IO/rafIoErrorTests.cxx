@@ -243,8 +243,10 @@ TEST(Append, CreatesGrowsAndRefusesDuplicates)
   EXPECT_EQ(raftest::listing(store),
     (std::set<std::string>{ "data.csv", "raf.json", "t000000_v000", "t000001_v000", "t000002_v000" }));
   EXPECT_EQ(raftest::readText(store + "/data.csv"),
-    "time,time_step,view,phi,theta,FILE,FILE_meta\n0.0,0,0,0.0,0.0,,t000000_v000/meta.json\n"
-    "0.1,1,0,0.0,0.0,,t000001_v000/meta.json\n0.2,2,0,0.0,0.0,,t000002_v000/meta.json\n");
+    "time,time_step,view,phi,theta,FILE,FILE_meta\n"
+    "0.0,0,0,0.0,0.0,t000000_v000/preview.png,t000000_v000/meta.json\n"
+    "0.1,1,0,0.0,0.0,t000001_v000/preview.png,t000001_v000/meta.json\n"
+    "0.2,2,0,0.0,0.0,t000002_v000/preview.png,t000002_v000/meta.json\n");
 }
 
 TEST(ReaderRefuses, UnknownVersionsAndEncodings)

@@ -339,8 +339,8 @@ TEST(Store, IndexCinemaTableAndMetadata)
     "}\n");
   EXPECT_EQ(raftest::readText(dir / "s.raf/data.csv"),
     "time,time_step,view,phi,theta,FILE,FILE_meta\n"
-    "0.0,0,0,0.0,0.0,,t000000_v000/meta.json\n"
-    "0.0,0,1,0.0,0.0,,t000000_v001/meta.json\n"
+    "0.0,0,0,0.0,0.0,t000000_v000/preview.png,t000000_v000/meta.json\n"
+    "0.0,0,1,0.0,0.0,t000000_v001/preview.png,t000000_v001/meta.json\n"
     "0.1,1,0,0.0,0.0,t000001_v000/ground_truth.png,t000001_v000/meta.json\n");
   const raf::StoreReader store(dir / "s.raf");
   EXPECT_EQ(store.timeSteps(), (std::vector<int>{ 0, 1 }));

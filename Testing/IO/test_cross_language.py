@@ -21,7 +21,7 @@ from raf import depthlayers
 
 TOOL = os.environ.get("RAF_STORE_TOOL")
 pytestmark = pytest.mark.skipif(not TOOL, reason="RAF_STORE_TOOL (rafStoreTool) not given")
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light")
 PAYLOADS = ("attenuation", "transmittance", "depth_moment", "optical_depth")
 
 
@@ -123,7 +123,7 @@ def assert_same(got, want, encoding, atol=0.0, rtol=0.0):
 def model_tolerance(encoding):
     """How far two decoders may differ on the same files: 0 where decoding is elementwise;
     float32 rounding of differently ordered sums for the mixtures and kernel estimates."""
-    return 0.0 if encoding in ("float32", "png16", "png8") else 2e-7
+    return 0.0 if encoding in ("float32", "png16", "png8") else 2e-7  # png-light: pow's last bit
 
 
 @pytest.mark.parametrize("encoding", ENCODINGS)
@@ -152,8 +152,10 @@ def test_python_reads_cpp_stores(tmp_path, encoding):
     # the fits may differ by a quantum where differently ordered sums round a code the other way.
     # png16-log: C's log and numpy's may round a code differently (one step, 0.4 %), and the
     # depth codes follow the attenuation's.
+    # png-light: C's pow and numpy's likewise (one code: at most 0.0015 in light).
     assert_same(read_cpp, python_arrays(py), encoding,
-                0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4,
+                0.0 if encoding in ("float32", "png16", "png8", "png16-log")
+                else 0.002 if encoding == "png-light" else 1e-4,
                 0.02 if encoding == "png16-log" else 0.0)
     # And both readers agree on the files the C++ writer made.
     _, got = cpp_arrays(cpp, tmp_path / "dump")
@@ -200,7 +202,7 @@ def test_appends_from_both_languages_make_one_store(tmp_path):
     assert lines[1:] == ["0.0,0,0,0.0,0.0,t000000_v000/ground_truth.png,t000000_v000/meta.json",
                          "0.1,1,0,0.0,0.0,t000001_v000/ground_truth.png,t000001_v000/meta.json",
                          "0.2,2,0,0.0,0.0,t000002_v000/ground_truth.png,t000002_v000/meta.json",
-                         "0.3,3,0,0.0,0.0,,t000003_v000/meta.json"]
+                         "0.3,3,0,0.0,0.0,t000003_v000/preview.png,t000003_v000/meta.json"]
     _, got = cpp_arrays(store, tmp_path / "dump")
     assert set(got) == {(0, 0), (1, 0), (2, 0), (3, 0)}
     # The C++ appender refuses what the store already holds, as Python's does.
@@ -384,3 +386,34 @@ def test_cpp_reader_refuses_bad_layers_like_python(tmp_path):
         raf.open(source)
     done = tool("check", source, expect_ok=False)
     assert done.returncode == 2 and "layer_01/attenuation.f32" in done.stderr
+
+@pytest.mark.parametrize("size", [(7, 5), (601, 257)])
+def test_cpp_preview_is_the_reduced_reconstruction(tmp_path, size):
+    """The C++ writer's preview.png (an entry without a ground-truth image, docs/format.md
+    "data.csv") is raf.reconstruct of the entry with the default colour map over black, each
+    block of f x f pixels averaged (f = ceil(max side / 256)), within 1/255: the colour table
+    the C++ library is built with agrees with Python/raf/colormaps.json."""
+    width, height = size
+    rng = np.random.default_rng(width)
+    F = rng.uniform(0.0, 1.0, (height, width, 5)) ** 3
+    F *= rng.uniform(0.0, 1.0, (height, width, 1)) / F.sum(axis=2, keepdims=True)
+    T = 1.0 - F.sum(axis=2)
+    fields = entry(0, 0, ground_truth=False)
+    fields.update(attenuation=F, transmittance=T, depth_moment=None, optical_depth=None)
+    source, cpp = tmp_path / "source.raf", tmp_path / "cpp.raf"
+    raf.write_store(source, [fields])
+    tool("encode", source, cpp, "float32")
+    e = raf.open(cpp).single()
+    got = raf.read_png(e.path / "preview.png")
+    image = raf.reconstruct(e, "viridis", (0.0, 0.0, 0.0))
+    f = max(1, -(-max(width, height) // 256))
+    want = np.empty((-(-height // f), -(-width // f), 3))
+    for j in range(want.shape[0]):
+        for i in range(want.shape[1]):
+            want[j, i] = image[j * f:(j + 1) * f, i * f:(i + 1) * f].reshape(-1, 3).mean(axis=0)
+    assert got.shape == want.shape
+    assert np.abs(got.astype(int) - raf.to_uint8(want).astype(int)).max() <= 1
+    assert (cpp / "data.csv").read_text().splitlines()[1].split(",")[5] == \
+        "t000000_v000/preview.png"
+    py = raf.read_png(source / "t000000_v000" / "preview.png")
+    assert np.abs(py.astype(int) - got.astype(int)).max() <= 1

@@ -345,16 +345,17 @@ def test_cli_encode(tmp_path, store_path):
 def test_cinema_index(tmp_path, series_path, store_path):
     text = (series_path / "data.csv").read_text().splitlines()
     assert text[0] == "time,time_step,view,phi,theta,FILE,FILE_meta"
-    # Every view of the series has the same camera: angles 0.
-    assert text[1:] == ["0.0,0,0,0.0,0.0,,t000000_v000/meta.json",
-                        "0.0,0,1,0.0,0.0,,t000000_v001/meta.json",
-                        "0.1,1,0,0.0,0.0,,t000001_v000/meta.json",
-                        "0.1,1,1,0.0,0.0,,t000001_v001/meta.json"]
+    # Every view of the series has the same camera: angles 0. No entry has a ground truth, so
+    # each lists its preview.
+    assert text[1:] == ["0.0,0,0,0.0,0.0,t000000_v000/preview.png,t000000_v000/meta.json",
+                        "0.0,0,1,0.0,0.0,t000000_v001/preview.png,t000000_v001/meta.json",
+                        "0.1,1,0,0.0,0.0,t000001_v000/preview.png,t000001_v000/meta.json",
+                        "0.1,1,1,0.0,0.0,t000001_v001/preview.png,t000001_v001/meta.json"]
     one = (store_path / "data.csv").read_text().splitlines()
     assert one[1] == "0.0,0,0,0.0,0.0,t000000_v000/ground_truth.png,t000000_v000/meta.json"
     raf.append_entry(store_path, **entry_fields(2, 0))
     assert (store_path / "data.csv").read_text().splitlines()[-1] == (
-        "0.2,2,0,0.0,0.0,,t000002_v000/meta.json")
+        "0.2,2,0,0.0,0.0,t000002_v000/preview.png,t000002_v000/meta.json")
 
 
 def _orbit_camera(phi, theta, up=(0.0, 0.0, 1.0), front=(0.0, -1.0, 0.0), r=4.0):
@@ -386,7 +387,7 @@ def test_cinema_view_angles(tmp_path):
         got = row.split(",")
         assert float(got[3]) == pytest.approx(phi, abs=1e-4), row
         assert float(got[4]) == pytest.approx(theta, abs=1e-4), row
-    assert rows[-1] == "0.1,1,0,,,,t000001_v000/meta.json"
+    assert rows[-1] == "0.1,1,0,,,t000001_v000/preview.png,t000001_v000/meta.json"
 
 
 # --------------------------------------------------------------------------- bad input

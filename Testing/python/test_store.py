@@ -82,7 +82,7 @@ def test_entry_without_channels(tmp_path):
     assert store.depth_moment is None and store.optical_depth is None
     assert store.channels == ()
     assert listing(tmp_path / "s.raf" / "t000000_v000") == sorted(
-        ["meta.json", "attenuation.f32", "transmittance.f32"])
+        ["meta.json", "attenuation.f32", "transmittance.f32", "preview.png"])
     assert store.ground_truth is None
 
 
@@ -518,7 +518,7 @@ def test_append_replaces_a_leftover_of_an_interrupted_append(series_path):
     (leftover / "attenuation.f32").write_bytes(b"half")
     e = raf.append_entry(series_path, **entry_fields(9, 0))
     assert listing(leftover) == ["attenuation.f32", "depth_moment.f32", "meta.json",
-                                 "optical_depth.f32", "transmittance.f32"]
+                                 "optical_depth.f32", "preview.png", "transmittance.f32"]
     assert e.attenuation.shape == (4, 5, 3) and len(raf.open(series_path)) == 5
 
 

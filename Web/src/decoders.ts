@@ -139,3 +139,39 @@ export function evaluateKde(est: Float64Array[], bins: number, bandwidth: number
   }
   return out;
 }
+
+/** png-light (raf/encodings/light.py): the light curve ``G(x) = x^a`` up to the knee x0, then a
+ * straight line of the same slope, and its inverse. */
+function lightInverse(y: number, a: number, knee: number): number {
+  const g0 = Math.pow(knee, a);
+  if (y <= 0) return 0;
+  if (y <= g0) return Math.pow(y, 1 / a);
+  return knee + (y - g0) / (a * Math.pow(knee, a - 1));
+}
+
+/** The codes of a png-light plane from its 8-bit image: W x H, or W x 2H (low bytes, then high). */
+export function joinLightCodes(image: Uint8Array, pixels: number): Uint16Array {
+  const out = new Uint16Array(pixels);
+  const wide = image.length === 2 * pixels;
+  for (let i = 0; i < pixels; i++) out[i] = wide ? image[i] | (image[pixels + i] << 8) : image[i];
+  return out;
+}
+
+/** T^ = G^-1(qT w), as float32. */
+export function decodeLightT(qT: Uint16Array, step: number, a: number, knee: number): Float32Array {
+  const out = new Float32Array(qT.length);
+  for (let i = 0; i < qT.length; i++) out[i] = lightInverse(qT[i] * step, a, knee);
+  return out;
+}
+
+/** F^_k = G^-1((qT + q) w) - G^-1(qT w) (0 for code 0), as float32. */
+export function decodeLightF(q: Uint16Array, qT: Uint16Array, step: number, a: number, knee: number): Float32Array {
+  const out = new Float32Array(q.length);
+  for (let i = 0; i < q.length; i++) {
+    if (q[i] === 0) continue;
+    const v = lightInverse((qT[i] + q[i]) * step, a, knee) - lightInverse(qT[i] * step, a, knee);
+    if (!Number.isFinite(v)) throw new Error(`codes decode beyond float32's range (pixel ${i})`);
+    out[i] = v > 0 ? v : 0;
+  }
+  return out;
+}

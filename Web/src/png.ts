@@ -182,6 +182,15 @@ export function unfilter(raw: Uint8Array, h: PngHeader): Uint8Array | Uint16Arra
   return out;
 }
 
+/** Decode a gray PNG plane ``width`` pixels wide and one of ``heights`` high at ``bits`` bits. */
+export async function decodeGrayPngRows(
+  bytes: Uint8Array, width: number, heights: number[], bits: number,
+): Promise<Uint8Array | Uint16Array> {
+  const { header } = parsePng(bytes);
+  const height = heights.includes(header.height) ? header.height : heights[0];
+  return decodeGrayPng(bytes, width, height, bits);
+}
+
 /** Decode a gray PNG plane that must be ``width`` x ``height`` at ``bits`` bits. */
 export async function decodeGrayPng(
   bytes: Uint8Array, width: number, height: number, bits: number,

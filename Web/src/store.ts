@@ -35,7 +35,7 @@ export interface StoreIndex {
 export interface ModelSet { bits: number; files: string[]; offset: number[]; scale: number[] }
 
 export interface PlaneRecord {
-  encoding: "float32" | "png16" | "png8" | "png16-log" | "gmm" | "gmm-fixed" | "kde";
+  encoding: "float32" | "png16" | "png8" | "png16-log" | "png-light" | "gmm" | "gmm-fixed" | "kde";
   shape: number[];
   /** gmm / gmm-fixed (weight, mean[, sigma] sets) and kde (the estimate set) */
   model?: { components?: number; count?: string; sets: ModelSet[]; sigma?: number; bandwidth?: number };
@@ -45,6 +45,8 @@ export interface PlaneRecord {
   offset?: number[];
   scale?: number[];
   posinf?: boolean;
+  /** png-light: the curve and step, and (for F) the transmittance plane its codes are relative to */
+  light?: { step: number; power: number; knee: number; transmittance?: string };
 }
 
 export interface EntryMeta {
@@ -286,6 +288,19 @@ function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names:
         encoding: "png16-log", shape, bits: 16, files: r.files as string[],
         offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
       };
+    } else if (enc === "png-light") {
+      if (name !== "attenuation" && name !== "transmittance") throw bad(`${label}: encoding png-light is for the attenuation and the transmittance only`);
+      const n = planar ? bins : 1;
+      if (!Array.isArray(r.files) || r.files.length !== n) throw bad(`${label}: "files" must be a list of ${n} (one per plane)`);
+      (r.files as unknown[]).forEach((f, i) => safeRelative(f, where, `${label} file ${i}`));
+      const num = (key: string, lo: number, hi: number) => {
+        const v = r[key];
+        if (!isNum(v) || !(v >= lo && v <= hi)) throw bad(`${label}: "${key}" must be a number in [${lo}, ${hi}]`);
+        return v;
+      };
+      const light = { step: num("step", 5e-5, 1), power: num("power", 0.01, 1), knee: num("knee", 1e-9, 1),
+        transmittance: planar ? safeRelative(r.transmittance, where, `${label} transmittance`) : undefined };
+      arrays[name] = { encoding: "png-light", shape, files: r.files as string[], light };
     } else if (enc === "kde") {
       const h = r.bandwidth;
       if (!isNum(h) || !(h > 0)) throw bad(`${label}: "bandwidth" must be a number > 0`);
@@ -395,6 +410,13 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
     if (r.encoding === "png16-log") {
       r.files!.forEach((file, k) => jobs.push({
         file, req: { ...base, files: [{ url: dir + file, bits: 16, offset: r.offset![k], scale: r.scale![k], posinf: !!r.posinf }] },
+      }));
+    } else if (r.encoding === "png-light") {
+      // one job per plane; an F plane's codes are relative to T's, which the job decodes too
+      const l = r.light!;
+      const code = (f: string) => ({ url: dir + f, bits: 8, offset: 0, scale: 1, posinf: false });
+      r.files!.forEach((file) => jobs.push({
+        file, req: { ...base, files: l.transmittance ? [code(file), code(l.transmittance)] : [code(file)], light: l },
       }));
     } else {
       const md = r.model!;

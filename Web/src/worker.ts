@@ -1,9 +1,9 @@
 // The decoding worker: fetches payload files and turns them into planes, off the main thread so
 // the page stays responsive however large the store. Messages: see ``protocol.ts``.
 
-import { decodeGrayPng, PngError } from "./png";
+import { decodeGrayPng, decodeGrayPngRows, PngError } from "./png";
 import { computeDepthOrder, planeValue } from "./order";
-import { dequantize, dequantizeLog, evaluateGmm, evaluateKde } from "./decoders";
+import { decodeLightF, decodeLightT, dequantize, dequantizeLog, evaluateGmm, evaluateKde, joinLightCodes } from "./decoders";
 import { modulateLayersInto, PixelLayer } from "./modulate";
 import type { CodeFile, LayeredRequest, ModelRequest, Planes, WorkerRequest, WorkerReply } from "./protocol";
 
@@ -46,6 +46,24 @@ async function codesOf(url: string, id: number, width: number, height: number, b
 async function decodeModel(msg: ModelRequest): Promise<Float32Array[]> {
   const { width, height } = msg;
   const plane = async (f: CodeFile) => dequantize(await codesOf(f.url, msg.id, width, height, f.bits), f.offset, f.scale, f.bits, f.posinf);
+  if (msg.encoding === "png-light") {
+    // 8-bit planes of W x H or W x 2H (low bytes, then high bytes): docs/format.md "png-light"
+    const light = msg.light!;
+    const codes = async (f: CodeFile) => {
+      const bytes = await fetchBytes(f.url, msg.id);
+      try {
+        return joinLightCodes(await decodeGrayPngRows(bytes, width, [height, 2 * height], 8) as Uint8Array, width * height);
+      } catch (e) {
+        const name = f.url.replace(/^.*\/([^/]+\/[^/]+)$/, "$1");
+        if (e instanceof PngError) throw new Error(`${name}: ${e.message}`);
+        throw e;
+      }
+    };
+    if (msg.files.length === 1) return [decodeLightT(await codes(msg.files[0]), light.step, light.power, light.knee)];
+    const q = await codes(msg.files[0]);
+    const qT = await codes(msg.files[1]);
+    return [decodeLightF(q, qT, light.step, light.power, light.knee)];
+  }
   if (msg.encoding === "png16-log") {
     const f = msg.files[0];
     return [dequantizeLog(await codesOf(f.url, msg.id, width, height, f.bits), f.offset, f.scale, f.bits, f.posinf)];

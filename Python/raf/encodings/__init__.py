@@ -12,6 +12,10 @@ png8          png8            png8                         (one 8-bit PNG per bi
 gmm           gmm             png16                        (w, mu, sigma per component)
 gmm-fixed     gmm-fixed       png16                        (w, mu; one sigma per entry)
 kde           kde             png16                        (M kernel estimates)
+png16-log     png16-log       png16-log                    (16-bit planes uniform in ln v)
+png-light     png-light       T: png-light; channels       (codes of a curve of the light,
+              (png16-log      png16-log                     :mod:`raf.encodings.light`)
+              with channels)
 ============  ==============  ==========================================================
 
 :func:`check_params` fills in and validates an encoding's parameters, :func:`encode_arrays`
@@ -31,6 +35,7 @@ from ..errors import RafError
 from ..png import decode_png, encode_png
 from . import gmm as _gmm
 from . import kde as _kde
+from . import light as _light
 from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, dequantize_log, encode_codes,
                      encode_planes, log_levels, pool_map, quantize_log)
 
@@ -45,6 +50,8 @@ LOG = "png16-log"
 DEFAULT_STEP = 0.004
 #: Its default zlib level: as small as 9 within 1.5 % on the real volumes, and faster.
 LOG_LEVEL = 6
+#: The encoding of F and T as codes of a curve of the light (raf.encodings.light).
+LIGHT = _light.ENCODING
 
 #: name -> (default, description) of every encoding's parameters.
 PARAMS = {
@@ -53,6 +60,9 @@ PARAMS = {
     "png8": {"level": (DEFAULT_LEVEL, "zlib level 0..9")},
     LOG: {"level": (LOG_LEVEL, "zlib level 0..9"),
           "step": (DEFAULT_STEP, "quantisation step in ln(value), 1e-5..0.1")},
+    LIGHT: {"level": (DEFAULT_LEVEL, "zlib level 0..9"),
+            "step": (_light.DEFAULT_STEP, "quantisation step of the light curve, %g..%g"
+                     % _light.STEP_RANGE)},
     "gmm": {"components": (4, "most Gaussians per pixel, 1..%d" % MAX_COMPONENTS),
             "iterations": (10, "k-means iterations (64 bins or more), 0..1000"),
             "bits": (16, "bits of the parameter images, 8 or 16"),
@@ -108,6 +118,12 @@ def check_params(encoding, params, bins, where):
             raise RafError("%s: encoding parameter 'sigma' must be 'auto' or a number of bins "
                            "in (0, %d], got %r" % (where, layout.MAX_BINS, s))
         out["sigma"] = float(s)
+    if encoding == LIGHT:
+        st, (lo, hi) = out["step"], _light.STEP_RANGE
+        if not layout.is_number(st) or not lo <= st <= hi:
+            raise RafError("%s: encoding parameter 'step' must be a number in %g..%g, got %r"
+                           % (where, lo, hi, st))
+        out["step"] = float(st)
     if encoding == LOG:
         st = out["step"]
         if not layout.is_number(st) or not 1e-5 <= st <= 0.1:
@@ -128,8 +144,15 @@ def check_params(encoding, params, bins, where):
     return out
 
 
-def array_encoding(encoding, name):
-    """The encoding of array ``name`` in an entry of ``encoding``."""
+def array_encoding(encoding, name, channels=()):
+    """The encoding of array ``name`` in an entry of ``encoding`` with optional ``channels``.
+
+    png-light keeps F and T as light codes when the entry has no depth channels, and every
+    array in png16-log when it has them: the ``depth`` and ``consistent`` methods compare the
+    layer depths of F with Tau, which needs F's relative precision (measured: up to 11/255
+    off under modulation with light codes, within 1/255 with png16-log)."""
+    if encoding == LIGHT:
+        return LIGHT if name in ("attenuation", "transmittance") and not channels else LOG
     if encoding in ("float32", "png16", "png8", LOG) or name == "attenuation":
         return encoding
     return "png16"
@@ -208,6 +231,15 @@ def encode_arrays(arrays, encoding, params, where):
     ``arrays`` object of ``meta.json`` and ``{relative file name: bytes}``.
     """
     records, files = {}, {}
+    channels = [n for n in arrays if n in layout.CHANNELS]
+    if encoding == LIGHT and not channels:
+        rf, rt, fs = _light.encode(arrays["attenuation"], arrays["transmittance"], params, where,
+                                   plane_files("attenuation", arrays["attenuation"].shape[2]),
+                                   plane_files("transmittance", 1)[0])
+        return {"attenuation": rf, "transmittance": rt}, fs
+    if encoding == LIGHT:
+        params = dict(params, step=DEFAULT_STEP)  # the channels' png16-log planes
+        encoding = LOG
     for name, a in arrays.items():
         if encoding == LOG and name == "depth_moment":
             rec, fs = _encode_ordered_depth(a, arrays["attenuation"], params, where)
@@ -476,6 +508,8 @@ def open_array(directory, record, shape, name, where, version):
         return Float32Payload(directory, record, shape, name, where, allow_posinf)
     if encoding in BITS or encoding == LOG:
         return PlanesPayload(directory, record, shape, name, where, allow_posinf, encoding)
+    if encoding == LIGHT:
+        return _light.LightPayload(directory, record, shape, name, where)
     if encoding == "kde":
         return KdePayload(directory, record, shape, name, where)
     return GmmPayload(directory, record, shape, name, where, encoding)

@@ -13,6 +13,7 @@ from .groundtruth import GroundTruthData
 from .layerfiles import layer_prefix, prefixed
 from .meta import build_meta
 from .payloads import check_values, field, payload
+from .preview import preview_png
 
 
 class EntryData:
@@ -170,6 +171,10 @@ class EntryData:
                     files = {prefix + f: b for f, b in files.items()}
                 self.layer_records.append(records)
                 self.files.update(files)
+        if self.ground_truth is None or self.ground_truth.png is None:
+            # data.csv lists an image for every entry: without a ground-truth image, a preview.
+            self.files[layout.PREVIEW_PNG] = preview_png(self.arrays["attenuation"],
+                                                         self.arrays["transmittance"])
         self.meta = build_meta(self, self._user_meta)
 
     def with_encoding(self, encoding, encoding_params=None):

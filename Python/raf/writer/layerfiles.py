@@ -7,11 +7,11 @@ def layer_prefix(index):
 
 
 def prefixed(record, prefix):
-    """A copy of an array record with every file name in it (``file``, ``files``, ``count``, at
-    any depth) under ``prefix``."""
+    """A copy of an array record with every file name in it (``file``, ``files``, ``count``, and
+    png-light's ``transmittance``, at any depth) under ``prefix``."""
     out = {}
     for key, value in record.items():
-        if key in ("file", "count") and isinstance(value, str):
+        if key in ("file", "count", "transmittance") and isinstance(value, str):
             out[key] = prefix + value
         elif key == "files" and isinstance(value, list):
             out[key] = [prefix + v for v in value]
