@@ -314,6 +314,11 @@
         <IntRangeDomain name="range" min="0 0 0"/>
         <Documentation>Input that is not image data is resampled to image data first (vtkPResampleToImage over its bounds) with this many points per axis; 0 chooses about as many points as the input has.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="LastSamplingDimensions" command="GetLastSamplingDimensions"
+                         number_of_elements="3" default_values="0 0 0" information_only="1">
+        <SimpleIntInformationHelper/>
+        <Documentation>Points per axis of the image the last update resampled a non-image input to (0 0 0: the input was image data, used as it is).</Documentation>
+      </IntVectorProperty>
 
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">

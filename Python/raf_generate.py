@@ -3,9 +3,12 @@
     pvbatch Python/raf_generate.py INPUT [options] -o STORE
     mpiexec -np 2 pvbatch Python/raf_generate.py INPUT [options] -o STORE
 
-INPUT is anything ParaView opens as a vtkImageData (.vti, .pvti, .mhd, ...), a VolVis ``.slc``
-volume, a raw file (``.raw`` with ``--dims X Y Z --dtype ...``, x fastest, little-endian), or a
-ParaView state file (``.pvsm``: the volume its reader opened, the array the view colours it by,
+INPUT is anything ParaView opens as a vtkImageData (.vti, .pvti, .mhd, ...), any other dataset
+ParaView reads that the filter can resample to image data (unstructured, rectilinear and
+structured grids, polydata point clouds, AMR and multiblock data: .vtu, .vtr, .vts, .vtp, their
+parallel .pvtu/.pvtr/.pvts/.pvtp, .vtm, .vthb/.vth, legacy .vtk, Exodus, ...; resampled inside the
+filter to ``--sampling-dimensions``), a VolVis ``.slc`` volume, a raw file (``.raw`` with
+``--dims X Y Z --dtype ...``, x fastest, little-endian), or a ParaView state file (``.pvsm``: the volume its reader opened, the array the view colours it by,
 and the view's camera unless ``--camera`` or ``--views`` says otherwise). Every option is checked
 before the volume is read, and the store appears only when complete (``docs/format.md``):
 a bad option or a failure leaves nothing behind. Errors go to stderr and exit with status 2.
@@ -37,6 +40,10 @@ RAW_TYPES = {  # --dtype -> (ParaView ImageReader DataScalarType, bytes)
     "float64": ("double", 8),
 }
 MAX_BYTES = options.MAX_OUTPUT_BYTES  # the filter's default MaximumOutputBytes
+#: Arrays that readers and filters add for their own bookkeeping (VTK's vtkGhostType,
+#: vtkValidPointMask, vtkOriginal*Ids; the Exodus/IOSS readers' ids, object_id, Global*Id,
+#: Pedigree*Id): never the default --array while the input has another.
+BOOKKEEPING = re.compile(r"^(vtk[A-Z].*|ids|object_id|ObjectId|(Global|Pedigree)(Node|Element)Id)$")
 
 
 #: A negative number as pvbatch passes it: its command line turns "-20" into "--20" (it takes any
@@ -74,6 +81,7 @@ class OneLineParser(argparse.ArgumentParser):
 OPTION_GROUPS = [
     (None, ["output", "overwrite", "append", "encoding", "encoding_param"]),
     ("raw input", ["dims", "dtype", "spacing", "origin"]),
+    ("inputs that are not image data (resampled by the filter)", ["sampling_dimensions"]),
     ("what to bin", ["array", "component", "cell_to_point", "bins", "range"]),
     ("image and camera", ["size", "camera", "azimuth", "elevation", "zoom", "parallel", "views"]),
     ("sampling and transfer functions", ["opacity", "tf_range", "sample_distance",
@@ -441,9 +449,7 @@ def _open_input(a):
     else:
         reader.UpdatePipeline(first_time)
     info = reader.GetDataInformation()
-    if info.GetDataClassName() != "vtkImageData":
-        fail("input %s holds a %s; the RAF needs a vtkImageData (a regular grid)"
-             % (a.input, info.GetDataClassName()))
+    a.kind = check_resamplable(a, info)
     source = reader
     point_arrays = list(reader.PointData.keys())
     cell_arrays = list(reader.CellData.keys())
@@ -451,40 +457,92 @@ def _open_input(a):
         source = simple.CellDatatoPointData(Input=reader)
         source.UpdatePipeline() if first_time is None else source.UpdatePipeline(first_time)
         point_arrays = list(source.PointData.keys())
+        cell_arrays = []
+    # A resampled input's cell array is averaged to its points first, as --cell-to-point does
+    # (ParaView's pipeline would convert it so anyway for a filter asking for point data);
+    # image data is sampled from point data only, so there the conversion is asked for.
+    resampled = a.kind != "image"
+    usable = point_arrays + (cell_arrays if resampled else [])
     if a.array is None:
-        if not point_arrays:
-            fail("input %s has no point arrays%s" % (
-                a.input, " (cell arrays %s: pass --cell-to-point)" % cell_arrays if cell_arrays else ""))
-        a.array = point_arrays[0]
-    if a.array not in point_arrays:
+        if not usable:
+            fail("input %s has no point%s arrays%s" % (
+                a.input, " or cell" if resampled else "",
+                " (cell arrays %s: pass --cell-to-point)" % ", ".join(cell_arrays)
+                if cell_arrays else ""))
+        # Not an array readers and filters add for their own bookkeeping, when there are others.
+        fields = [n for n in usable if not BOOKKEEPING.match(n)]
+        a.array = (fields or usable)[0]
+    if a.array not in usable:
         if a.array in cell_arrays:
             fail("input %s: array %r is cell data; the RAF samples point data: pass "
                  "--cell-to-point to convert it" % (a.input, a.array))
-        fail("input %s has no point array %r (point arrays: %s)"
-             % (a.input, a.array, ", ".join(point_arrays) or "none"))
-    ncomp = source.PointData[a.array].GetNumberOfComponents()
+        fail("input %s has no %s array %r (%s)"
+             % (a.input, "point or cell" if resampled else "point", a.array,
+                "; ".join("%s arrays: %s" % (what, ", ".join(names) or "none")
+                          for what, names in (("point", point_arrays), ("cell", cell_arrays))
+                          if what == "point" or resampled)))
+    if a.array not in point_arrays:
+        print("raf_generate: cell array %r of input %s is averaged to its points before "
+              "resampling (--cell-to-point)" % (a.array, a.input), flush=True)
+        source = simple.CellDatatoPointData(Input=reader)
+        source.UpdatePipeline() if first_time is None else source.UpdatePipeline(first_time)
+        a.cell_to_point = True
+    a.array_info = source.PointData[a.array]
+    ncomp = a.array_info.GetNumberOfComponents()
     if a.component_index >= ncomp:
         fail("--component %d: array %r has %d component(s)" % (a.component_index, a.array, ncomp))
     bounds = info.GetBounds()
-    extent = info.GetExtent()
     source_meta = {"input": a.input if a.source else os.path.abspath(a.input),
-                   "dims": [extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
-                            extent[5] - extent[4] + 1],
                    "bounds": list(bounds)}
+    if a.kind == "image":
+        extent = info.GetExtent()
+        source_meta["dims"] = [extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
+                               extent[5] - extent[4] + 1]
+    else:
+        # The dims of the image the RAF was computed on are known once the filter has
+        # resampled (generate fills them in); here what was read.
+        source_meta.update(data_type=info.GetDataClassName(), points=info.GetNumberOfPoints(),
+                           cells=info.GetNumberOfCells())
     if a.dims:
         source_meta.update(origin=a.origin, spacing=a.spacing, dtype=a.dtype)
     return source, [(s, times[s] if times else 0.0, bool(times)) for s in steps], source_meta
 
 
-def apply_tf_range(a, source):
+def check_resamplable(a, info):
+    """The kind of input (raf.pvsupport.input_kind): image data, or a dataset the filter
+    resamples; anything else, or no points at all, is refused naming the file."""
+    from raf.pvsupport import input_kind
+
+    kind = input_kind(info.DataInformation)
+    what = info.GetDataClassName()
+    if kind is None:
+        fail("input %s holds a %s, which the RAF cannot resample: it needs image data or a "
+             "dataset (unstructured, rectilinear or structured grid, polydata points, AMR, "
+             "multiblock)" % (a.input, what))
+    if kind == "composite points":
+        fail("input %s holds polydata inside a %s: point clouds are resampled only as one "
+             "polydata (merge the blocks into one point set first)" % (a.input, what))
+    if info.GetNumberOfPoints() == 0:
+        fail("input %s holds a %s with no points" % (a.input, what))
+    if kind == "image" and any(a.sampling_dimensions):
+        print("raf_generate: note: input %s is image data, used as it is: --sampling-dimensions "
+              "applies to inputs that are resampled" % a.input, file=sys.stderr, flush=True)
+    return kind
+
+
+def apply_tf_range(a, resampled_range=None):
     """Presets as ParaView applies them: stretched onto the bin range (``--range``, else the
-    array's data range as ParaView reports it) unless ``--tf-range preset``. The ground truth's
-    colours become dense RGB points (its colour space sampled finely), so that the filter, the
-    store's record of the colours and every reconstruction interpolate the same function."""
+    array's data range as ParaView reports it, or for a resampled input ``resampled_range``,
+    the range of the resampled field that the filter bins) unless ``--tf-range preset``. The
+    ground truth's colours become dense RGB points (its colour space sampled finely), so that
+    the filter, the store's record of the colours and every reconstruction interpolate the same
+    function."""
     if a.range is not None:
         rng = tuple(a.range)
+    elif resampled_range is not None:
+        rng = tuple(resampled_range)
     else:
-        info = source.PointData[a.array]
+        info = a.array_info
         comps = info.GetNumberOfComponents()
         lo, hi = info.GetRange(-1 if a.component_index < 0 and comps > 1 else
                                max(0, a.component_index))
@@ -531,6 +589,15 @@ def view_settings(a):
     return [FilterSettings(azimuth=a.azimuth + 360.0 * v / a.views, **base) for v in range(a.views)]
 
 
+def new_filter(source, a):
+    """A RayAttenuation filter on ``source`` that resamples a non-image input to
+    --sampling-dimensions (set once per filter: the settings of each view leave it alone)."""
+    from raf import pvsupport
+    f = pvsupport.new_filter(source)
+    f.SamplingDimensions = [int(n) for n in a.sampling_dimensions]
+    return f
+
+
 def processes():
     """MPI processes of this pvbatch run (1 without MPI)."""
     from paraview import servermanager
@@ -547,15 +614,25 @@ def generate(a):
     start = time.perf_counter()
     pvsupport.load_plugin()
     source, steps, source_meta = open_input(a)
-    apply_tf_range(a, source)
+    check_store_size(a, len(steps) * len(view_settings(a)))
+    f = new_filter(source, a)
+    resampled_range = None
+    if a.kind != "image" and a.range is None and (a.opacity_tf or a.gt_tf):
+        # Presets are stretched over the range of the field the filter bins: for a resampled
+        # input that of the resampled field (zero where no cell holds an image point), known
+        # after one resampling (a one-pixel RAF of the first step).
+        first = view_settings(a)[0]
+        pvsupport.configure(f, pvsupport.FilterSettings(**{**first.__dict__, "size": (1, 1),
+                                                           "channels": (), "depth_layers": 1}))
+        resampled_range = pvsupport.fetch_result(
+            f, steps[0][1] if steps[0][2] else None)["meta"]["range"]
+    apply_tf_range(a, resampled_range)
     settings = view_settings(a)
-    check_store_size(a, len(steps) * len(settings))
     progress = Progress(len(steps) * len(settings))
 
-    f = pvsupport.new_filter(source)
     g = None
     if a.gt_tf:
-        g = pvsupport.new_filter(source)
+        g = new_filter(source, a)
         g.OutputMode = 1
         g.ColorFunction = pvsupport.color_proxy(a.gt_tf.rgb_points)
         g.PerBinColors = 1 if a.ground_truth_per_bin else 0
@@ -568,6 +645,16 @@ def generate(a):
                 opacity = pvsupport.configure(f, s)
                 result = pvsupport.fetch_result(f, t if timed else None)
                 meta = result["meta"]
+                entry_source = dict(source_meta)
+                if a.kind != "image":
+                    # The image the RAF was computed on: the filter's resampling of the input.
+                    f.UpdatePropertyInformation()
+                    entry_source["dims"] = [int(n) for n in
+                                            f.GetPropertyValue("LastSamplingDimensions")]
+                    if view == 0:
+                        print("raf_generate: step %d: the %s is resampled to %d x %d x %d points"
+                              % (step, source_meta["data_type"], *entry_source["dims"]),
+                              flush=True)
                 ground_truth = None
                 if g is not None:
                     gs = pvsupport.FilterSettings(**{**s.__dict__, "channels": (),
@@ -590,7 +677,7 @@ def generate(a):
                 entry = outputfields.entry_from_result(
                     result, time_step=step, time=t, view=view, array=a.array,
                     component_index=a.component_index, custom_range=bool(a.range),
-                    source=source_meta, generator="raf_generate.py %s" % raf.__version__,
+                    source=entry_source, generator="raf_generate.py %s" % raf.__version__,
                     processes=processes(), generate_s=time.perf_counter() - t0,
                     encoding=a.encoding, encoding_params=a.encoding_params,
                     ground_truth=ground_truth)

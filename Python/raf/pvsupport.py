@@ -157,6 +157,44 @@ def configure(f, s, opacity=None):
     return opacity
 
 
+def input_kind(info):
+    """How the RayAttenuation filter takes a dataset, from its ``vtkPVDataInformation`` (what
+    ``proxy.GetDataInformation().DataInformation`` holds), by the filter's own rule
+    (``vtkRayAttenuationFunction::CollectPieces``):
+
+    - ``"image"``: image data, or a composite whose leaves are all image data: used as it is;
+    - ``"points"``: polydata, a point cloud: interpolated onto image data with the Gaussian
+      kernel (docs/gui.md, "Inputs that are not image data");
+    - ``"grid"``: any other dataset (unstructured, rectilinear, structured grids), AMR, and
+      composites of datasets: resampled with ``vtkPResampleToImage``;
+    - ``"composite points"``: a composite holding polydata leaves, which the filter would
+      probe for cells they do not have;
+    - ``None``: no dataset at all (a table, a hyper tree grid, ...).
+    """
+    from vtkmodules.vtkCommonDataModel import vtkDataObjectTypes as types
+
+    def isa(type_id, name):
+        return type_id >= 0 and bool(types.TypeIdIsA(type_id, types.GetTypeIdFromClassName(name)))
+
+    if not info.IsCompositeDataSet():
+        t = info.GetDataSetType()
+        if isa(t, "vtkImageData"):
+            return "image"
+        if isa(t, "vtkPolyData"):
+            return "points"
+        return "grid" if isa(t, "vtkDataSet") else None
+    if isa(info.GetCompositeDataSetType(), "vtkUniformGridAMR"):
+        return "grid"
+    leaves = [t for t in info.GetUniqueBlockTypes() if isa(t, "vtkDataSet")]
+    if not leaves:
+        return None
+    if all(isa(t, "vtkImageData") for t in leaves):
+        return "image"
+    if any(isa(t, "vtkPolyData") for t in leaves):
+        return "composite points"
+    return "grid"
+
+
 class VtkErrors:
     """Collects the VTK error messages of a proxy's object, so that a failed update becomes a
     :class:`RafError` carrying the filter's own words instead of a log line and an empty image."""

@@ -56,3 +56,11 @@ add_test(NAME paraview.generate_inputs
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_inputs.py")
 set_tests_properties(paraview.generate_inputs PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 900)
+# raf_generate on files that are not image data (issue 12): .vtu, .pvtu, legacy .vtk, Exodus,
+# .vtr, .vts, .vtp points, .vtm on 1, 2 and 4 processes against VTK's own resampling of each
+# file, and the files it cannot use (one line, exit status 2, no store).
+add_test(NAME paraview.generate_resampled
+  COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_resampled.py")
+set_tests_properties(paraview.generate_resampled PROPERTIES
+  ENVIRONMENT "${RAF_TEST_ENV};RAF_PVPYTHON=${RAF_PVPYTHON}" TIMEOUT 1500)
