@@ -92,6 +92,18 @@ def _scalar_wanted(spec):
     raise KeyError(t)
 
 
+#: What a value of each type whose wording does not depend on the key must be.
+_FIXED_WANTED = {
+    "bool": "true or false",
+    "string": "a non-empty string",
+    "path": "a path",
+    "object": "an object",
+    "key_value": "KEY=VALUE",
+    "cameras": "a non-empty list of camera objects",
+    "opacity": "a ParaView preset file or a list of [v, a] points",
+}
+
+
 def wanted(name, cli=False):
     """What the key's value must be, in words (the second half of every error about it); on
     the command line (``cli``) without what a null value means, which it cannot give."""
@@ -111,12 +123,8 @@ def wanted(name, cli=False):
         else:
             text = "%d %ss, each %s" % (spec["length"], elem.split(" ")[1],
                                         elem.split(" ", 2)[2])
-    elif t == "bool":
-        text = "true or false"
-    elif t == "string":
-        text = "a non-empty string"
-    elif t == "path":
-        text = "a path"
+    elif t in _FIXED_WANTED:
+        text = _FIXED_WANTED[t]
     elif t == "choice":
         quoted = ["'%s'" % c for c in spec["choices"]]
         text = " or ".join(quoted) if len(quoted) == 2 else "one of " + ", ".join(quoted)
@@ -124,14 +132,6 @@ def wanted(name, cli=False):
         text = "a list of " + ", ".join("'%s'" % c for c in spec["choices"])
         if spec.get("aliases"):
             text += " (or %s)" % ", ".join(spec["aliases"])
-    elif t == "object":
-        text = "an object"
-    elif t == "key_value":
-        text = "KEY=VALUE"
-    elif t == "cameras":
-        text = "a non-empty list of camera objects"
-    elif t == "opacity":
-        text = "a ParaView preset file or a list of [v, a] points"
     else:
         raise KeyError("options.json: key %r has the unknown type %r" % (name, t))
     extras = [spec[k] for k in ("unit", "note") if k in spec]
