@@ -298,7 +298,7 @@ private:
       const int comps[4] = { image.bins, 1, image.bins, image.bins };
       for (std::size_t set = 0; set < sets; ++set)
       {
-        char tag[16] = "";
+        char tag[24] = ""; // room for any int, so the compiler can prove no truncation
         if (set > 0)
         {
           std::snprintf(tag, sizeof(tag), "layer_%02d_", static_cast<int>(set - 1));

@@ -23,12 +23,6 @@ int hi(const Extent& e, int a)
   return e[static_cast<std::size_t>(2 * a + 1)];
 }
 
-/// Cells the two extents have in common along axis a (0 when they only touch).
-int sharedCells(const Extent& x, const Extent& y, int a)
-{
-  return std::max(0, std::min(hi(x, a), hi(y, a)) - std::max(lo(x, a), lo(y, a)));
-}
-
 std::string pieceText(const Piece& p)
 {
   return "rank " + std::to_string(p.rank) + " " + extentText(p.extent);
