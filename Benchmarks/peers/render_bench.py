@@ -281,7 +281,7 @@ def main():
         simple.Delete(g)
         simple.Delete(src)
         del image, values
-    doc = {"threads": a.threads, "opacity": OPACITY, "colors": COLORS,
+    doc = {"threads": a.threads, "repeat": a.repeat, "opacity": OPACITY, "colors": COLORS,
            "unit_distance": UNIT_DISTANCE, "crosscheck": crosscheck, "runs": runs}
     tmp = a.output + ".partial"
     with open(tmp, "w") as fh:

@@ -225,19 +225,22 @@ def section_render(d, render, lines, plt, slower):
     over = [r[k]["total_s"] / r[k]["sampling_s"] for th in render["by_threads"].values()
             for r in th["runs"] for k in ("raf16", "raf64", "dvr") if k in r and r[k]["sampling_s"]]
     total_note = ("%.2fx to %.2fx" % (min(over), max(over))) if over else "-"
+    repeat = t1.get("repeat", 1)  # runs before 2026-12-15 timed one run after the warm-up
+    timed = ("one `Render()`", "one run") if repeat == 1 else (
+        "the best of %d `Render()` calls" % repeat, "the best of %d runs" % repeat)
     lines += [
         "Same volume (Marschner-Lobb, float32, on [-1, 1]^3), camera (the filter's default view, "
         "azimuth 30, elevation 25, read back from the filter and given to VTK), image size, sample "
         "distance (half a voxel spacing), opacity function and unit distance (%g), trilinear "
         "interpolation, no shading, black background. One pvbatch process per thread count, "
-        "offscreen under xvfb-run; VTK times one `Render()` after a warm-up render of the same "
-        "mapper, the project's filter one run after a warm-up run per bin count and image size "
+        "offscreen under xvfb-run; VTK times %s after a warm-up render of the same "
+        "mapper, the project's filter %s after a warm-up run per bin count and image size "
         "(it caches nothing between runs). RAF and DVR times are "
         "the filter's ray-marching phase (`sampling_s`); its whole `RequestData` (`total_s`: "
         "also the global range, checks and output arrays) is %s of it (JSON has both). `smart default` is vtkSmartVolumeMapper's own "
         "choice here: the GPU ray caster on Mesa llvmpipe (software OpenGL; LP_NUM_THREADS set "
         "to the thread count). 512^3 is rendered at 512^2 only (at 1024^2 one RAF run alone "
-        "would take minutes here)." % (t1["unit_distance"], total_note), ""]
+        "would take minutes here)." % (t1["unit_distance"], *timed, total_note), ""]
     cc = t1.get("crosscheck")
     if cc:
         lines += ["Same view, checked: the project's DVR image against each VTK image at %d^3, "

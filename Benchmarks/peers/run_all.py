@@ -188,7 +188,8 @@ def part_render(a, bindir, out_dir):
     for threads in (1, 2):
         out = os.path.join(out_dir, "render_t%d.json" % threads)
         cmd = ["xvfb-run", "-a", "pvbatch", os.path.join(HERE, "render_bench.py"),
-               "--threads", str(threads), "--repeat", "1", "-o", out,
+               "--threads", str(threads), "--repeat", "1" if (a.quick or a.reduced) else "3",
+               "-o", out,
                "--volumes", "64,96" if a.quick else ("128,256" if a.reduced else "128,256,512"),
                "--images", "256" if a.quick else "512,1024"]
         if threads == 1:
