@@ -31,13 +31,6 @@ namespace insitu
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t)
-{
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 struct State
 {
   bool initialized = false;

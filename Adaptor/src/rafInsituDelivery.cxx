@@ -10,13 +10,6 @@ namespace insitu
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t)
-{
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 /// Entries waiting for the writer thread at most (each W x H x bins floats and more).
 constexpr std::size_t WriteQueue = 2;
 

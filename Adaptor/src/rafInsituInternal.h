@@ -20,6 +20,7 @@
 // clang-format on
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -31,6 +32,15 @@ namespace raf
 namespace insitu
 {
 using Json = nlohmann::ordered_json;
+
+/// The clock of the adaptor's cost report (monotonic: a wall-clock jump never makes a phase negative).
+using Clock = std::chrono::steady_clock;
+
+/// Seconds from t to now.
+inline double since(Clock::time_point t)
+{
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 /// A failure with its RAF_INSITU_* code.
 class Error : public std::runtime_error

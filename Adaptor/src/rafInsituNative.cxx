@@ -17,13 +17,6 @@ namespace insitu
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t)
-{
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 RafRequest requestFor(const Config& c, const View& v)
 {
   RafRequest r;
