@@ -54,6 +54,40 @@ struct Volume
         }
     return out;
   }
+  /// A block of this volume that holds no points (an empty rank).
+  raf::LocalBlock emptyBlock() const
+  {
+    raf::LocalBlock b;
+    b.type = raf::ScalarType::Float32;
+    b.whole = whole();
+    for (int a = 0; a < 3; ++a)
+    {
+      b.grid.origin[a] = origin[a];
+      b.grid.spacing[a] = spacing[a];
+    }
+    b.empty = true;
+    return b;
+  }
+  /// The block of extent e; its values are copied into `storage`, which must outlive it.
+  raf::LocalBlock block(const raf::Extent& e, std::vector<float>& storage) const
+  {
+    raf::LocalBlock b = emptyBlock();
+    b.empty = false;
+    storage = sub(e);
+    b.values = storage.data();
+    std::copy(e.begin(), e.end(), b.grid.extent);
+    return b;
+  }
+  /// The whole volume as one block (the serial reference).
+  raf::LocalBlock wholeBlock() const
+  {
+    raf::LocalBlock b = emptyBlock();
+    b.empty = false;
+    b.values = values.data();
+    const raf::Extent e = whole();
+    std::copy(e.begin(), e.end(), b.grid.extent);
+    return b;
+  }
 };
 
 /// A random k-d decomposition of the points into `blocks` boxes. shared: neighbours share the
@@ -187,17 +221,8 @@ void runCase(const Case& c, unsigned seed)
   const Volume vol;
   const raf::RafRequest req = request(c);
   // The serial result, on every rank: the whole volume on one process.
-  raf::LocalBlock whole;
-  whole.type = raf::ScalarType::Float32;
-  whole.values = vol.values.data();
-  for (int a = 0; a < 3; ++a)
-  {
-    whole.grid.origin[a] = vol.origin[a];
-    whole.grid.spacing[a] = vol.spacing[a];
-  }
+  const raf::LocalBlock whole = vol.wholeBlock();
   const raf::Extent we = vol.whole();
-  std::copy(we.begin(), we.end(), whole.grid.extent);
-  whole.whole = we;
   const raf::RafResult serial =
     raf::computeDistributedRaf(MPI_COMM_NULL, whole, req, raf::threadPool(1));
 
@@ -230,23 +255,7 @@ void runCase(const Case& c, unsigned seed)
   std::vector<raf::LocalBlock> mine(std::max<std::size_t>(1, pieces.size()));
   for (std::size_t p = 0; p < mine.size(); ++p)
   {
-    raf::LocalBlock& b = mine[p];
-    b.type = raf::ScalarType::Float32;
-    b.whole = we;
-    for (int a = 0; a < 3; ++a)
-    {
-      b.grid.origin[a] = vol.origin[a];
-      b.grid.spacing[a] = vol.spacing[a];
-    }
-    if (p >= pieces.size())
-    {
-      b.empty = true;
-      continue;
-    }
-    const raf::Extent e = grow(pieces[p], we, overlap);
-    values[p] = vol.sub(e);
-    b.values = values[p].data();
-    std::copy(e.begin(), e.end(), b.grid.extent);
+    mine[p] = p < pieces.size() ? vol.block(grow(pieces[p], we, overlap), values[p]) : vol.emptyBlock();
   }
   const raf::RafResult got = raf::computeDistributedRaf(MPI_COMM_WORLD, mine, req, raf::threadPool(2));
 
@@ -358,17 +367,8 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
   raf::RafRequest plainReq = request(c);
   raf::RafRequest req = plainReq;
   req.depthLayers = layers;
-  raf::LocalBlock whole;
-  whole.type = raf::ScalarType::Float32;
-  whole.values = vol.values.data();
-  for (int a = 0; a < 3; ++a)
-  {
-    whole.grid.origin[a] = vol.origin[a];
-    whole.grid.spacing[a] = vol.spacing[a];
-  }
+  const raf::LocalBlock whole = vol.wholeBlock();
   const raf::Extent we = vol.whole();
-  std::copy(we.begin(), we.end(), whole.grid.extent);
-  whole.whole = we;
   const raf::RafResult plain = raf::computeDistributedRaf(MPI_COMM_NULL, whole, plainReq, raf::threadPool(1));
   const raf::RafResult serial = raf::computeDistributedRaf(MPI_COMM_NULL, whole, req, raf::threadPool(1));
   ASSERT_EQ(serial.layers.size(), static_cast<std::size_t>(layers));
@@ -381,25 +381,9 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
 
   const std::vector<raf::Extent> parts = decompose(we, Size, shared, seed);
   std::vector<float> values;
-  raf::LocalBlock mine;
-  mine.type = raf::ScalarType::Float32;
-  mine.whole = we;
-  for (int a = 0; a < 3; ++a)
-  {
-    mine.grid.origin[a] = vol.origin[a];
-    mine.grid.spacing[a] = vol.spacing[a];
-  }
-  if (Rank < static_cast<int>(parts.size()))
-  {
-    const raf::Extent& e = parts[static_cast<std::size_t>(Rank)];
-    values = vol.sub(e);
-    mine.values = values.data();
-    std::copy(e.begin(), e.end(), mine.grid.extent);
-  }
-  else
-  {
-    mine.empty = true;
-  }
+  const raf::LocalBlock mine = Rank < static_cast<int>(parts.size())
+    ? vol.block(parts[static_cast<std::size_t>(Rank)], values)
+    : vol.emptyBlock();
   const raf::RafResult got = raf::computeDistributedRaf(MPI_COMM_WORLD, mine, req, raf::threadPool(2));
   ASSERT_EQ(got.layers.size(), static_cast<std::size_t>(layers));
   EXPECT_EQ(got.layerBoundaries, serial.layerBoundaries);
@@ -583,16 +567,8 @@ TEST(DistributedErrors, OneBadRankFailsEveryRank)
     raf::CompositeStrategy::TwoThreeSwap };
   raf::RafRequest req = request(c);
   const std::vector<raf::Extent> parts = decompose(vol.whole(), Size, true, 5);
-  raf::LocalBlock mine;
-  std::vector<float> values = vol.sub(parts[static_cast<std::size_t>(Rank)]);
-  mine.values = values.data();
-  std::copy(parts[static_cast<std::size_t>(Rank)].begin(), parts[static_cast<std::size_t>(Rank)].end(), mine.grid.extent);
-  mine.whole = vol.whole();
-  for (int a = 0; a < 3; ++a)
-  {
-    mine.grid.origin[a] = vol.origin[a];
-    mine.grid.spacing[a] = vol.spacing[a];
-  }
+  std::vector<float> values;
+  raf::LocalBlock mine = vol.block(parts[static_cast<std::size_t>(Rank)], values);
   const int bad = Size - 1;
   if (Rank == bad)
   {
@@ -691,16 +667,8 @@ TEST(DistributedErrors, WholeExtentAndGeometryDisagreement)
   const std::vector<raf::Extent> parts = decompose(vol.whole(), Size, true, 5);
   for (int variant = 0; variant < 2; ++variant)
   {
-    raf::LocalBlock mine;
-    std::vector<float> values = vol.sub(parts[static_cast<std::size_t>(Rank)]);
-    mine.values = values.data();
-    std::copy(parts[static_cast<std::size_t>(Rank)].begin(), parts[static_cast<std::size_t>(Rank)].end(), mine.grid.extent);
-    mine.whole = vol.whole();
-    for (int a = 0; a < 3; ++a)
-    {
-      mine.grid.origin[a] = vol.origin[a];
-      mine.grid.spacing[a] = vol.spacing[a];
-    }
+    std::vector<float> values;
+    raf::LocalBlock mine = vol.block(parts[static_cast<std::size_t>(Rank)], values);
     if (Rank == 1 && variant == 0)
     {
       mine.whole[1] += 5;
