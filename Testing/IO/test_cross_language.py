@@ -164,6 +164,18 @@ def test_python_reads_cpp_stores(tmp_path, encoding):
         assert e.encoding == encoding and e.meta["generator"] == "cross-language test"
 
 
+def assert_same_files(cpp, py, files):
+    """Both stores hold exactly `files`, with the same bytes, except PNGs: the same samples
+    (the compressed bytes are zlib's choice)."""
+    assert files == sorted(p.relative_to(cpp) for p in cpp.rglob("*") if p.is_file())
+    for rel in files:
+        a, b = (cpp / rel), (py / rel)
+        if rel.suffix == ".png":
+            np.testing.assert_array_equal(raf.read_png(a), raf.read_png(b), err_msg=str(rel))
+        else:
+            assert a.read_bytes() == b.read_bytes(), rel
+
+
 @pytest.mark.parametrize("encoding", ("float32", "png16", "png8"))
 def test_cpp_writes_the_files_python_writes(tmp_path, encoding):
     """For the lossless and quantising encodings the two writers make the same store: the same
@@ -175,13 +187,7 @@ def test_cpp_writes_the_files_python_writes(tmp_path, encoding):
     tool("encode", source, cpp, encoding)
     raf.encode(source, py, encoding)
     files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
-    assert files == sorted(p.relative_to(cpp) for p in cpp.rglob("*") if p.is_file())
-    for rel in files:
-        a, b = (cpp / rel), (py / rel)
-        if rel.suffix == ".png":
-            np.testing.assert_array_equal(raf.read_png(a), raf.read_png(b), err_msg=str(rel))
-        else:
-            assert a.read_bytes() == b.read_bytes(), rel
+    assert_same_files(cpp, py, files)
 
 
 def test_appends_from_both_languages_make_one_store(tmp_path):
@@ -345,13 +351,7 @@ def test_cpp_writes_the_layer_files_python_writes(tmp_path, encoding):
     raf.encode(source, py, encoding)
     files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
     assert any(str(f).startswith("t000000_v000/layer_02/") for f in files)
-    assert files == sorted(p.relative_to(cpp) for p in cpp.rglob("*") if p.is_file())
-    for rel in files:
-        a, b = (cpp / rel), (py / rel)
-        if rel.suffix == ".png":
-            np.testing.assert_array_equal(raf.read_png(a), raf.read_png(b), err_msg=str(rel))
-        else:
-            assert a.read_bytes() == b.read_bytes(), rel
+    assert_same_files(cpp, py, files)
 
 
 def test_cpp_reader_refuses_bad_layers_like_python(tmp_path):
