@@ -4,7 +4,7 @@
 # files run by Debian's Python, which start pvbatch / pvpython as subprocesses.
 find_program(RAF_XVFB_RUN xvfb-run REQUIRED)
 
-foreach (name IN ITEMS truth recolor crosscheck)
+foreach (name IN ITEMS truth recolor crosscheck prototypes)
   add_test(NAME explore.${name}
     COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider
             "${CMAKE_CURRENT_SOURCE_DIR}/test_explore_${name}.py")
