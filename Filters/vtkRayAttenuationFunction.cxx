@@ -44,7 +44,9 @@
 #include "rafTransferFunction.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -54,6 +56,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 vtkStandardNewMacro(vtkRayAttenuationFunction);
@@ -724,9 +727,10 @@ int vtkRayAttenuationFunction::Execute(
     }
   }
   // Threads through vtkSMPTools (STDThread: this VTK's default backend, Sequential, ignores
-  // thread counts). The rows are taken in chunks, each spread over the threads, so that this
-  // (the calling) thread can report progress and honour an abort between chunks: the ray loop
-  // itself stays untouched.
+  // thread counts). One parallel region per image: the workers take rows one at a time from a
+  // shared counter (rows differ in cost with their rays' lengths in the volume, so a thread that
+  // finishes early takes more), while this (the calling) thread reports progress and watches for
+  // an abort (docs/conventions.md item 17). The ray loop itself stays untouched.
   const int requested = this->NumberOfThreads;
   this->UpdateProgress(0.0);
   raf::ParallelFor smp = [this, requested](int n, const std::function<void(int, int)>& body) -> int
@@ -736,51 +740,141 @@ int vtkRayAttenuationFunction::Execute(
     {
       config.Backend = "STDThread";
     }
-    int threads = 1;
-    std::mutex lock;
-    std::string error;
-    bool aborted = false;
     const int chunks = std::max(1, std::min(n, ProgressChunks));
+    const auto report = [this, n](long long rows)
+    {
+      this->UpdateProgress(ProgressRenderStart +
+        (ProgressRenderEnd - ProgressRenderStart) * static_cast<double>(rows) / n);
+    };
+    int threads = 1;
+    bool aborted = false;
+    std::string error;
     vtkSMPTools::LocalScope(config,
       [&]()
       {
-        threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-        for (int c = 0; c < chunks && error.empty(); ++c)
+        threads = std::max(1, std::min(n, vtkSMPTools::GetEstimatedNumberOfThreads()));
+        if (threads == 1)
         {
-          const int b0 = static_cast<int>(static_cast<long long>(n) * c / chunks);
-          const int e0 = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-          auto run = [&](vtkIdType b, vtkIdType e)
+          // One thread: this one, in chunks with progress between them (a pool would hand the
+          // rows to another thread and wake this one for nothing).
+          for (int c = 0; c < chunks; ++c)
+          {
+            const int b0 = static_cast<int>(static_cast<long long>(n) * c / chunks);
+            const int e0 = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
+            try
+            {
+              body(b0, e0);
+            }
+            catch (const std::exception& ex)
+            {
+              error = ex.what();
+              return;
+            }
+            report(e0);
+            if (this->GetAbortExecute())
+            {
+              aborted = true;
+              return;
+            }
+          }
+          return;
+        }
+        // Several threads: one pool for all rows (a pool per chunk of rows, as before, cost a
+        // thread start and a barrier per chunk, where the threads waited for the slowest one:
+        // 1.16x on 2 threads at 128^3, 512^2). The workers wake this thread each time a
+        // progress chunk's worth of rows is done.
+        std::atomic<int> next{ 0 };
+        std::atomic<long long> done{ 0 };
+        std::atomic<bool> stop{ false };
+        std::mutex lock;
+        std::condition_variable wake;
+        bool finished = false;
+        const auto work = [&](vtkIdType, vtkIdType)
+        {
+          for (int r = next.fetch_add(1); r < n && !stop.load(std::memory_order_relaxed);
+               r = next.fetch_add(1))
           {
             try
             {
-              body(static_cast<int>(b), static_cast<int>(e));
+              body(r, r + 1);
             }
             catch (const std::exception& ex)
             {
               std::lock_guard<std::mutex> g(lock);
-              error = ex.what();
+              if (error.empty())
+              {
+                error = ex.what();
+              }
+              stop = true;
+              wake.notify_one();
+              return;
             }
-          };
-          if (threads <= 1)
-          {
-            // One thread: this one. The STDThread backend would start a pool for every chunk
-            // and hand each chunk to another thread, which costs a wake-up per chunk (most of
-            // the render time on a loaded machine, as in situ with one thread per rank).
-            run(b0, e0);
+            const long long d = done.fetch_add(1) + 1;
+            if (d * chunks / n != (d - 1) * chunks / n)
+            {
+              std::lock_guard<std::mutex> g(lock);
+              wake.notify_one();
+            }
           }
-          else
+        };
+        // vtkSMPTools::For blocks its caller, so it runs on a helper thread of its own; the
+        // backend and thread count set by this scope are global, so the helper's For uses them.
+        std::thread runner(
+          [&]()
           {
-            const vtkIdType grain = std::max<vtkIdType>(1, (e0 - b0) / (4 * threads));
-            vtkSMPTools::For(b0, e0, grain, run);
+            try
+            {
+              vtkSMPTools::For(0, threads, 1, work);
+            }
+            catch (const std::exception& ex)
+            {
+              std::lock_guard<std::mutex> g(lock);
+              if (error.empty())
+              {
+                error = ex.what();
+              }
+              stop = true;
+            }
+            std::lock_guard<std::mutex> g(lock);
+            finished = true;
+            wake.notify_one();
+          });
+        long long reported = 0;
+        std::unique_lock<std::mutex> g(lock);
+        for (;;)
+        {
+          // (once stopped, only the end of the workers is awaited)
+          wake.wait(g, [&]() { return finished || (!stop && done.load() * chunks / n > reported); });
+          const long long chunk = done.load() * chunks / n;
+          if (stop)
+          {
+            if (finished)
+            {
+              break;
+            }
+            continue;
           }
-          this->UpdateProgress(ProgressRenderStart +
-            (ProgressRenderEnd - ProgressRenderStart) * static_cast<double>(e0) / n);
-          if (this->GetAbortExecute())
+          g.unlock();
+          // each chunk's progress in turn, as the single thread reports it, and no further once
+          // an observer of one of them asked for an abort
+          while (reported < chunk && !aborted)
           {
-            aborted = true;
+            ++reported;
+            report(n * reported / chunks);
+            if (this->GetAbortExecute())
+            {
+              aborted = true;
+              stop = true;
+            }
+          }
+          g.lock();
+          if (finished && (aborted || reported == chunks))
+          {
             break;
           }
         }
+        g.unlock();
+        runner.join();
       });
     if (aborted)
     {
