@@ -55,6 +55,7 @@ CANDIDATES = [
     ("png-light", {}), ("png-light", {"step": 0.004}),
     ("png16-log", {}),
     ("prototype:optical-depth", {"step": 0.006}), ("prototype:optical-depth", {"step": 0.008}),
+    ("prototype:optical-depth", {"step": 0.007}),
     ("png16-log", {"step": 0.008}), ("png16-log", {"step": 0.016}),
     ("png16", {"level": 9}), ("png16", {"level": 6}), ("png8", {"level": 9}), ("gmm", {}),
     ("kde", {}),
