@@ -1,5 +1,6 @@
 #include "rafImage.h"
 
+#include <cstring>
 #include <stdexcept>
 
 namespace raf
@@ -33,33 +34,130 @@ RafTarget RafImage::target(bool bottomUp)
   return t;
 }
 
-void compositeOver(int bins, std::int64_t count, float* fF, float* fT, float* fD, float* fTau,
-  const float* bF, const float* bT, const float* bD, const float* bTau)
+namespace
+{
+// The operator one channel at a time over all the pixels (F, then D, then Tau, then T, which F
+// and D read first), each pixel's bins as vectors of 4 floats with the pixel's T broadcast. A
+// plain loop over the bins lets the compiler do one of two bad things: with the bin count a
+// runtime value it checks aliasing and sets up a vector loop per pixel (16 bins: 4 vectors per
+// set-up), and with a constant count it unrolls the bins and vectorises across pixels instead,
+// with shuffles. Results are bit for bit those of the scalar loop (the same multiply and add per
+// float, in the same order).
+#define RAF_RESTRICT __restrict
+#if defined(__GNUC__)
+typedef float Float4 __attribute__((vector_size(16)));
+
+inline Float4 load4(const float* p)
+{
+  Float4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+inline void store4(float* p, Float4 v)
+{
+  std::memcpy(p, &v, sizeof v);
+}
+
+/// acc[p, k] := add[p, k] + t[p] * acc[p, k] (inFront) or acc[p, k] + t[p] * add[p, k].
+template <int Bins, bool InFront>
+void scaledAddVec(int bins, std::int64_t count, float* RAF_RESTRICT acc, const float* RAF_RESTRICT t,
+  const float* RAF_RESTRICT add)
+{
+  const std::int64_t n = Bins > 0 ? Bins : bins;
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    const Float4 tp = { t[p], t[p], t[p], t[p] };
+    float* a = acc + p * n;
+    const float* b = add + p * n;
+    for (std::int64_t k = 0; k < n; k += 4)
+    {
+      store4(a + k, InFront ? load4(b + k) + tp * load4(a + k) : load4(a + k) + tp * load4(b + k));
+    }
+  }
+}
+
+#endif
+
+template <bool InFront>
+void scaledAddScalar(int bins, std::int64_t count, float* RAF_RESTRICT acc,
+  const float* RAF_RESTRICT t, const float* RAF_RESTRICT add)
 {
   for (std::int64_t p = 0; p < count; ++p)
   {
-    const float tf = fT[p];
-    const std::int64_t base = p * bins;
+    const float tp = t[p];
+    float* a = acc + p * bins;
+    const float* b = add + p * bins;
     for (int k = 0; k < bins; ++k)
     {
-      fF[base + k] += tf * bF[base + k];
+      a[k] = InFront ? b[k] + tp * a[k] : a[k] + tp * b[k];
     }
-    if (fD)
-    {
-      for (int k = 0; k < bins; ++k)
-      {
-        fD[base + k] += tf * bD[base + k];
-      }
-    }
-    if (fTau)
-    {
-      for (int k = 0; k < bins; ++k)
-      {
-        fTau[base + k] += bTau[base + k];
-      }
-    }
-    fT[p] = tf * bT[p];
   }
+}
+
+template <bool InFront>
+void scaledAdd(int bins, std::int64_t count, float* acc, const float* t, const float* add)
+{
+#if defined(__GNUC__)
+  switch (bins)
+  {
+    case 16:
+      return scaledAddVec<16, InFront>(bins, count, acc, t, add);
+    case 64:
+      return scaledAddVec<64, InFront>(bins, count, acc, t, add);
+    default:
+      if (bins % 4 == 0)
+      {
+        return scaledAddVec<0, InFront>(bins, count, acc, t, add);
+      }
+      return scaledAddScalar<InFront>(bins, count, acc, t, add);
+  }
+#else
+  scaledAddScalar<InFront>(bins, count, acc, t, add);
+#endif
+}
+
+void addAll(std::int64_t n, float* RAF_RESTRICT acc, const float* RAF_RESTRICT add)
+{
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    acc[i] += add[i];
+  }
+}
+
+template <bool InFront>
+void compositeChannels(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* oF, const float* oT, const float* oD, const float* oTau)
+{
+  // front (+) back scales the back by the front's T; with the incoming pixels in front, the held
+  // ones are scaled by the incoming T
+  const float* t = InFront ? oT : T;
+  scaledAdd<InFront>(bins, count, F, t, oF);
+  if (D)
+  {
+    scaledAdd<InFront>(bins, count, D, t, oD);
+  }
+  if (Tau)
+  {
+    addAll(static_cast<std::int64_t>(bins) * count, Tau, oTau);
+  }
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    T[p] = InFront ? oT[p] * T[p] : T[p] * oT[p];
+  }
+}
+}
+
+void compositeOver(int bins, std::int64_t count, float* fF, float* fT, float* fD, float* fTau,
+  const float* bF, const float* bT, const float* bD, const float* bTau)
+{
+  compositeChannels<false>(bins, count, fF, fT, fD, fTau, bF, bT, bD, bTau);
+}
+
+void compositeUnder(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* fF, const float* fT, const float* fD, const float* fTau)
+{
+  compositeChannels<true>(bins, count, F, T, D, Tau, fF, fT, fD, fTau);
 }
 
 void compositeOver(RafImage& front, const RafImage& back)

@@ -28,9 +28,17 @@ struct RafImage
 
 /// front := front (+) back for pixels [first, first + count): F = F_f + T_f F_b, D = D_f + T_f D_b,
 /// T = T_f T_b, Tau = Tau_f + Tau_b. Raw-pointer form so that compositors can apply it to message
-/// buffers of any pixel region without copies. Null optional channels are skipped.
+/// buffers of any pixel region without copies. Null optional channels are skipped. Front and
+/// back must not overlap.
 void compositeOver(int bins, std::int64_t count, float* fF, float* fT, float* fD, float* fTau,
   const float* bF, const float* bT, const float* bD, const float* bTau);
+
+/// The same operator with the held pixels behind: back := front (+) back for pixels
+/// [first, first + count), i.e. F = F_f + T_f F, D = D_f + T_f D, T = T_f T, Tau = Tau_f + Tau,
+/// written into the back's storage (a compositor that received the piece in front of what it
+/// holds). Front and back must not overlap.
+void compositeUnder(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* fF, const float* fT, const float* fD, const float* fTau);
 
 /// Whole-image form; both images must have the same size, bins and channels.
 void compositeOver(RafImage& front, const RafImage& back);

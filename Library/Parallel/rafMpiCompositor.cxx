@@ -169,37 +169,6 @@ inline bool isIdentity(const RafImage& img, std::size_t p, int N)
   }
   return true;
 }
-
-/// front := back (+) front, the operator with the incoming pixels in front:
-/// F = F_b + T_b F, D = D_b + T_b D, T = T_b T, Tau = Tau_b + Tau.
-void compositeInFront(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
-  const float* bF, const float* bT, const float* bD, const float* bTau)
-{
-  for (std::int64_t p = 0; p < count; ++p)
-  {
-    const float tb = bT[p];
-    const std::int64_t base = p * bins;
-    for (int k = 0; k < bins; ++k)
-    {
-      F[base + k] = bF[base + k] + tb * F[base + k];
-    }
-    if (D)
-    {
-      for (int k = 0; k < bins; ++k)
-      {
-        D[base + k] = bD[base + k] + tb * D[base + k];
-      }
-    }
-    if (Tau)
-    {
-      for (int k = 0; k < bins; ++k)
-      {
-        Tau[base + k] += bTau[base + k];
-      }
-    }
-    T[p] = tb * T[p];
-  }
-}
 }
 
 // Runs of non-identity pixels per row of r (gaps shorter than MinGap kept), then the channels of
@@ -371,7 +340,7 @@ void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg,
     const float* mTau = Tau ? Tau + at * N : nullptr;
     if (inFront)
     {
-      compositeInFront(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
+      compositeUnder(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
     }
     else
     {

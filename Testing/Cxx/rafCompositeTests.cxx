@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace
 {
@@ -221,6 +222,53 @@ TEST(Composite, OperatorIsAssociative)
     diff = std::max(diff, double(std::abs(ba.attenuation[i] - ab2.attenuation[i])));
   }
   EXPECT_GT(diff, 1e-3);
+}
+
+// The operator's raw-pointer forms, for every bin count its implementation treats differently
+// (vectors of 4 floats for 16, 64 and other multiples of 4, a scalar loop otherwise), against the
+// contract's formulas element by element (section 7), with all four channels, behind and in front.
+TEST(Composite, OperatorMatchesContractForEveryBinCount)
+{
+  for (int N : { 1, 3, 4, 8, 16, 17, 64 })
+  {
+    const std::int64_t count = 37;
+    unsigned x = 7u + N;
+    auto next = [&]() { x = x * 1664525u + 1013904223u; return float((x >> 8) / double(1 << 24)); };
+    auto fill = [&](std::vector<float>& v, std::size_t n) { v.resize(n); for (float& e : v) e = next(); };
+    std::vector<float> fF, fT, fD, fTau, bF, bT, bD, bTau;
+    fill(fF, count * N); fill(fD, count * N); fill(fTau, count * N); fill(fT, count);
+    fill(bF, count * N); fill(bD, count * N); fill(bTau, count * N); fill(bT, count);
+    // front := front (+) back, written into the front
+    std::vector<float> F = fF, T = fT, D = fD, Tau = fTau;
+    raf::compositeOver(N, count, F.data(), T.data(), D.data(), Tau.data(), bF.data(), bT.data(),
+      bD.data(), bTau.data());
+    // back := front (+) back, written into the back
+    std::vector<float> uF = bF, uT = bT, uD = bD, uTau = bTau;
+    raf::compositeUnder(N, count, uF.data(), uT.data(), uD.data(), uTau.data(), fF.data(),
+      fT.data(), fD.data(), fTau.data());
+    for (std::int64_t p = 0; p < count; ++p)
+    {
+      const double tf = fT[p];
+      EXPECT_NEAR(T[p], tf * bT[p], 1e-7) << N;
+      EXPECT_NEAR(uT[p], tf * bT[p], 1e-7) << N;
+      for (int k = 0; k < N; ++k)
+      {
+        const std::size_t i = static_cast<std::size_t>(p * N + k);
+        EXPECT_NEAR(F[i], fF[i] + tf * bF[i], 1e-6) << N;
+        EXPECT_NEAR(D[i], fD[i] + tf * bD[i], 1e-6) << N;
+        EXPECT_NEAR(Tau[i], double(fTau[i]) + bTau[i], 1e-6) << N;
+        EXPECT_NEAR(uF[i], fF[i] + tf * bF[i], 1e-6) << N;
+        EXPECT_NEAR(uD[i], fD[i] + tf * bD[i], 1e-6) << N;
+        EXPECT_NEAR(uTau[i], double(fTau[i]) + bTau[i], 1e-6) << N;
+      }
+    }
+    // the optional channels absent: F and T only, nothing else touched
+    std::vector<float> F2 = fF, T2 = fT;
+    raf::compositeOver(N, count, F2.data(), T2.data(), nullptr, nullptr, bF.data(), bT.data(),
+      nullptr, nullptr);
+    EXPECT_EQ(F2, F) << N;
+    EXPECT_EQ(T2, T) << N;
+  }
 }
 
 // Reconstruction I = sum_k C(k) F(k) + T B equals DVR with the same bin-constant colours.
