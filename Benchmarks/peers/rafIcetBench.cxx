@@ -27,6 +27,10 @@
 // project leaves it); "icet_total_s" adds packing each RGBA image from the IAF and copying the
 // composited pixels out of IceT's buffer (IceT reuses it on the next call).
 //
+// For 2-3 swap, "exchange_s" is the transfer bound of the stage measured in the same job: all P
+// ranks at once send the busiest rank's bytes (in messages of its mean transfer size) to a
+// neighbour and receive as much, bare MPI, no compositing.
+//
 // Memory: VmHWM is reset (/proc/self/clear_refs, "5") before each phase and read after; rank 0
 // prints the largest increase over the resident size at the reset, with the image bytes.
 // Rank 0 prints one JSON object per line.
@@ -462,11 +466,46 @@ int main(int argc, char** argv)
               diff = std::max(maxDiff(F, refF), maxDiff(T, refT));
             }
           }
+          // The physical bound of the P-rank stage, measured in this job: every rank at once
+          // sends what the busiest rank sent, in as many messages of its mean size, to the next
+          // rank (from its own image: data out of cache, as the compositor's) and receives as
+          // much from the one before; time of the slowest rank, best of --repeat.
+          double exchange = 0;
+          if (s == 0 && bytesMax > 0)
+          {
+            const int msgs = std::max(1, static_cast<int>(messages / size + 0.5));
+            const std::size_t m = static_cast<std::size_t>(bytesMax / msgs);
+            const std::size_t have = local.attenuation.size() * sizeof(float);
+            std::vector<char> in(m);
+            const char* from = reinterpret_cast<const char*>(local.attenuation.data());
+            exchange = 1e30;
+            for (int r = 0; r < std::max(1, repeat); ++r)
+            {
+              MPI_Barrier(MPI_COMM_WORLD);
+              const double t0 = now();
+              for (int i = 0; i < msgs; ++i)
+              {
+                MPI_Request req[2];
+                const std::size_t at = m <= have ? (static_cast<std::size_t>(i) * m) % (have - m + 1) : 0;
+                MPI_Irecv(in.data(), static_cast<int>(m), MPI_BYTE, (rank + size - 1) % size, 7,
+                  MPI_COMM_WORLD, &req[0]);
+                MPI_Isend(const_cast<char*>(from + at), static_cast<int>(std::min(m, have)), MPI_BYTE,
+                  (rank + 1) % size, 7, MPI_COMM_WORLD, &req[1]);
+                MPI_Waitall(2, req, MPI_STATUSES_IGNORE);
+              }
+              exchange = std::min(exchange, maxOver(now() - t0));
+            }
+          }
           js << (si ? ", " : "") << "{\"strategy\": \"" << names[s] << "\", \"seconds\": " << best
              << ", \"stages\": " << schedule.stages() << ", \"messages\": " << messages
              << ", \"bytes_sent_max_rank\": " << bytesMax << ", \"bytes_sent_total\": " << bytesSum
              << ", \"peak_increase_bytes_max_rank\": " << peak
-             << ", \"max_abs_diff_vs_2-3_swap\": " << diff << "}";
+             << ", \"max_abs_diff_vs_2-3_swap\": " << diff;
+          if (s == 0)
+          {
+            js << ", \"exchange_s\": " << exchange;
+          }
+          js << "}";
         }
         js << "], \"icet\": [";
 

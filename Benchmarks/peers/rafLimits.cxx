@@ -1,7 +1,10 @@
 // This machine's physical limits, for the peer benchmark's "limits" section.
 //
 //   mpiexec -np 2 rafLimits pingpong        MPI ping-pong between ranks 0 and 1: half round trip
-//                                          for 8 B .. 64 MiB, latency and bandwidth
+//                                          for 8 B .. 256 MiB, latency and bandwidth
+//   mpiexec -np P rafLimits exchange        every rank sends to the next and receives from the
+//                                          one before at the same time (a ring), 1 .. 256 MiB:
+//                                          the bandwidth one rank gets when all P exchange at once
 //   rafLimits stream [--threads 1,2]       stream-like copy (c = a) and triad (a = b + s c) over
 //                                          256 MiB float arrays, GB/s counting bytes read + written
 //   rafLimits sampling [--threads 1,2]     samples/s of the project's RAF ray marching (16 bins)
@@ -94,14 +97,17 @@ int pingpong()
     std::fprintf(stderr, "pingpong needs 2 ranks\n");
     return 1;
   }
-  std::vector<char> buf(64 << 20, 1);
+  // up to the largest transfer of the compositing benchmark (64 bins, 1024^2: 136-239 MB sent by
+  // the busiest rank), so that its bound is measured at its size rather than extrapolated
+  std::vector<char> buf(256 << 20, 1);
   std::string json = "{\"mode\": \"pingpong\", \"points\": [";
-  const int sizes[] = { 8, 1024, 16384, 65536, 262144, 1 << 20, 4 << 20, 16 << 20, 64 << 20 };
+  const int sizes[] = { 8, 1024, 16384, 65536, 262144, 1 << 20, 4 << 20, 16 << 20, 64 << 20,
+    128 << 20, 256 << 20 };
   bool first = true;
   double latency = 0, bandwidth = 0;
   for (int bytes : sizes)
   {
-    const int reps = bytes <= 65536 ? 2000 : (bytes <= (1 << 20) ? 200 : 10);
+    const int reps = bytes <= 65536 ? 2000 : (bytes <= (1 << 20) ? 200 : (bytes <= (64 << 20) ? 10 : 4));
     double best = 1e30;
     for (int pass = 0; pass < 3; ++pass)
     {
@@ -122,6 +128,58 @@ int pingpong()
   std::snprintf(line, sizeof line, "], \"latency_s\": %.6g, \"bandwidth_bytes_per_s\": %.6g}",
     latency, bandwidth);
   json += line;
+  if (rank == 0)
+  {
+    std::printf("%s\n", json.c_str());
+  }
+  return 0;
+}
+
+// The bandwidth of one rank while all P ranks move data at once: each sends `bytes` to the next
+// rank and receives as many from the one before (non-blocking, posted together), the time of the
+// slowest rank, best of 3 passes. On a shared-memory machine the ranks share the memory bandwidth
+// and, with more ranks than cores, the cores: this is the rate a compositing stage in which every
+// rank sends and receives can reach, where the ping-pong (one message in flight, two ranks on
+// two idle cores) is the rate of a lone transfer.
+int exchange()
+{
+  int rank, size;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size < 2)
+  {
+    std::fprintf(stderr, "exchange needs at least 2 ranks\n");
+    return 1;
+  }
+  const int sizes[] = { 1 << 20, 4 << 20, 16 << 20, 64 << 20, 256 << 20 };
+  std::vector<char> out(256 << 20, 1), in(256 << 20, 0);
+  const int right = (rank + 1) % size, left = (rank + size - 1) % size;
+  std::string json = "{\"mode\": \"exchange\", \"processes\": " + std::to_string(size) + ", \"points\": [";
+  bool first = true;
+  for (int bytes : sizes)
+  {
+    const int reps = bytes <= (4 << 20) ? 40 : (bytes <= (64 << 20) ? 6 : 3);
+    double best = 1e30;
+    for (int pass = 0; pass < 3; ++pass)
+    {
+      MPI_Barrier(MPI_COMM_WORLD);
+      const double t0 = now();
+      for (int i = 0; i < reps; ++i)
+      {
+        MPI_Request req[2];
+        MPI_Irecv(in.data(), bytes, MPI_BYTE, left, 2, MPI_COMM_WORLD, &req[0]);
+        MPI_Isend(out.data(), bytes, MPI_BYTE, right, 2, MPI_COMM_WORLD, &req[1]);
+        MPI_Waitall(2, req, MPI_STATUSES_IGNORE);
+      }
+      best = std::min(best, maxOver((now() - t0) / reps));
+    }
+    char line[200];
+    std::snprintf(line, sizeof line, "%s{\"bytes\": %d, \"seconds\": %.6g, \"bytes_per_s\": %.6g}",
+      first ? "" : ", ", bytes, best, bytes / best);
+    json += line;
+    first = false;
+  }
+  json += "]}";
   if (rank == 0)
   {
     std::printf("%s\n", json.c_str());
@@ -377,6 +435,8 @@ int main(int argc, char** argv)
   int rc = 2;
   if (mode == "pingpong")
     rc = pingpong();
+  else if (mode == "exchange")
+    rc = exchange();
   else if (mode == "stream")
     rc = stream(threads);
   else if (mode == "sampling")
@@ -384,7 +444,7 @@ int main(int argc, char** argv)
   else if (mode == "over")
     rc = over();
   else
-    std::fprintf(stderr, "usage: rafLimits pingpong|stream|sampling|over [--threads 1,2]\n");
+    std::fprintf(stderr, "usage: rafLimits pingpong|exchange|stream|sampling|over [--threads 1,2]\n");
   MPI_Finalize();
   return rc;
 }

@@ -83,23 +83,37 @@ def oversubscription(procs):
     return max(1.0, procs / float(CORES))
 
 
-def transfer_bound_ratios(comp, limits, mode, scaled=False):
+def bandwidth_at(points, nbytes):
+    """Bandwidth at a message size from measured (bytes, bytes_per_s) points, log-linear between
+    them, the nearest point outside them."""
+    pts = sorted((x["bytes"], x["bytes_per_s"]) for x in points)
+    if nbytes <= pts[0][0]:
+        return pts[0][1]
+    for (b0, v0), (b1, v1) in zip(pts, pts[1:]):
+        if nbytes <= b1:
+            f = (math.log(nbytes) - math.log(b0)) / (math.log(b1) - math.log(b0))
+            return v0 + f * (v1 - v0)
+    return pts[-1][1]
+
+
+def exchange_points(limits, procs):
+    """The points of `rafLimits exchange` at P = procs (all ranks sending and receiving at
+    once), or None where the limits part did not measure them."""
+    ex = (limits or {}).get("exchange") or {}
+    doc = ex.get(str(procs))
+    return doc["points"] if doc else None
+
+
+def transfer_bound_ratios(comp, limits, mode, scaled=False, exchange=False):
     """2-3 swap time over the transfer bound of the limits table, `mode` rows at the largest
-    image size. `scaled`: the bound times P / cores for P above the cores (ranks time-sliced;
-    a second column beside the target, not the target's definition)."""
+    image size: the bytes the busiest rank sends at the ping-pong bandwidth of its mean transfer
+    size (issue 13's bound). `scaled`: that bound times P / cores for P above the cores (ranks
+    time-sliced). `exchange`: the same bytes moved by all P ranks at once, as timed in the same
+    MPI job (`exchange_s` of rafIcetBench), or else at the bandwidth one rank got in `rafLimits
+    exchange` (rows with neither are left out). Both are columns beside the target, not its
+    definition."""
     if not comp or not limits:
         return []
-    import math
-    pts = sorted((x["bytes"], x["bytes_per_s"]) for x in limits["pingpong"]["points"])
-
-    def bw_at(nbytes):
-        if nbytes <= pts[0][0]:
-            return pts[0][1]
-        for (b0, v0), (b1, v1) in zip(pts, pts[1:]):
-            if nbytes <= b1:
-                f = (math.log(nbytes) - math.log(b0)) / (math.log(b1) - math.log(b0))
-                return v0 + f * (v1 - v0)
-        return pts[-1][1]
     size = max(r["image"] for r in comp["runs"])
     out = []
     for r in comp["runs"]:
@@ -108,8 +122,14 @@ def transfer_bound_ratios(comp, limits, mode, scaled=False):
         x = [p for p in r["project"] if p["strategy"] == "2-3 swap"][0]
         if x["bytes_sent_max_rank"] <= 0:
             continue
+        if exchange and x.get("exchange_s"):
+            out.append((r, x["seconds"] / x["exchange_s"]))
+            continue
         msgs = max(1.0, x.get("messages", r["processes"]) / r["processes"])
-        b = x["bytes_sent_max_rank"] / bw_at(x["bytes_sent_max_rank"] / msgs)
+        pts = exchange_points(limits, r["processes"]) if exchange else limits["pingpong"]["points"]
+        if not pts:
+            continue
+        b = x["bytes_sent_max_rank"] / bandwidth_at(pts, x["bytes_sent_max_rank"] / msgs)
         if scaled:
             b *= oversubscription(r["processes"])
         out.append((r, x["seconds"] / b))
@@ -171,6 +191,11 @@ def target_rows(render, comp, limits):
     ts = transfer_bound_ratios(comp, limits, "dense", scaled=True)
     rows.append(("(the same over the bound scaled by P / %d cores for P > %d: ranks time-sliced)"
                  % (CORES, CORES), rng([x[1] for x in ts]), None))
+    te = transfer_bound_ratios(comp, limits, "dense", exchange=True)
+    rows.append(("(the same over the time of P ranks all moving the busiest rank's bytes at "
+                 "once, timed in the same job: within 3x?)",
+                 (rng([x[1] for x in te]) + (", all within 3x" if all(x[1] <= 3 for x in te)
+                                              else ", not all within 3x")) if te else None, None))
     return rows
 
 
@@ -507,36 +532,45 @@ def section_limits(d, limits, comp, lines):
                           r["bins"], r["in_cache_pixels_per_s"],
                           r["in_cache_pixels_per_s"] * (r["bins"] + 1) * 12 / 1e9) for r in cached)),
                   ""]
+    ex = limits.get("exchange") or {}
+    if ex:
+        sizes = sorted({x["bytes"] for d in ex.values() for x in d["points"]})
+        lines += ["**All ranks exchanging at once** (`mpiexec -np P rafLimits exchange`: every rank "
+                  "sends to the next and receives from the one before at the same time, time of "
+                  "the slowest rank, best of 3; GB/s that one rank moves). The ranks share the "
+                  "memory bandwidth and, for P > %d, the %d cores, which the ping-pong (one message "
+                  "in flight, two ranks on two idle cores) does not:" % (CORES, CORES), "",
+                  "| P | " + " | ".join("%g MiB" % (b / 2.0 ** 20) for b in sizes) + " |",
+                  "|---|" + "---|" * len(sizes)]
+        for p in sorted(ex, key=int):
+            at = {x["bytes"]: x["bytes_per_s"] for x in ex[p]["points"]}
+            lines.append("| %s | %s |" % (p, " | ".join(("%.2f" % (at[b] / 1e9)) if b in at else "-"
+                                                         for b in sizes)))
+        lines += [""]
     if comp:
-        import math
-        pts = sorted((x["bytes"], x["bytes_per_s"]) for x in pp["points"])
-
-        def bw_at(nbytes):
-            """Ping-pong bandwidth at a message size (log-linear interpolation)."""
-            if nbytes <= pts[0][0]:
-                return pts[0][1]
-            for (b0, v0), (b1, v1) in zip(pts, pts[1:]):
-                if nbytes <= b1:
-                    f = (math.log(nbytes) - math.log(b0)) / (math.log(b1) - math.log(b0))
-                    return v0 + f * (v1 - v0)
-            return pts[-1][1]
-
-        def bound(x, procs):
+        def bound(x, procs, points=None):
             if x["bytes_sent_max_rank"] <= 0:
                 return 0
             msgs = max(1.0, x.get("messages", procs) / procs)
-            return x["bytes_sent_max_rank"] / bw_at(x["bytes_sent_max_rank"] / msgs)
+            return x["bytes_sent_max_rank"] / bandwidth_at(points or pp["points"],
+                                                           x["bytes_sent_max_rank"] / msgs)
         lines += ["**Compositing time over the transfer bound** (the bytes the busiest rank sends, "
                   "at the ping-pong bandwidth measured for its mean message size; 1 = the "
                   "schedule runs at wire speed; above 1 the rest is packing, compositing, waiting "
                   "and, for P > 2, time slicing on 2 cores). The last column divides 2-3 swap's "
                   "time by the same bound times P / %d for P > %d instead: P ranks on %d cores "
                   "each get about %d / P of a core, and the ping-pong that measured the bandwidth "
-                  "ran two ranks on two idle cores (the target is the first column):" % (
+                  "ran two ranks on two idle cores. The column after it divides by the time all "
+                  "P ranks take to move the busiest rank's bytes at once (each sends them, in "
+                  "messages of its mean transfer size, to the next rank and receives as many: "
+                  "bare MPI, no compositing), timed in the same MPI job as 2-3 swap (rafIcetBench "
+                  "`exchange_s`; the exchange table above where a run lacks it): the bound of "
+                  "moving the bytes with P ranks sharing the memory and the cores. The target "
+                  "is the first column:" % (
                       CORES, CORES, CORES, CORES), "",
                   "| mode | image | bins | P | 2-3 swap | direct send | gather | best IceT "
-                  "| 2-3 swap, bound x P / %d |" % CORES,
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "| 2-3 swap, bound x P / %d | 2-3 swap, P-rank exchange bound |" % CORES,
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for r in sorted(comp["runs"], key=lambda r: (r["mode"], r["image"], r["bins"], r["processes"])):
             if r["image"] != max(x["image"] for x in comp["runs"]):
                 continue
@@ -549,6 +583,9 @@ def section_limits(d, limits, comp, lines):
             cells.append(fmt(ic["seconds"] / b) if b > 0 else "-")
             sw = [x for x in r["project"] if x["strategy"] == "2-3 swap"][0]
             b = bound(sw, r["processes"]) * oversubscription(r["processes"])
+            cells.append(fmt(sw["seconds"] / b) if b > 0 else "-")
+            xp = exchange_points(limits, r["processes"])
+            b = sw.get("exchange_s") or (bound(sw, r["processes"], xp) if xp else 0)
             cells.append(fmt(sw["seconds"] / b) if b > 0 else "-")
             lines.append("| %s | %d^2 | %d | %d | %s |" % (r["mode"], r["image"], r["bins"],
                                                          r["processes"], " | ".join(cells)))

@@ -135,6 +135,9 @@ def part_limits(a, bindir, out_dir):
     exe = os.path.join(bindir, "rafLimits")
     doc = {"loadavg_at_start": loadavg(), "started_utc": utc_now().isoformat(timespec="seconds")}
     doc["pingpong"] = json_lines(run(["mpiexec", "-np", "2", exe, "pingpong"]))[0]
+    # the bandwidth one rank gets when all P ranks of a compositing run send and receive at once
+    doc["exchange"] = {str(p): json_lines(run(["mpiexec", "-np", str(p), exe, "exchange"]))[0]
+                       for p in compositing_processes(a)}
     doc["stream"] = json_lines(run([exe, "stream", "--threads", "1,2"]))[0]
     doc["over"] = json_lines(run([exe, "over"]))[0]
     doc["sampling"] = json_lines(run([exe, "sampling", "--threads", "1,2"]))[0]
@@ -167,10 +170,16 @@ def part_model(a, bindir, out_dir):
     write(out_dir, "model", doc)
 
 
+def compositing_processes(a):
+    """The process counts of the compositing part: all 40 cases of target 3 (P = 2-8) in the
+    reduced run too."""
+    return [2, 3, 4] if a.quick else [2, 3, 4, 6, 8]
+
+
 def part_compositing(a, bindir, out_dir):
     exe = os.path.join(bindir, "rafIcetBench")
-    # all 40 cases of target 3 (P = 2-8) in the reduced run too; P > 4 runs best of 2
-    procs = [2, 3, 4] if a.quick else [2, 3, 4, 6, 8]
+    # P > 4 runs best of 2
+    procs = compositing_processes(a)
     sizes = "256" if a.quick else "512,1024"
     doc = {"loadavg_at_start": loadavg(), "started_utc": utc_now().isoformat(timespec="seconds"),
            "runs": []}
