@@ -11,14 +11,17 @@
  * stencil fixes: the result is bitwise independent of the decomposition).
  *
  *     mpiexec -np 8 gray_scott --size 64 --steps 100 --every 10 --config raf.json \
- *         [--raw DIR] [--no-raf] [--float] [--contiguous | --z-fastest]
+ *         [--raw DIR] [--no-raf] [--float] [--contiguous | --z-fastest] [--stale-ghosts]
  *         [--F 0.035 --k 0.060 --Du 0.16 --Dv 0.08 --dt 1]
  *
  * Every step calls raf_insitu_execute (the configuration renders every --every'th step: the
  * option sets RAF_CATALYST_FREQUENCY); with --raw the field v is also written with MPI-IO every
  * --every'th step, as DIR/v_STEP.raw (the whole grid, x fastest, float64 or float32 little
  * endian), the baseline the in-situ store is compared with ("I/O time"). The block handed to
- * the adaptor is the simulation's own memory, with its ghost layer (the adaptor skips it); with
+ * the adaptor is the simulation's own memory, with its ghost layer, exchanged after each update
+ * (ghosts_current: the adaptor reads it and exchanges no boundary layers of its own; with
+ * --stale-ghosts the layer is exchanged before the update, as many codes do, and the adaptor
+ * skips it and exchanges); with
  * --contiguous, v is first copied without ghosts (then the adaptor reads it without a copy,
  * its zero-copy case); with --z-fastest, v is handed over as a C code stores it, z fastest with
  * its ghost layer (memory_layout RAF_INSITU_Z_FASTEST: the same store). The times of the
@@ -41,7 +44,7 @@ typedef struct
   int steps, every;
   const char* config;
   const char* raw;
-  int raf, single, contiguous, zfastest;
+  int raf, single, contiguous, zfastest, stale;
   double F, k, Du, Dv, dt;
 } Options;
 
@@ -62,6 +65,7 @@ static void usage(void)
   fprintf(stderr,
     "usage: gray_scott [--size N | --size X Y Z] [--steps S] [--every K] [--config FILE]\n"
     "                  [--raw DIR] [--no-raf] [--float] [--contiguous | --z-fastest]\n"
+    "                  [--stale-ghosts]\n"
     "                  [--F f] [--k k] [--Du d] [--Dv d] [--dt t]\n");
 }
 
@@ -77,6 +81,7 @@ static int parse(int argc, char** argv, Options* o)
   o->single = 0;
   o->contiguous = 0;
   o->zfastest = 0;
+  o->stale = 0;
   o->F = 0.035;
   o->k = 0.060;
   o->Du = 0.16;
@@ -111,6 +116,8 @@ static int parse(int argc, char** argv, Options* o)
       o->contiguous = 1;
     else if (!strcmp(a, "--z-fastest"))
       o->zfastest = 1;
+    else if (!strcmp(a, "--stale-ghosts"))
+      o->stale = 1;
     else if (!strcmp(a, "--F") && more)
       o->F = atof(argv[++i]);
     else if (!strcmp(a, "--k") && more)
@@ -233,13 +240,20 @@ static void halo(Sim* s, double* f)
   }
 }
 
+/* One explicit Euler step. The ghost layers are exchanged once per step: after the update
+ * (the default), so that they hold the current neighbours' values whenever the adaptor looks
+ * (ghosts_current), or, with --stale-ghosts, before it (then the ghosts the adaptor sees are a
+ * step old and it must not read them). The field is the same either way. */
 static void step(Sim* s, const Options* o)
 {
   const size_t sx = 1, sy = (size_t)(s->n[0] + 2), sz = sy * (size_t)(s->n[1] + 2);
   int i, j, k;
   double* t;
-  halo(s, s->u);
-  halo(s, s->v);
+  if (o->stale)
+  {
+    halo(s, s->u);
+    halo(s, s->v);
+  }
   for (k = 0; k < s->n[2]; ++k)
     for (j = 0; j < s->n[1]; ++j)
       for (i = 0; i < s->n[0]; ++i)
@@ -260,6 +274,11 @@ static void step(Sim* s, const Options* o)
   t = s->v;
   s->v = s->v2;
   s->v2 = t;
+  if (!o->stale)
+  {
+    halo(s, s->u);
+    halo(s, s->v);
+  }
 }
 
 /* The field v over the whole grid with MPI-IO: each rank writes its own points. Returns bytes. */
@@ -324,6 +343,12 @@ int main(int argc, char** argv)
   }
   memset(&s, 0, sizeof(s));
   setup(&s, &o);
+  if (!o.stale)
+  {
+    /* the initial state's ghosts, so that every step finds them current */
+    halo(&s, s.u);
+    halo(&s, s.v);
+  }
 
   if (o.raf)
   {
@@ -350,6 +375,8 @@ int main(int argc, char** argv)
     block.whole_extent[2 * a + 1] = o.n[a] - 1;
     block.ghost_layers[2 * a] = block.ghost_layers[2 * a + 1] = 1;
   }
+  /* exchanged after each update: the adaptor reads them instead of exchanging its own layers */
+  block.ghosts_current = o.stale ? 0 : 1;
   n = (s.n[0] + 2) * (s.n[1] + 2) * (s.n[2] + 2);
   if (o.contiguous)
   {

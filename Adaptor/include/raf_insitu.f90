@@ -76,6 +76,7 @@ module raf_insitu
     integer(c_int) :: num_arrays = 0
     type(c_ptr) :: arrays = c_null_ptr
     integer(c_int) :: memory_layout = RAF_INSITU_X_FASTEST
+    integer(c_int) :: ghosts_current = 0
   end type
 
   ! struct raf_insitu_stats

@@ -107,13 +107,20 @@ typedef struct raf_insitu_block
   int extent[6];          /* this rank's points: i0 i1 j0 j1 k0 k1, inclusive, global indices */
   int whole_extent[6];    /* the whole grid, inclusive */
   int ghost_layers[6];    /* layers stored around `extent` in memory: -x +x -y +y -z +z (>= 0);
-                             their values are ignored (ghosts may be stale after a step) */
+                             their values are ignored unless ghosts_current says otherwise
+                             (ghosts may be stale after a step) */
   int num_arrays;         /* >= 0; 0 (with extent empty: i1 < i0) means this rank holds nothing */
   const raf_insitu_array* arrays;
   int memory_layout;      /* enum raf_insitu_layout of every array of the block; a z-fastest
                              block is reordered once per rendered step (one copy of the array
                              without its ghosts), an x-fastest one without ghosts is read in
                              place */
+  int ghosts_current;     /* 1: the ghost layers hold the current values of the neighbours'
+                             points (a simulation that exchanges them after its update): an
+                             x-fastest block with a ghost layer on every face that has a
+                             neighbour is then read in place with its ghosts, and no boundary
+                             layers are exchanged (native path, when every rank's block can).
+                             0 (the default): ghost values are never read */
 } raf_insitu_block;
 
 /* Fills `block` with a neutral description (origin 0, spacing 1, empty extents, no ghosts, no

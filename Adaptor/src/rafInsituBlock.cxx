@@ -288,7 +288,7 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
   // The scalar over the block's own extent, as the VTK filter takes it (raf::extractScalar):
   // the array itself when it is one contiguous component (zero copy), its values without the
   // ghosts when it has one component, the component (or magnitude) as float64 otherwise.
-  ArrayView view;
+  ArrayView& view = p.view;
   view.type = coreType(a.type);
   view.data = p.arrayData;
   view.components = a.components;
@@ -298,9 +298,56 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
     view.offset[k] = g[2 * k];
     view.dims[k] = e[2 * k + 1] - e[2 * k] + 1;
   }
-  const ScalarField field = extractScalar(view, c.component, p.copy);
+  // Current ghosts on every face with a neighbour: the native path may read the memory box in
+  // place; the copy without ghosts is made only if some rank cannot (ownValues).
+  bool usable = c.mode == "native" && block->ghosts_current == 1 &&
+    block->memory_layout == RAF_INSITU_X_FASTEST && a.components == 1;
+  for (int k = 0; k < 3 && usable; ++k)
+  {
+    usable = e[2 * k + 1] == w[2 * k + 1] || g[2 * k + 1] >= 1;
+  }
+  p.ghostsUsable = usable;
+  p.scalarType = view.type;
+  p.scalarComponent = c.component;
+  if (!usable)
+  {
+    ownValues(p);
+  }
+}
+
+void ownValues(PreparedBlock& p)
+{
+  if (p.values || p.empty)
+  {
+    return;
+  }
+  const ScalarField field = extractScalar(p.view, p.scalarComponent, p.copy);
   p.scalarType = field.type;
   p.values = field.values;
+}
+
+Extent memoryBox(const PreparedBlock& p)
+{
+  Extent m = p.extent;
+  for (int i = 0; i < 6; ++i)
+  {
+    m[static_cast<std::size_t>(i)] += (i % 2 ? 1 : -1) * p.ghosts[i];
+  }
+  return m;
+}
+
+Extent extentWithUpperGhosts(const PreparedBlock& p)
+{
+  Extent x = p.extent;
+  for (int k = 0; k < 3; ++k)
+  {
+    const std::size_t hi = static_cast<std::size_t>(2 * k + 1);
+    if (x[hi] < p.whole[hi])
+    {
+      x[hi] += 1;
+    }
+  }
+  return x;
 }
 
 }

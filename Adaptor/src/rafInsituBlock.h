@@ -9,6 +9,7 @@
 
 #include "rafMpiBoundaryExchange.h" // raf::Extent
 #include "rafRenderer.h"            // raf::ScalarType
+#include "rafScalarField.h"        // raf::ArrayView
 
 #include <string>
 #include <vector>
@@ -39,11 +40,32 @@ struct PreparedBlock
   std::vector<unsigned char> reordered;
   /// True when `arrayData` is exactly the extent (no ghosts): zero-copy for VTK.
   bool contiguous = false;
-  /// The binned scalar (component or magnitude), contiguous over `extent`, for the core.
+  /// The binned scalar (component or magnitude), contiguous over `extent`, for the core; null
+  /// while `ghostsUsable` until ownValues() is called (then the in-place read is not taken).
   ScalarType scalarType = ScalarType::Float32;
   const void* values = nullptr;
   std::vector<unsigned char> copy; ///< storage when `values` is not the simulation's memory
+  /// The block says its ghosts are current (ghosts_current), is x fastest with one component,
+  /// and has a ghost layer on every face that has a neighbour: the native path can read the
+  /// memory box in place (`arrayData`, ghosts included) and needs no boundary exchange, when
+  /// every rank's block can (rafInsituLayout.h decides).
+  bool ghostsUsable = false;
+  /// Decided for the step: read the memory box with its ghosts (native path).
+  bool readGhosts = false;
+  ArrayView view;         ///< the selected array as given, for ownValues()
+  int scalarComponent = 0; ///< the configuration's component (-1: magnitude)
 };
+
+/// `p.values`: the scalar over the block's own extent (a copy without the ghosts unless the
+/// array is one contiguous component), when prepareBlock left it to be decided.
+void ownValues(PreparedBlock& p);
+
+/// The memory box of `p` (its extent grown by its ghost layers, which may reach beyond the whole
+/// extent) and the extent it stands for when its ghosts are read: its own extent grown by one
+/// layer on every upper face that has a neighbour, so that neighbouring blocks share a layer of
+/// points (no exchange needed).
+Extent memoryBox(const PreparedBlock& p);
+Extent extentWithUpperGhosts(const PreparedBlock& p);
 
 /// raf_insitu_type (RAF_INSITU_INT8 .. RAF_INSITU_FLOAT64) -> the core's scalar type.
 ScalarType coreType(int insituType);

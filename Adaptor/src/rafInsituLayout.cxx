@@ -15,10 +15,10 @@ namespace insitu
 namespace
 {
 /// A rank's record: state (0 data, 1 empty, 2 failed), extent[6], whole[6], origin[3],
-/// spacing[3], type, components, and the array name's hash.
-constexpr int RecordSize = 22;
+/// spacing[3], type, components, the array name's hash, and whether its ghosts can be read.
+constexpr int RecordSize = 23;
 constexpr int State = 0, ExtentAt = 1, WholeAt = 7, OriginAt = 13, SpacingAt = 16, TypeAt = 19,
-              ComponentsAt = 20, NameAt = 21;
+              ComponentsAt = 20, NameAt = 21, GhostsAt = 22;
 }
 
 StepLayout StepLayout::gather(MPI_Comm comm, int size, const PreparedBlock& p, bool failed)
@@ -38,6 +38,7 @@ StepLayout StepLayout::gather(MPI_Comm comm, int size, const PreparedBlock& p, b
   mine[TypeAt] = p.type;
   mine[ComponentsAt] = p.components;
   mine[NameAt] = static_cast<double>(std::hash<std::string>()(p.arrayName) % 1000000007ULL);
+  mine[GhostsAt] = p.ghostsUsable ? 1.0 : 0.0;
   StepLayout l;
   l.Size = size;
   if (size > 1)
@@ -126,8 +127,33 @@ void StepLayout::check(const PreparedBlock& mine) const
   }
 }
 
+bool StepLayout::allGhostsUsable() const
+{
+  bool any = false;
+  for (int r = 0; r < this->Size; ++r)
+  {
+    const double* a = this->Records.data() + static_cast<std::size_t>(r) * RecordSize;
+    if (a[State] == 0.0)
+    {
+      if (a[GhostsAt] == 0.0)
+      {
+        return false;
+      }
+      any = true;
+    }
+  }
+  return any;
+}
+
 void StepLayout::complete(MPI_Comm comm, int rank, PreparedBlock& p) const
 {
+  // Ghosts are read in place only when every rank with data can: the blocks then all share a
+  // layer with their upper neighbours; otherwise every rank passes its own points (exchange).
+  p.readGhosts = p.ghostsUsable && this->allGhostsUsable();
+  if (!p.readGhosts)
+  {
+    ownValues(p);
+  }
   int source = -1;
   bool anyEmpty = false;
   for (int r = 0; r < this->Size; ++r)

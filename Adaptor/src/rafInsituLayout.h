@@ -28,8 +28,12 @@ public:
 
   /// The grid's origin and spacing (from the first rank with data) for `p`, and for a rank
   /// without data the array's name, type and components (a Catalyst channel names it).
-  /// Collective when some rank has no data.
+  /// Collective when some rank has no data. Also decides `p.readGhosts` (every rank with data
+  /// can read its ghosts) and otherwise makes `p.values`.
   void complete(MPI_Comm comm, int rank, PreparedBlock& p) const;
+
+  /// Every rank with data has a block whose ghosts can be read in place (PreparedBlock::ghostsUsable).
+  bool allGhostsUsable() const;
 
   bool operator==(const StepLayout& o) const { return this->Records == o.Records; }
   bool operator!=(const StepLayout& o) const { return !(*this == o); }

@@ -74,25 +74,54 @@ public:
     const MPI_Comm comm = this->Ctx.size > 1 ? this->Ctx.comm : MPI_COMM_NULL;
     LocalBlock block;
     block.type = p.scalarType;
-    block.values = p.values;
+    block.values = p.readGhosts ? p.arrayData : p.values;
     block.empty = p.empty;
     for (int a = 0; a < 3; ++a)
     {
       block.grid.origin[a] = p.origin[a];
       block.grid.spacing[a] = p.spacing[a];
     }
+    // Current ghosts: the simulation's memory box as it is (zero copy), standing for the
+    // block's extent and one shared layer beyond each upper face with a neighbour, so the core
+    // finds blocks that share boundary points and exchanges nothing.
+    const Extent grid = p.readGhosts ? memoryBox(p) : p.extent;
     for (int i = 0; i < 6; ++i)
     {
-      block.grid.extent[i] = p.extent[static_cast<std::size_t>(i)];
+      block.grid.extent[i] = grid[static_cast<std::size_t>(i)];
+    }
+    if (p.readGhosts)
+    {
+      block.piece = extentWithUpperGhosts(p);
     }
     block.whole = p.whole;
     if (!p.empty)
     {
-      // Once for every view: the finite range of this block.
+      // Once for every view: the finite range of this block's own points (never its ghosts).
       block.finiteMin = std::numeric_limits<double>::infinity();
       block.finiteMax = -block.finiteMin;
-      widenFiniteRange(block.type, block.values, block.grid.pointCount(), block.finiteMin,
-        block.finiteMax);
+      if (p.readGhosts)
+      {
+        const int* g = p.ghosts;
+        const std::int64_t mx = grid[1] - grid[0] + 1, my = grid[3] - grid[2] + 1;
+        const std::int64_t nx = p.extent[1] - p.extent[0] + 1;
+        const std::size_t B = static_cast<std::size_t>(scalarSize(block.type));
+        const auto* base = static_cast<const unsigned char*>(block.values);
+        for (int k = p.extent[4]; k <= p.extent[5]; ++k)
+        {
+          for (int j = p.extent[2]; j <= p.extent[3]; ++j)
+          {
+            const std::int64_t row = g[0] + mx * ((j - p.extent[2] + g[2]) +
+              my * static_cast<std::int64_t>(k - p.extent[4] + g[4]));
+            widenFiniteRange(block.type, base + static_cast<std::size_t>(row) * B, nx,
+              block.finiteMin, block.finiteMax);
+          }
+        }
+      }
+      else
+      {
+        widenFiniteRange(block.type, block.values, block.grid.pointCount(), block.finiteMin,
+          block.finiteMax);
+      }
     }
     Figures f;
     bool writing = this->Ctx.rank == 0;

@@ -141,10 +141,16 @@ def offline(tmp_path_factory):
     return dict(tmp=tmp, tf=tf, rawdir=rawdir, stores=stores, config=config)
 
 
-@pytest.mark.parametrize("np_", [1, 2, 3, 4, 5, 6, 7, 8])
-def test_insitu_store_equals_offline_store(offline, tmp_path, np_):
+@pytest.mark.parametrize("np_,ghosts", [(n, "current") for n in range(1, 9)] +
+                         [(n, "stale") for n in (2, 5, 8)])
+def test_insitu_store_equals_offline_store(offline, tmp_path, np_, ghosts):
+    """The example exchanges its ghost layers after each update and says so (ghosts_current):
+    the adaptor reads them in place and exchanges nothing; with --stale-ghosts they are a step
+    old, the adaptor skips them and exchanges its own boundary layers. Both give the offline
+    store."""
     config = dict(offline["config"], output=str(tmp_path / "insitu.raf"))
-    store, rawdir, _ = simulate(tmp_path, np_, config)
+    extra = ["--stale-ghosts"] if ghosts == "stale" else []
+    store, rawdir, _ = simulate(tmp_path, np_, config, extra=extra)
     got = entries(store)
     assert sorted(got) == [(5, 0), (5, 1), (10, 0), (10, 1)]
     for step in (5, 10):
@@ -158,7 +164,7 @@ def test_insitu_store_equals_offline_store(offline, tmp_path, np_):
                                  where="np %d step %d view %d" % (np_, step, view))
             e = got[(step, view)]
             assert e.meta["compositing"]["processes"] == np_
-            assert e.meta["compositing"]["boundary_exchange"] == (np_ > 1)
+            assert e.meta["compositing"]["boundary_exchange"] == (np_ > 1 and ghosts == "stale")
     report = json.loads((store / "insitu_report.json").read_text())
     assert report["ranks"] == np_ and report["triggered_steps"] == 2 and report["calls"] == 10
 
