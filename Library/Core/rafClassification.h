@@ -52,16 +52,30 @@ public:
   /// path); true with alpha = 0 (and tau = 0) is possible and equally harmless.
   RAF_ALWAYS_INLINE bool classify(double v, bool wantTau, double& alpha, double& tau, int& bin) const
   {
+    int cell;
+    double f;
+    return this->classify(v, wantTau, alpha, tau, bin, cell, f);
+  }
+
+  /// As classify, also giving the value's cell of the table and its position f in [0, 1) there
+  /// (cell -1 for values outside [s0, s1] and NaN), so that a table on the same cells (DVR's
+  /// ColorTable) need not locate the value again.
+  RAF_ALWAYS_INLINE bool classify(
+    double v, bool wantTau, double& alpha, double& tau, int& bin, int& cell, double& f) const
+  {
     const double w = (v - this->S0) * this->InvH;
+    cell = -1;
+    f = 0.0;
     if (w >= 0.0 && w < Cells) // false for NaN and for values outside [s0, s1]
     {
       const int j = static_cast<int>(w);
+      cell = j;
+      f = w - j;
       const Cell& c = this->Table[static_cast<std::size_t>(j)];
       if (c.kind <= Smooth)
       {
         // also a Zero cell, whose coefficients are 0: alpha = 0 adds nothing and keeps T, so
         // the hot path has no branch on the sample's opacity
-        const double f = w - j;
         alpha = std::max(0.0, c.a0 + f * (c.a1 + f * c.a2));
         bin = c.bin;
         if (wantTau)
@@ -73,7 +87,6 @@ public:
       }
       if (c.kind == SmoothExactBin)
       {
-        const double f = w - j;
         alpha = std::max(0.0, c.a0 + f * (c.a1 + f * c.a2));
         bin = this->Bins(v);
         if (wantTau)
@@ -185,6 +198,28 @@ public:
       if (c.exact == 0)
       {
         const double f = w - j;
+        for (int i = 0; i < 3; ++i)
+        {
+          rgb[i] = c.c0[i] + f * c.dc[i];
+        }
+        return;
+      }
+    }
+    const PiecewiseLinear<3>::Value c = this->Color(v);
+    rgb[0] = c[0];
+    rgb[1] = c[1];
+    rgb[2] = c[2];
+  }
+
+  /// The colour of value v given its cell and position there, as ClassificationTable::classify
+  /// found them on the same cells (cell -1: outside the table): the same floats as operator().
+  RAF_ALWAYS_INLINE void atCell(int cell, double f, double v, double rgb[3]) const
+  {
+    if (cell >= 0)
+    {
+      const Cell& c = this->Table[static_cast<std::size_t>(cell)];
+      if (c.exact == 0)
+      {
         for (int i = 0; i < 3; ++i)
         {
           rgb[i] = c.c0[i] + f * c.dc[i];

@@ -587,16 +587,16 @@ public:
     double alpha[Batch], c[Batch][3];
     for (int s = 0; s < n; ++s)
     {
-      double tau = 0.0;
-      int k;
-      if (!this->Table.classify(v[s], false, alpha[s], tau, k))
+      double tau = 0.0, f;
+      int k, cell;
+      if (!this->Table.classify(v[s], false, alpha[s], tau, k, cell, f))
       {
         alpha[s] = 0.0;
         c[s][0] = c[s][1] = c[s][2] = 0.0;
       }
       else if (this->Colors)
       {
-        (*this->Colors)(v[s], c[s]);
+        this->Colors->atCell(cell, f, v[s], c[s]); // the colour table has the same cells
       }
       else
       {
