@@ -77,7 +77,51 @@ void scaledAddVec(int bins, std::int64_t count, float* RAF_RESTRICT acc, const f
   }
 }
 
+/// out[p, k] := f[p, k] + t[p] * b[p, k], out overlapping neither.
+template <int Bins>
+void scaledSumVec(int bins, std::int64_t count, float* RAF_RESTRICT out, const float* RAF_RESTRICT f,
+  const float* RAF_RESTRICT t, const float* RAF_RESTRICT b)
+{
+  const std::int64_t n = Bins > 0 ? Bins : bins;
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    const Float4 tp = { t[p], t[p], t[p], t[p] };
+    const std::int64_t at = p * n;
+    for (std::int64_t k = 0; k < n; k += 4)
+    {
+      store4(out + at + k, load4(f + at + k) + tp * load4(b + at + k));
+    }
+  }
+}
 #endif
+
+void scaledSum(int bins, std::int64_t count, float* RAF_RESTRICT out, const float* RAF_RESTRICT f,
+  const float* RAF_RESTRICT t, const float* RAF_RESTRICT b)
+{
+#if defined(__GNUC__)
+  switch (bins)
+  {
+    case 16:
+      return scaledSumVec<16>(bins, count, out, f, t, b);
+    case 64:
+      return scaledSumVec<64>(bins, count, out, f, t, b);
+    default:
+      if (bins % 4 == 0)
+      {
+        return scaledSumVec<0>(bins, count, out, f, t, b);
+      }
+  }
+#endif
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    const float tp = t[p];
+    for (int k = 0; k < bins; ++k)
+    {
+      const std::int64_t i = p * bins + k;
+      out[i] = f[i] + tp * b[i];
+    }
+  }
+}
 
 template <bool InFront>
 void scaledAddScalar(int bins, std::int64_t count, float* RAF_RESTRICT acc,
@@ -158,6 +202,29 @@ void compositeUnder(int bins, std::int64_t count, float* F, float* T, float* D, 
   const float* fF, const float* fT, const float* fD, const float* fTau)
 {
   compositeChannels<true>(bins, count, F, T, D, Tau, fF, fT, fD, fTau);
+}
+
+void compositeOverInto(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* fF, const float* fT, const float* fD, const float* fTau, const float* bF,
+  const float* bT, const float* bD, const float* bTau)
+{
+  scaledSum(bins, count, F, fF, fT, bF);
+  if (D)
+  {
+    scaledSum(bins, count, D, fD, fT, bD);
+  }
+  if (Tau)
+  {
+    const std::int64_t n = static_cast<std::int64_t>(bins) * count;
+    for (std::int64_t i = 0; i < n; ++i)
+    {
+      Tau[i] = fTau[i] + bTau[i];
+    }
+  }
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    T[p] = fT[p] * bT[p];
+  }
 }
 
 void compositeOver(RafImage& front, const RafImage& back)

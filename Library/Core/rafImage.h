@@ -40,6 +40,13 @@ void compositeOver(int bins, std::int64_t count, float* fF, float* fT, float* fD
 void compositeUnder(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
   const float* fF, const float* fT, const float* fD, const float* fTau);
 
+/// out := front (+) back for `count` pixels, written into a third image (a compositor that
+/// composites a received piece with rows it keeps into new storage, without copying them there
+/// first). Bit for bit the two-operand forms. `out` overlaps neither input.
+void compositeOverInto(int bins, std::int64_t count, float* F, float* T, float* D, float* Tau,
+  const float* fF, const float* fT, const float* fD, const float* fTau, const float* bF,
+  const float* bT, const float* bD, const float* bTau);
+
 /// Whole-image form; both images must have the same size, bins and channels.
 void compositeOver(RafImage& front, const RafImage& back);
 }

@@ -282,30 +282,36 @@ MpiCompositor::Segments MpiCompositor::pack(
   return seg;
 }
 
-void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const
+bool MpiCompositor::parse(const RafPiece& into, const Piece& msg, Parsed& m) const
 {
-  Header h;
+  Header& h = m.header;
   if (msg.bytes[0] < sizeof h)
   {
     throw std::runtime_error("compositing: a message is shorter than its header");
   }
   std::memcpy(&h, msg.header, sizeof h);
-  const PixelRect r{ h.x0, h.x1, h.y0, h.y1 };
+  m.rect = PixelRect{ h.x0, h.x1, h.y0, h.y1 };
+  const PixelRect& r = m.rect;
   if (r.empty() || h.runs == 0)
   {
-    return;
+    return false;
   }
   if (r.x0 < 0 || r.x1 > this->Width || r.y0 < into.rows.begin || r.y1 > into.rows.end || h.runs < 0 ||
     msg.bytes[0] != sizeof h + static_cast<std::size_t>(h.runs) * sizeof(Run))
   {
     throw std::runtime_error("compositing: a message's rectangle lies outside the rows it is for");
   }
-  const int W = this->Width, N = this->Bins;
-  const Run* runs = reinterpret_cast<const Run*>(msg.header + sizeof h);
+  const int N = this->Bins;
+  m.runs = reinterpret_cast<const Run*>(msg.header + sizeof h);
   std::size_t active = 0;
   for (int i = 0; i < h.runs; ++i)
   {
-    active += static_cast<std::size_t>(std::max(0, runs[i].n));
+    const Run& run = m.runs[i];
+    if (run.y < r.y0 || run.y >= r.y1 || run.x < r.x0 || run.n < 0 || run.x + run.n > r.x1)
+    {
+      throw std::runtime_error("compositing: a message's run lies outside its rectangle");
+    }
+    active += static_cast<std::size_t>(run.n);
   }
   const int C = this->segments();
   const std::size_t per[4] = { static_cast<std::size_t>(N), 1, static_cast<std::size_t>(N),
@@ -317,27 +323,34 @@ void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg,
       throw std::runtime_error("compositing: a message's channels do not match its runs");
     }
   }
-  const float* F = msg.channel[0];
-  const float* T = msg.channel[1];
-  const float* D = this->Depth ? msg.channel[2] : nullptr;
-  const float* Tau = this->Tau ? msg.channel[this->Depth ? 3 : 2] : nullptr;
-  std::size_t at = 0;
-  for (int i = 0; i < h.runs; ++i)
+  m.F = msg.channel[0];
+  m.T = msg.channel[1];
+  m.D = this->Depth ? msg.channel[2] : nullptr;
+  m.Tau = this->Tau ? msg.channel[this->Depth ? 3 : 2] : nullptr;
+  return true;
+}
+
+void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const
+{
+  Parsed m;
+  if (!this->parse(into, msg, m))
   {
-    const Run& run = runs[i];
-    if (run.y < r.y0 || run.y >= r.y1 || run.x < r.x0 || run.n < 0 || run.x + run.n > r.x1)
-    {
-      throw std::runtime_error("compositing: a message's run lies outside its rectangle");
-    }
+    return;
+  }
+  const int W = this->Width, N = this->Bins;
+  std::size_t at = 0;
+  for (int i = 0; i < m.header.runs; ++i)
+  {
+    const Run& run = m.runs[i];
     const std::size_t local = static_cast<std::size_t>(run.y - base) * W + run.x;
     float* aF = into.image.attenuation.data() + local * N;
     float* aT = into.image.transmittance.data() + local;
     float* aD = this->Depth ? into.image.depthMoment.data() + local * N : nullptr;
     float* aTau = this->Tau ? into.image.opticalDepth.data() + local * N : nullptr;
-    const float* mF = F + at * N;
-    const float* mT = T + at;
-    const float* mD = D ? D + at * N : nullptr;
-    const float* mTau = Tau ? Tau + at * N : nullptr;
+    const float* mF = m.F + at * N;
+    const float* mT = m.T + at;
+    const float* mD = m.D ? m.D + at * N : nullptr;
+    const float* mTau = m.Tau ? m.Tau + at * N : nullptr;
     if (inFront)
     {
       compositeUnder(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
@@ -348,7 +361,131 @@ void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg,
     }
     at += static_cast<std::size_t>(run.n);
   }
-  into.valid = unite(into.valid, r);
+  into.valid = unite(into.valid, m.rect);
+}
+
+// What placeRows(span) followed by compositeMessage would write, in one pass: where the message
+// meets the own rectangle, own (+) message (or message (+) own) goes straight into the new
+// storage; elsewhere in its runs the message is copied (the identity composited with it changes
+// nothing), and the rest of the span gets the own rows or the identity. The own rows are read
+// once and the new rows written once, instead of copied in and then read and written again.
+void MpiCompositor::placeComposited(RafPiece& next, const RafPiece& from, int fromBase,
+  const PixelRect& own, const RowSpan& span, const Piece& msg, bool inFront) const
+{
+  Parsed m;
+  if (!this->parse(next, msg, m))
+  {
+    this->placeRows(next, from, fromBase, own, span);
+    return;
+  }
+  const int W = this->Width, N = this->Bins;
+  RafImage& img = next.image;
+  const RowSpan rows = next.rows;
+  const bool D = this->Depth, Tau = this->Tau;
+  // pixel pointers: of the new storage (q), of the own rows (o), of the message (a)
+  struct Px
+  {
+    float *F, *T, *D, *Tau;
+  };
+  struct CPx
+  {
+    const float *F, *T, *D, *Tau;
+  };
+  const auto out = [&](std::size_t q) -> Px
+  {
+    return { img.attenuation.data() + q * N, img.transmittance.data() + q,
+      D ? img.depthMoment.data() + q * N : nullptr, Tau ? img.opticalDepth.data() + q * N : nullptr };
+  };
+  const auto mine = [&](std::size_t o) -> CPx
+  {
+    return { from.image.attenuation.data() + o * N, from.image.transmittance.data() + o,
+      D ? from.image.depthMoment.data() + o * N : nullptr,
+      Tau ? from.image.opticalDepth.data() + o * N : nullptr };
+  };
+  const auto theirs = [&](std::size_t a) -> CPx
+  {
+    return { m.F + a * N, m.T + a, m.D ? m.D + a * N : nullptr, m.Tau ? m.Tau + a * N : nullptr };
+  };
+  const auto copy = [&](Px to, CPx src, std::size_t count)
+  {
+    std::copy_n(src.F, count * N, to.F);
+    std::copy_n(src.T, count, to.T);
+    if (D)
+    {
+      std::copy_n(src.D, count * N, to.D);
+    }
+    if (Tau)
+    {
+      std::copy_n(src.Tau, count * N, to.Tau);
+    }
+  };
+  const auto identity = [&](Px to, std::size_t count)
+  {
+    std::fill_n(to.F, count * N, 0.0f);
+    std::fill_n(to.T, count, 1.0f);
+    if (D)
+    {
+      std::fill_n(to.D, count * N, 0.0f);
+    }
+    if (Tau)
+    {
+      std::fill_n(to.Tau, count * N, 0.0f);
+    }
+  };
+  // pixels [x0, x1) of row y: the own rectangle's values, the identity around them
+  const auto fill = [&](int y, int x0, int x1)
+  {
+    const std::size_t row = static_cast<std::size_t>(y - rows.begin) * W;
+    const bool ownRow = !own.empty() && y >= own.y0 && y < own.y1;
+    const int a = ownRow ? std::min(std::max(x0, own.x0), x1) : x1;
+    const int b = ownRow ? std::max(std::min(x1, own.x1), a) : x1;
+    identity(out(row + x0), static_cast<std::size_t>(a - x0));
+    if (b > a)
+    {
+      copy(out(row + a), mine(static_cast<std::size_t>(y - fromBase) * W + a), static_cast<std::size_t>(b - a));
+    }
+    identity(out(row + b), static_cast<std::size_t>(x1 - b));
+  };
+  std::size_t at = 0;
+  int i = 0;
+  const int y0 = std::max(span.begin, rows.begin), y1 = std::min(span.end, rows.end);
+  for (int y = y0; y < y1; ++y)
+  {
+    const std::size_t row = static_cast<std::size_t>(y - rows.begin) * W;
+    const bool ownRow = !own.empty() && y >= own.y0 && y < own.y1;
+    int x = 0;
+    for (; i < m.header.runs && m.runs[i].y == y; ++i)
+    {
+      const Run& run = m.runs[i];
+      if (run.x < x)
+      {
+        throw std::runtime_error("compositing: a message's runs are out of order");
+      }
+      fill(y, x, run.x);
+      const int e = run.x + run.n;
+      const int a = ownRow ? std::min(std::max(run.x, own.x0), e) : e;
+      const int b = ownRow ? std::max(std::min(e, own.x1), a) : e;
+      copy(out(row + run.x), theirs(at), static_cast<std::size_t>(a - run.x));
+      if (b > a)
+      {
+        const Px o = out(row + a);
+        const CPx self = mine(static_cast<std::size_t>(y - fromBase) * W + a);
+        const CPx msgPx = theirs(at + static_cast<std::size_t>(a - run.x));
+        const CPx& f = inFront ? msgPx : self;
+        const CPx& k = inFront ? self : msgPx;
+        compositeOverInto(N, b - a, o.F, o.T, o.D, o.Tau, f.F, f.T, f.D, f.Tau, k.F, k.T, k.D, k.Tau);
+      }
+      copy(out(row + b), theirs(at + static_cast<std::size_t>(b - run.x)), static_cast<std::size_t>(e - b));
+      at += static_cast<std::size_t>(run.n);
+      x = e;
+    }
+    fill(y, x, W);
+  }
+  if (i != m.header.runs)
+  {
+    throw std::runtime_error("compositing: a message's runs lie outside its chunk or out of order");
+  }
+  next.valid = unite(next.valid, m.rect);
 }
 
 void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const PixelRect& r)
@@ -781,7 +918,17 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
       {
         seed[j] = c;
       }
-      if (it.slot >= 0)
+      if (it.slot >= 0 && !inPlace && !placed[static_cast<std::size_t>(j)])
+      {
+        // the chunk's first data: own rows and the piece composited into the new storage at once
+        placed[static_cast<std::size_t>(j)] = 1;
+        const int y0 = (firstChunk + j) * K;
+        RAF_PROFILE(2);
+        this->placeComposited(next, current, base, ownRect,
+          RowSpan{ y0, static_cast<int>(std::min<std::int64_t>(static_cast<std::int64_t>(y0) + K, plan.after.end)) },
+          pieces[static_cast<std::size_t>(it.slot)], inFront);
+      }
+      else if (it.slot >= 0)
       {
         place(j);
         RAF_PROFILE(2);

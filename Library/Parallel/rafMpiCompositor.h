@@ -164,9 +164,23 @@ private:
   /// identity everywhere else (each value written once).
   void placeRows(RafPiece& next, const RafPiece& from, int fromBase, const PixelRect& r,
     const RowSpan& span) const;
+  /// A received piece's header, runs and channels, checked against the rows of `into`; false
+  /// when it carries no pixels.
+  struct Parsed
+  {
+    Header header;
+    PixelRect rect;
+    const Run* runs = nullptr;
+    const float *F = nullptr, *T = nullptr, *D = nullptr, *Tau = nullptr;
+  };
+  bool parse(const RafPiece& into, const Piece& msg, Parsed& m) const;
   /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
   /// everything `into` holds.
   void compositeMessage(RafPiece& into, int base, const Piece& msg, bool inFront) const;
+  /// placeRows(next, from, fromBase, r, span) and then compositeMessage(next, ..., msg, inFront)
+  /// in one pass over the span (the piece's rows lie in it; `next` starts at its rows.begin).
+  void placeComposited(RafPiece& next, const RafPiece& from, int fromBase, const PixelRect& r,
+    const RowSpan& span, const Piece& msg, bool inFront) const;
   /// The piece's rows moved to the front of its storage (first row `base`), the rest cut off.
   void compact(RafPiece& piece, int base) const;
   /// Rows per chunk: ChunkBytes of all channels, at least one row (0 bytes: no chunking).
