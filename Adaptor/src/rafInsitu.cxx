@@ -47,6 +47,7 @@ struct State
   Figures first;
   double firstTotal = 0.0;
   double writeBehind = 0.0; ///< rank 0's writer thread, summed over the run
+  double writeBehindCpu = 0.0; ///< its CPU time
 };
 
 State& state()
@@ -391,12 +392,17 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   const std::string part = !block ? std::string("no block")
     : noData                      ? std::string("no data")
                                   : "extent " + extentText(block->extent);
-  if (const int agreed = agreeOnStep(s, step, code, message, part))
-  {
-    return agreed;
-  }
-  // Every rank's geometry to every rank, then the same global checks everywhere.
+  // Every rank's geometry to every rank, then the same global checks everywhere. The gather
+  // also says whether any rank's own checks failed: only then do the ranks agree on the
+  // messages (one round, not two, for a good step).
   const StepLayout layout = StepLayout::gather(s.comm, s.size, p, code != 0);
+  if (layout.anyFailed())
+  {
+    if (const int agreed = agreeOnStep(s, step, code, message, part))
+    {
+      return agreed;
+    }
+  }
   if (layout != s.validatedLayout)
   {
     try
@@ -424,6 +430,7 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
     f.bytes += done.bytes;
     f.entries += done.entries;
     f.writeBehind += done.writeBehind;
+    f.writeBehindCpu += done.writeBehindCpu;
     if (message.empty() && !written.empty())
     {
       message = written;
@@ -464,6 +471,7 @@ int raf_insitu_execute(int64_t step, double time, const raf_insitu_block* block)
   s.stats.write_s += f.write;
   s.stats.entry_bytes += f.bytes;
   s.writeBehind += f.writeBehind;
+  s.writeBehindCpu += f.writeBehindCpu;
   return RAF_INSITU_OK;
 }
 
@@ -489,6 +497,7 @@ int raf_insitu_finalize(void)
       tail.bytes += done.bytes;
       tail.entries += done.entries;
       tail.writeBehind += done.writeBehind;
+      tail.writeBehindCpu += done.writeBehindCpu;
       if (error.empty() && !written.empty())
       {
         error = written;
@@ -503,8 +512,10 @@ int raf_insitu_finalize(void)
   s.stats.entries += tail.entries;
   s.stats.entry_bytes += tail.bytes;
   s.writeBehind += tail.writeBehind;
+  s.writeBehindCpu += tail.writeBehindCpu;
   const Json report =
-    gatherReport(s.comm, s.size, s.config, s.records, s.stats, s.first, s.firstTotal, s.writeBehind);
+    gatherReport(s.comm, s.size, s.config, s.records, s.stats, s.first, s.firstTotal, s.writeBehind,
+      s.writeBehindCpu);
   if (s.rank == 0)
   {
     if (s.config.report)

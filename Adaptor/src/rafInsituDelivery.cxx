@@ -3,6 +3,7 @@
 #include "rafInsituEntryWriter.h"
 
 #include <chrono>
+#include <deque>
 
 namespace raf
 {
@@ -13,10 +14,25 @@ namespace
 /// Entries waiting for the writer thread at most (each W x H x bins floats and more).
 constexpr std::size_t WriteQueue = 2;
 
+/// Completes every posted gather.
+void waitAll(std::vector<MPI_Request>& pending)
+{
+  if (!pending.empty() &&
+    MPI_Waitall(static_cast<int>(pending.size()), pending.data(), MPI_STATUSES_IGNORE) != MPI_SUCCESS)
+  {
+    pending.clear();
+    fail(RAF_INSITU_ERROR_MPI, "gathering the image rows to rank 0 failed");
+  }
+  pending.clear();
+}
+
 /// Rows of every rank (each `local` holds its rows, store order) gathered into one top-down
-/// image on rank 0 (an empty vector elsewhere).
+/// image on rank 0 (an empty vector elsewhere). Non-blocking: the gather is posted into
+/// `pending` (its counts kept in `keep` until it completes), so that all channels of a view
+/// travel at once and a rank waits once (waitAll), not once per channel.
 void gatherChannel(MPI_Comm comm, int size, int rank, const int rows[2], const float* local,
-  int width, int comps, const std::vector<int>& spans, std::vector<float>& out)
+  int width, int comps, const std::vector<int>& spans, std::vector<float>& out,
+  std::vector<MPI_Request>& pending, std::deque<std::vector<int>>& keep)
 {
   const int count = std::max(0, rows[1] - rows[0]) * width * comps;
   if (size == 1)
@@ -24,26 +40,29 @@ void gatherChannel(MPI_Comm comm, int size, int rank, const int rows[2], const f
     out.assign(local, local + count);
     return;
   }
-  std::vector<int> counts, displs;
+  keep.emplace_back();
+  std::vector<int>& countsAndDispls = keep.back();
   if (rank == 0)
   {
-    counts.resize(static_cast<std::size_t>(size));
-    displs.resize(static_cast<std::size_t>(size));
+    countsAndDispls.resize(2 * static_cast<std::size_t>(size));
     int end = 0;
     for (int r = 0; r < size; ++r)
     {
       const int b = spans[static_cast<std::size_t>(2 * r)], e = spans[static_cast<std::size_t>(2 * r + 1)];
-      counts[static_cast<std::size_t>(r)] = e > b ? (e - b) * width * comps : 0;
-      displs[static_cast<std::size_t>(r)] = b * width * comps;
+      countsAndDispls[static_cast<std::size_t>(r)] = e > b ? (e - b) * width * comps : 0;
+      countsAndDispls[static_cast<std::size_t>(size + r)] = b * width * comps;
       end = std::max(end, e);
     }
     out.assign(static_cast<std::size_t>(end) * width * comps, 0.0f);
   }
-  if (MPI_Gatherv(local, count, MPI_FLOAT, out.data(), counts.data(), displs.data(), MPI_FLOAT,
-        0, comm) != MPI_SUCCESS)
+  MPI_Request request = MPI_REQUEST_NULL;
+  if (MPI_Igatherv(local, count, MPI_FLOAT, out.data(), countsAndDispls.data(),
+        countsAndDispls.data() + (rank == 0 ? size : 0), MPI_FLOAT, 0, comm, &request) != MPI_SUCCESS)
   {
+    waitAll(pending);
     fail(RAF_INSITU_ERROR_MPI, "gathering the image rows to rank 0 failed");
   }
+  pending.push_back(request);
 }
 
 Figures figuresOf(const EntryWriter::Done& done, std::string& localError, int& localCode)
@@ -51,6 +70,7 @@ Figures figuresOf(const EntryWriter::Done& done, std::string& localError, int& l
   Figures f;
   f.bytes = done.bytes; // entries are counted when handed over (deliver)
   f.writeBehind = done.seconds;
+  f.writeBehindCpu = done.cpuSeconds;
   if (!done.error.empty())
   {
     localError = done.error;
@@ -106,22 +126,24 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
     all = { spans[0], spans[1] };
   }
   const int W = image.width, N = image.bins;
+  std::vector<MPI_Request> pending;
+  std::deque<std::vector<int>> keep; // counts and displacements of the posted gathers
   // F, T and the channels asked for of one set of channels (the RAF's or a layer's).
   auto gatherAll = [&](const ViewImage::Channels& from, EntryArrays& to)
   {
     gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.attenuation,
-      W, N, all, to.attenuation);
+      W, N, all, to.attenuation, pending, keep);
     gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.transmittance,
-      W, 1, all, to.transmittance);
+      W, 1, all, to.transmittance, pending, keep);
     if (c.depthMoment)
     {
       gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.depthMoment,
-        W, N, all, to.depthMoment);
+        W, N, all, to.depthMoment, pending, keep);
     }
     if (c.opticalDepth)
     {
       gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
-        from.opticalDepth, W, N, all, to.opticalDepth);
+        from.opticalDepth, W, N, all, to.opticalDepth, pending, keep);
     }
     to.width = W;
     to.height = image.height;
@@ -135,6 +157,7 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
   {
     gatherAll(image.layers[l], e.layers[l]);
   }
+  waitAll(pending);
   f.gather += since(t1);
   if (!writing)
   {

@@ -3,11 +3,22 @@
 #include "rafInsituInternal.h"
 
 #include <chrono>
+#include <ctime>
 
 namespace raf
 {
 namespace insitu
 {
+namespace
+{
+double threadCpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+}
+
 EntryWriter::EntryWriter(std::size_t capacity)
   : Capacity(capacity < 1 ? 1 : capacity)
 {
@@ -67,6 +78,7 @@ void EntryWriter::run()
       this->Changed.notify_all(); // room in the queue
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = threadCpuSeconds();
     double bytes = 0.0;
     std::string error;
     try
@@ -83,6 +95,7 @@ void EntryWriter::run()
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard<std::mutex> lock(this->Lock);
     this->Finished.seconds += seconds;
+    this->Finished.cpuSeconds += threadCpuSeconds() - cpu0;
     if (error.empty())
     {
       this->Finished.bytes += bytes;

@@ -38,6 +38,8 @@ public:
     double bytes = 0.0;  ///< on disk, of the entries written
     int entries = 0;      ///< written
     double seconds = 0.0; ///< spent writing (off the critical path)
+    double cpuSeconds = 0.0; ///< the writer thread's CPU time for them (taken from the cores the
+                             ///< simulation shares, when it has no idle one)
     std::string error;    ///< the first failure ("" when none)
   };
 

@@ -123,6 +123,7 @@ struct Figures
 {
   double exchange = 0, sampling = 0, compositing = 0, gather = 0, write = 0;
   double writeBehind = 0; ///< rank 0's writer thread, off the critical path (native path)
+  double writeBehindCpu = 0; ///< the CPU time of that thread
   double bytes = 0;       ///< of the entries written (by the writer thread: when finished)
   int entries = 0;
 };

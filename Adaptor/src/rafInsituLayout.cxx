@@ -127,6 +127,18 @@ void StepLayout::check(const PreparedBlock& mine) const
   }
 }
 
+bool StepLayout::anyFailed() const
+{
+  for (int r = 0; r < this->Size; ++r)
+  {
+    if (this->Records[static_cast<std::size_t>(r) * RecordSize + State] == 2.0)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
 bool StepLayout::allGhostsUsable() const
 {
   bool any = false;

@@ -32,6 +32,9 @@ public:
   /// can read its ghosts) and otherwise makes `p.values`.
   void complete(MPI_Comm comm, int rank, PreparedBlock& p) const;
 
+  /// Some rank's local checks failed (its `failed` was true).
+  bool anyFailed() const;
+
   /// Every rank with data has a block whose ghosts can be read in place (PreparedBlock::ghostsUsable).
   bool allGhostsUsable() const;
 

@@ -68,6 +68,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
   put("gather_s", "raf_gather_s");
   put("raf_writing_s", "raf_write_s");
   put("raf_writing_behind_s", "raf_write_behind_s");
+  put("raf_writing_behind_cpu_s", "raf_write_behind_cpu_s");
   percent("raf_percent_of_step", "raf_total_s");
   percent("raw_write_percent_of_step", "raw_write_s");
   put("idle_call_s", "idle_s");
@@ -84,7 +85,7 @@ Json buildReport(const Config& c, int ranks, const std::map<std::string, ReportV
     static const char* known[] = { "simulation_s", "raw_write_s", "raw_bytes", "raf_total_s",
       "raf_first_step_s", "raf_initialize_s",
       "raf_exchange_s", "raf_sampling_s", "raf_compositing_s", "raf_gather_s", "raf_write_s",
-      "raf_write_behind_s", "idle_s" };
+      "raf_write_behind_s", "raf_write_behind_cpu_s", "idle_s" };
     if (std::find_if(std::begin(known), std::end(known),
           [&](const char* k) { return kv.first == k; }) == std::end(known))
     {
@@ -187,6 +188,7 @@ std::string reportText(const Json& r)
   row("- gather to rank 0", "gather_s");
   row("- RAF writing (on the step: handing over)", "raf_writing_s");
   row("RAF writing, writer thread (off the step)", "raf_writing_behind_s");
+  row("RAF writing, writer thread's CPU time", "raf_writing_behind_cpu_s");
   row("first triggered step (with set-up)", "raf_first_step_s");
   row("adaptor initialize (once)", "initialize_s");
   row("adaptor, step not triggered", "idle_call_s");
@@ -205,7 +207,7 @@ std::string reportText(const Json& r)
 
 Json gatherReport(MPI_Comm comm, int size, const Config& c,
   const std::map<std::string, Record>& records, const raf_insitu_stats& st, const Figures& first,
-  double firstTotal, double writeBehind)
+  double firstTotal, double writeBehind, double writeBehindCpu)
 {
   std::map<std::string, Record> rec = records;
   auto put = [&](const char* k, double sum, std::int64_t n)
@@ -228,6 +230,7 @@ Json gatherReport(MPI_Comm comm, int size, const Config& c,
   if (writeBehind > 0.0)
   {
     put("raf_write_behind_s", writeBehind, st.triggered); // every step's, first included
+    put("raf_write_behind_cpu_s", writeBehindCpu, st.triggered);
   }
   put("idle_s", st.idle_s, st.calls - st.triggered);
   // Names differ between ranks in principle: agree on the union (rank 0's names, broadcast,

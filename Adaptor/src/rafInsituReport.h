@@ -21,11 +21,11 @@ struct Record
 
 /// Collective: the report of a run from every rank's figures. `records` are the simulation's,
 /// `st` the adaptor's totals, `first` and `firstTotal` the first triggered step (kept apart:
-/// it holds the set-up), `writeBehind` rank 0's writer thread's seconds over the run. Only what
-/// was measured gets a key.
+/// it holds the set-up), `writeBehind` rank 0's writer thread's seconds over the run and
+/// `writeBehindCpu` its CPU time. Only what was measured gets a key.
 Json gatherReport(MPI_Comm comm, int size, const Config& c,
   const std::map<std::string, Record>& records, const raf_insitu_stats& st, const Figures& first,
-  double firstTotal, double writeBehind);
+  double firstTotal, double writeBehind, double writeBehindCpu);
 
 /// The report as the Markdown table printed at finalize.
 std::string reportText(const Json& report);

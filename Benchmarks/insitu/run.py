@@ -49,7 +49,10 @@ def run_once(args, ranks, mode, work):
         shutil.rmtree(raw)
     raw.mkdir()
     threads = args.threads or max(1, os.cpu_count() // ranks)
-    config = {"mode": mode, "output": str(store), "overwrite": True, "array": "v",
+    # "native-stale": the native path on a simulation whose ghosts are a step old (the adaptor
+    # exchanges its own boundary layers), the baseline of reading current ghosts in place
+    stale = mode == "native-stale"
+    config = {"mode": "native" if stale else mode, "output": str(store), "overwrite": True, "array": "v",
               "bins": args.bins, "size": [args.image, args.image], "azimuth": 30,
               "elevation": 25, "opacity": [[0.0, 0.0], [0.08, 0.0], [0.2, 0.05], [0.35, 0.2]],
               "threads": threads, "separate_phases": not args.unseparated}
@@ -60,6 +63,8 @@ def run_once(args, ranks, mode, work):
     cmd = [args.mpiexec, "-np", str(ranks), "--oversubscribe", str(args.build / "bin" / "gray_scott"),
            "--size", str(args.size), "--steps", str(args.steps), "--every", str(args.every),
            "--config", str(work / "config.json"), "--raw", str(raw)]
+    if stale:
+        cmd.append("--stale-ghosts")
     t0 = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     wall = time.time() - t0
@@ -72,6 +77,7 @@ def run_once(args, ranks, mode, work):
     found = re.search(r"\((\d+ x \d+ x \d+) blocks\)", p.stdout)
     report["blocks"] = found.group(1) if found else "?"
     report["work"] = str(work)
+    report["path"] = mode
     shutil.rmtree(raw)
     return report
 
@@ -100,14 +106,14 @@ def table(rows, args, cores):
     out = []
     out.append("| path | ranks (blocks) | threads/rank | simulation /step | raw write | RAF total | "
                "boundary exchange | IAF construction | IAF compositing | gather to rank 0 | "
-               "RAF writing | unaccounted (waits, agreements) | writer thread (off the step) | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
+               "RAF writing | unaccounted (waits, agreements) | writer thread (off the step) | writer thread CPU | RAF %% of step | RAF %% per step, every %dth | raw bytes | "
                "RAF entry bytes | adaptor, untriggered step |" % args.every)
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native")):
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native", r["path"])):
         p = r["per_step"]
         pct = p.get("raf_percent_of_step")
         idle = p.get("idle_call_s")
-        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
+        out.append("| %s | %d (%s) | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | "
                    "%s | %s | %s |" % (
                        r["path"], r["ranks"], r["blocks"], r["threads_per_rank"],
                        fmt_s(p.get("simulation_s")), fmt_s(p.get("raw_write_s")),
@@ -115,6 +121,7 @@ def table(rows, args, cores):
                        fmt_s(p.get("iaf_construction_s")), fmt_s(p.get("iaf_compositing_s")),
                        fmt_s(p.get("gather_s")), fmt_s(p.get("raf_writing_s")),
                        fmt_s(unaccounted(p)), fmt_s(p.get("raf_writing_behind_s")),
+                       fmt_s(p.get("raf_writing_behind_cpu_s")),
                        "-" if pct is None else "%.0f %%" % pct,
                        "-" if pct is None else "%.1f %%" % (pct / args.every),
                        fmt_b(p.get("raw_bytes")), fmt_b(p.get("raf_entry_bytes")),
@@ -174,6 +181,33 @@ def ratio_table(rows):
     return "\n".join(lines)
 
 
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return None if n == 0 else (xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2]))
+
+
+def share_table(rows, every):
+    """Issue 13 target 4 per path and rank count: the RAF's share of the simulation time (a
+    rendered step's RAF time over `every` simulation steps, both from the same run), best and
+    median over the runs, and the same with the writer thread's CPU time counted as if it were
+    on the step (an upper bound: on a machine without an idle core that time is taken from the
+    simulation's ranks, spread over them)."""
+    lines = ["| path | ranks | runs | RAF share of the simulation time: best | median | "
+             "with the writer thread's CPU time: best | median |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for r in sorted(rows, key=lambda r: (r["ranks"], r["path"] != "native", r["path"])):
+        runs = r.get("runs", [])
+        share = [x["share"] for x in runs if x.get("share") is not None]
+        upper = [x["share_with_writer_cpu"] for x in runs
+                 if x.get("share_with_writer_cpu") is not None]
+        pct = lambda v: "-" if v is None else "%.2f %%" % v
+        lines.append("| %s | %d | %d | %s | %s | %s | %s |" % (
+            r["path"], r["ranks"], len(runs), pct(min(share) if share else None),
+            pct(median(share)), pct(min(upper) if upper else None), pct(median(upper))))
+    return "\n".join(lines)
+
+
 def report_text(md, rows, machine, setup, args):
     native = [r for r in rows if r["path"] == "native"]
     lines = [
@@ -209,6 +243,12 @@ def report_text(md, rows, machine, setup, args):
             "other ranks inside each phase", setup["every"]),
         "",
         md,
+        "",
+        "The RAF's share of the simulation time, every run (issue 13 target 4 is at most 5 %% for "
+        "the native path on 8 ranks, writing included); the writer thread's CPU time is counted "
+        "on the step in the last two columns:",
+        "",
+        share_table(rows, setup["every"]),
         "",
     ]
     ratios = ratio_table(rows)
@@ -246,6 +286,9 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--catalyst", type=int, nargs="*", default=[2],
                     help="rank counts to also run on the Catalyst path")
+    ap.add_argument("--stale", type=int, nargs="*", default=[],
+                    help="rank counts to also run the native path with --stale-ghosts (the "
+                         "adaptor exchanges its own boundary layers), alternating with the others")
     ap.add_argument("--threads", type=int, default=0,
                     help="threads per rank (default: the cores shared out over the ranks)")
     ap.add_argument("--unseparated", action="store_true",
@@ -271,10 +314,11 @@ def main(argv=None):
     cores = os.cpu_count()
     load_before = os.getloadavg()
     rows = []
-    for ranks in sorted(set(args.ranks) | set(args.catalyst)):
-        modes = [m for m, counts in (("native", args.ranks), ("catalyst", args.catalyst))
+    for ranks in sorted(set(args.ranks) | set(args.catalyst) | set(args.stale)):
+        modes = [m for m, counts in (("native", args.ranks), ("native-stale", args.stale),
+                                     ("catalyst", args.catalyst))
                  if ranks in counts]
-        best, totals = {}, {m: [] for m in modes}
+        best, totals, runs = {}, {m: [] for m in modes}, {m: [] for m in modes}
         # The paths alternate run by run: a change of the machine's load hits both alike.
         for rep in range(args.repeat):
             for mode in modes:
@@ -285,10 +329,23 @@ def main(argv=None):
                                     fmt_s(p.get("raf_total_s")),
                                     fmt_s(p.get("raf_first_step_s"))), flush=True)
                 totals[mode].append(p["raf_total_s"])
+                sim = p.get("simulation_s")
+                run = {"raf_total_s": p["raf_total_s"], "simulation_s": sim,
+                       "raf_writing_behind_cpu_s": p.get("raf_writing_behind_cpu_s")}
+                if sim:
+                    run["share"] = 100.0 * p["raf_total_s"] / (args.every * sim)
+                    run["share_with_writer_cpu"] = 100.0 * (
+                        p["raf_total_s"] + (p.get("raf_writing_behind_cpu_s") or 0.0)) / (
+                        args.every * sim)
+                    print("    RAF share of the simulation time %.2f %% (with the writer "
+                          "thread's CPU time %.2f %%)" % (run["share"],
+                                                         run["share_with_writer_cpu"]), flush=True)
+                runs[mode].append(run)
                 if mode not in best or p["raf_total_s"] < best[mode]["per_step"]["raf_total_s"]:
                     best[mode] = r
         for m in modes:
             best[m]["runs_raf_total_s"] = totals[m]  # every run, in order (pairs alternate)
+            best[m]["runs"] = runs[m]
         rows += [best[m] for m in modes]
     machine = {"cpu": cpu_model(), "cores": cores, "system": platform.platform(),
                "load_average_before": load_before, "load_average_after": os.getloadavg(),
@@ -302,6 +359,8 @@ def main(argv=None):
     md = table(rows, args, cores)
     (args.output / "table1.md").write_text(report_text(md, rows, machine, setup, args))
     print(md)
+    print()
+    print(share_table(rows, args.every))
     print()
     print(ratio_table(rows))
 

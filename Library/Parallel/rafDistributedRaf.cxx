@@ -33,6 +33,19 @@ double since(Clock::time_point t)
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+/// Completes a non-blocking request when its scope ends (also on an exception).
+struct WaitOnExit
+{
+  MPI_Request& request;
+  ~WaitOnExit()
+  {
+    if (this->request != MPI_REQUEST_NULL)
+    {
+      MPI_Wait(&this->request, MPI_STATUS_IGNORE);
+    }
+  }
+};
+
 /// Every rank learns whether any rank failed; all then throw the same message.
 struct Agreement
 {
@@ -135,71 +148,129 @@ struct GatheredPieces
   std::vector<Extent> wholes;                ///< the whole extent each rank gives
 };
 
-GatheredPieces gatherPieces(MPI_Comm comm, bool parallel, int size,
-  const std::vector<const LocalBlock*>& mine, const Extent& whole)
+/// The record of one piece: extent 6, origin 3, spacing 3, type.
+constexpr int PerPiece = 13;
+
+void appendPiece(const LocalBlock& b, std::vector<double>& out)
 {
-  constexpr int PerPiece = 13; // extent 6, origin 3, spacing 3, type
-  std::vector<double> send;
-  for (const LocalBlock* b : mine)
+  const Extent claimed = b.claimed();
+  for (int i = 0; i < 6; ++i)
   {
-    const Extent claimed = b->claimed();
-    for (int i = 0; i < 6; ++i)
-    {
-      send.push_back(claimed[static_cast<std::size_t>(i)]);
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      send.push_back(b->grid.origin[a]);
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      send.push_back(b->grid.spacing[a]);
-    }
-    send.push_back(static_cast<double>(static_cast<int>(b->type)));
+    out.push_back(claimed[static_cast<std::size_t>(i)]);
   }
-  std::vector<int> header(7 * static_cast<std::size_t>(size));
-  int myHeader[7] = { static_cast<int>(mine.size()), whole[0], whole[1], whole[2], whole[3],
-    whole[4], whole[5] };
-  std::vector<double> all;
-  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+  for (int a = 0; a < 3; ++a)
+  {
+    out.push_back(b.grid.origin[a]);
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    out.push_back(b.grid.spacing[a]);
+  }
+  out.push_back(static_cast<double>(static_cast<int>(b.type)));
+}
+
+/// One round for what every rank must learn before anything else: whether any rank's local
+/// checks failed (then all throw the agreed message, as Agreement does), every piece's geometry,
+/// and the global finite range (`lo`, `hi`: this rank's on entry, the global one on return).
+/// Each rank's record is fixed: its error length, piece count, whole extent, range and first
+/// piece; only ranks holding several pieces (multiblock inputs) make a second round for the rest.
+GatheredPieces gatherPieces(MPI_Comm comm, bool parallel, int size,
+  const std::vector<const LocalBlock*>& mine, const Extent& whole, const std::string& localError,
+  double& lo, double& hi)
+{
+  if (!parallel && !localError.empty())
+  {
+    throw std::runtime_error(localError);
+  }
+  constexpr int Head = 10; // error length, piece count, whole 6, lo, -hi
+  constexpr int Fixed = Head + PerPiece;
+  std::vector<double> record;
+  record.push_back(static_cast<double>(localError.size()));
+  record.push_back(static_cast<double>(mine.size()));
+  for (int i = 0; i < 6; ++i)
+  {
+    record.push_back(whole[static_cast<std::size_t>(i)]);
+  }
+  record.push_back(lo);
+  record.push_back(-hi);
+  if (!mine.empty())
+  {
+    appendPiece(*mine.front(), record);
+  }
+  record.resize(Fixed, 0.0);
+  std::vector<double> all(static_cast<std::size_t>(Fixed) * static_cast<std::size_t>(size));
   if (parallel)
   {
-    MPI_Allgather(myHeader, 7, MPI_INT, header.data(), 7, MPI_INT, comm);
-    int total = 0;
-    for (int r = 0; r < size; ++r)
-    {
-      counts[static_cast<std::size_t>(r)] = PerPiece * header[7 * static_cast<std::size_t>(r)];
-      offsets[static_cast<std::size_t>(r)] = total;
-      total += counts[static_cast<std::size_t>(r)];
-    }
-    all.resize(static_cast<std::size_t>(std::max(1, total)));
-    MPI_Allgatherv(send.data(), static_cast<int>(send.size()), MPI_DOUBLE, all.data(),
-      counts.data(), offsets.data(), MPI_DOUBLE, comm);
+    MPI_Allgather(record.data(), Fixed, MPI_DOUBLE, all.data(), Fixed, MPI_DOUBLE, comm);
   }
   else
   {
-    std::copy(myHeader, myHeader + 7, header.begin());
-    all = send;
+    all = record;
   }
-  GatheredPieces g;
-  std::size_t at = 0;
+  auto at = [&](int r) { return all.data() + static_cast<std::size_t>(r) * Fixed; };
+  bool anyError = false;
+  int extra = 0;
   for (int r = 0; r < size; ++r)
   {
-    const int* h = header.data() + 7 * static_cast<std::size_t>(r);
-    g.wholes.push_back({ { h[1], h[2], h[3], h[4], h[5], h[6] } });
-    for (int n = 0; n < h[0]; ++n, at += PerPiece)
+    anyError = anyError || at(r)[0] > 0.0;
+    extra += std::max(0, static_cast<int>(at(r)[1]) - 1);
+  }
+  if (anyError)
+  {
+    throw std::runtime_error(agreeOnErrors(comm, localError));
+  }
+  // The pieces after each rank's first (ranks holding several pieces only).
+  std::vector<double> rest;
+  if (extra > 0)
+  {
+    std::vector<double> send;
+    for (std::size_t n = 1; n < mine.size(); ++n)
     {
+      appendPiece(*mine[n], send);
+    }
+    std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+    int total = 0;
+    for (int r = 0; r < size; ++r)
+    {
+      counts[static_cast<std::size_t>(r)] = PerPiece * std::max(0, static_cast<int>(at(r)[1]) - 1);
+      offsets[static_cast<std::size_t>(r)] = total;
+      total += counts[static_cast<std::size_t>(r)];
+    }
+    rest.resize(static_cast<std::size_t>(total));
+    if (parallel)
+    {
+      MPI_Allgatherv(send.data(), static_cast<int>(send.size()), MPI_DOUBLE, rest.data(),
+        counts.data(), offsets.data(), MPI_DOUBLE, comm);
+    }
+    else
+    {
+      rest = send;
+    }
+  }
+  GatheredPieces g;
+  std::size_t next = 0;
+  for (int r = 0; r < size; ++r)
+  {
+    const double* h = at(r);
+    g.wholes.push_back({ { static_cast<int>(h[2]), static_cast<int>(h[3]), static_cast<int>(h[4]),
+      static_cast<int>(h[5]), static_cast<int>(h[6]), static_cast<int>(h[7]) } });
+    lo = std::min(lo, h[8]);
+    hi = std::max(hi, -h[9]);
+    const int count = static_cast<int>(h[1]);
+    for (int n = 0; n < count; ++n)
+    {
+      const double* d = n == 0 ? h + Head : rest.data() + (next++) * PerPiece;
       Piece p;
       p.rank = r;
       for (int i = 0; i < 6; ++i)
       {
-        p.extent[static_cast<std::size_t>(i)] = static_cast<int>(all[at + static_cast<std::size_t>(i)]);
+        p.extent[static_cast<std::size_t>(i)] = static_cast<int>(d[i]);
       }
       std::array<double, 6> geo;
-      std::copy(all.begin() + static_cast<long>(at + 6), all.begin() + static_cast<long>(at + 12), geo.begin());
+      std::copy(d + 6, d + 12, geo.begin());
       g.pieces.push_back(p);
       g.geometry.push_back(geo);
-      g.types.push_back(static_cast<int>(all[at + 12]));
+      g.types.push_back(static_cast<int>(d[12]));
     }
   }
   return g;
@@ -343,7 +414,8 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   // --- 1. what can be checked locally, then agreed
   const int N = req.dvr ? 3 : req.bins;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  agree(attempt(
+  // agreed with the pieces' geometry and the range, in one round (gatherPieces)
+  const std::string localError = attempt(
     [&]()
     {
       if (req.bins < 1 || req.bins > MaxBins)
@@ -412,10 +484,10 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         lo = std::min(lo, blo);
         hi = std::max(hi, bhi);
       }
-    }));
+    });
 
   // --- 2. geometry of all pieces, who owns what, the range
-  const GatheredPieces gathered = gatherPieces(comm, parallel, size, mine, wholeExtent);
+  const GatheredPieces gathered = gatherPieces(comm, parallel, size, mine, wholeExtent, localError, lo, hi);
   if (gathered.pieces.empty())
   {
     throw std::runtime_error("no rank holds any part of the volume");
@@ -463,14 +535,7 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   }
   else
   {
-    double g[2] = { lo, -hi };
-    double out[2] = { g[0], g[1] };
-    if (parallel)
-    {
-      MPI_Allreduce(g, out, 2, MPI_DOUBLE, MPI_MIN, comm);
-    }
-    lo = out[0];
-    hi = -out[1];
+    // lo, hi: the global finite range (gatherPieces)
     if (!(lo <= hi))
     {
       throw std::runtime_error("the array has no finite value to take a range from");
@@ -713,6 +778,13 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   }
   else
   {
+    // The sample total travels while compositing runs (no round of its own).
+    unsigned long long localSamples = result.localSamples, totalSamples = 0;
+    MPI_Request samplesRequest = MPI_REQUEST_NULL;
+    MPI_Iallreduce(&localSamples, &totalSamples, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm,
+      &samplesRequest);
+    // every rank has started it, so it completes also when compositing throws
+    const WaitOnExit samplesDone{ samplesRequest };
     const std::vector<int> order = visibilityOrder(boxes, empty, result.camera);
     const CompositeSchedule schedule(req.strategy, size, req.height);
     std::unique_ptr<MpiCompositor> own;
@@ -742,9 +814,8 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         static_cast<std::size_t>(req.width) * fineCount, result.piece.rows, result.composite);
       mergeLayers(result, mine, layerCount);
     }
-    unsigned long long local = result.localSamples, total = 0;
-    MPI_Allreduce(&local, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
-    result.totalSamples = total;
+    MPI_Wait(&samplesRequest, MPI_STATUS_IGNORE);
+    result.totalSamples = totalSamples;
   }
   result.timings.compositing = since(compositeStart);
   result.timings.total = since(start);
