@@ -34,7 +34,7 @@ vtkCxxSetObjectMacro(vtkRAFStoreWriter, Controller, vtkMultiProcessController);
 namespace
 {
 const char* const EncodingNames[] = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
-  "png16-log", "png-light" };
+  "png16-log", "png-light", "png-depth" };
 
 /// Point array `name` of `image` with its rows flipped into the store's order (row 0 on top);
 /// empty when absent. Throws when it has the wrong number of components.

@@ -51,7 +51,8 @@ public:
     GMM_FIXED = 4,
     KDE = 5,
     PNG16_LOG = 6,
-    PNG_LIGHT = 7
+    PNG_LIGHT = 7,
+    PNG_DEPTH = 8
   };
 
   ///@{
@@ -63,9 +64,11 @@ public:
   ///@{
   /// The payload encoding (default FLOAT32, lossless; PNG16_LOG quantises uniformly in
   /// ln(value) and stays within 2/255 of FLOAT32 under opacity modulation; PNG_LIGHT codes F and
-  /// T on a curve of the light, 20x smaller than FLOAT32 or more without depth channels,
-  /// docs/format.md) and its parameters as a JSON object (empty: the encoding's defaults).
-  vtkSetClampMacro(Encoding, int, FLOAT32, PNG_LIGHT);
+  /// T on a curve of the light; PNG_DEPTH codes each bin's optical depth front to back, 16x-115x
+  /// smaller than FLOAT32 on real volumes without depth channels and within 2/255 under opacity
+  /// modulation, docs/format.md) and its parameters as a JSON object (empty: the encoding's
+  /// defaults).
+  vtkSetClampMacro(Encoding, int, FLOAT32, PNG_DEPTH);
   vtkGetMacro(Encoding, int);
   vtkSetStringMacro(EncodingParameters);
   vtkGetStringMacro(EncodingParameters);

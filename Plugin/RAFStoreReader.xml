@@ -84,7 +84,8 @@
           <Entry value="4" text="gmm-fixed"/>
           <Entry value="5" text="kde"/>
           <Entry value="6" text="png16-log (compact, survives modulation)"/>
-          <Entry value="7" text="png-light (most compact without depth channels)"/>
+          <Entry value="7" text="png-light"/>
+          <Entry value="8" text="png-depth (most compact without depth channels, survives modulation)"/>
         </EnumerationDomain>
         <Documentation>How the payloads are stored (docs/format.md, "Encodings").</Documentation>
       </IntVectorProperty>

@@ -5,6 +5,7 @@ float32 store under opacity factors 0.2-2, on the real volumes (plain Python wit
     /usr/bin/python3 Benchmarks/exploration/compact.py --without-channels \
         -o results/compact_default.json        (the generator's default store: F and T only)
     ... --without-channels --select 0,3,4      (png-light and the optical-depth prototypes)
+    ... --without-channels --select 13 -o results/compact_png_depth.json   (encoding png-depth)
 
 The stores come from ``render_stores.py`` (pvbatch; 512^2, 16 bins, channels depth and tau,
 float32). For every store and candidate (an encoding with its parameters) this encodes the
@@ -59,6 +60,7 @@ CANDIDATES = [
     ("png16-log", {"step": 0.008}), ("png16-log", {"step": 0.016}),
     ("png16", {"level": 9}), ("png16", {"level": 6}), ("png8", {"level": 9}), ("gmm", {}),
     ("kde", {}),
+    ("png-depth", {}),
 ]
 
 

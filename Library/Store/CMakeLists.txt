@@ -23,6 +23,7 @@ add_library(raf_io STATIC
   rafOutputFields.cxx
   rafKde.cxx
   rafLight.cxx
+  rafPngDepth.cxx
   rafPlanes.cxx
   rafPng.cxx
   rafPreview.cxx

@@ -3,6 +3,7 @@
 #include "rafGmm.h"
 #include "rafKde.h"
 #include "rafLight.h"
+#include "rafPngDepth.h"
 #include "rafOptions.h"
 #include "rafPng.h"
 #include "rafStoreError.h"
@@ -91,7 +92,7 @@ const std::vector<std::string>& paramNames(const std::string& encoding)
   {
     return png;
   }
-  if (encoding == LogEncoding || encoding == light::Encoding)
+  if (encoding == LogEncoding || encoding == light::Encoding || encoding == pngdepth::Encoding)
   {
     return logNames;
   }
@@ -572,9 +573,9 @@ int encodingVersion(const std::string& encoding)
 
 std::string arrayEncoding(const std::string& entryEncoding, const std::string& name, bool channels)
 {
-  if (entryEncoding == light::Encoding)
+  if (entryEncoding == light::Encoding || entryEncoding == pngdepth::Encoding)
   {
-    // F and T as light codes without depth channels; with them every array in png16-log
+    // F and T as light (optical-depth) codes without depth channels; with them every array in png16-log
     // (the depth methods need F's relative precision; Python: raf.encodings.array_encoding).
     return !channels && (name == "attenuation" || name == "transmittance") ? entryEncoding
                                                                           : LogEncoding;
@@ -635,11 +636,11 @@ Json checkEncodingParams(
       const int fallback = encoding == LogEncoding ? LogDefaultLevel : DefaultLevel;
       out[key] = v.is_null() ? fallback : intParam(v, "level", where, 0, 9);
     }
-    else if (key == "step" && encoding == light::Encoding)
+    else if (key == "step" && (encoding == light::Encoding || encoding == pngdepth::Encoding))
     {
       if (v.is_null())
       {
-        out[key] = light::DefaultStep;
+        out[key] = encoding == light::Encoding ? light::DefaultStep : pngdepth::DefaultStep;
       }
       else if (isJsonNumber(v) && v.get<double>() >= light::MinStep &&
         v.get<double>() <= light::MaxStep)
@@ -992,6 +993,10 @@ std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, 
   if (encoding == light::Encoding)
   {
     return light::open(directory, record, shape, name, where);
+  }
+  if (encoding == pngdepth::Encoding)
+  {
+    return pngdepth::open(directory, record, shape, name, where);
   }
   if (encoding == "kde")
   {

@@ -34,8 +34,9 @@ bool isKnownEncoding(const std::string& encoding);
 /// Entry format version of an encoding: 1 for float32, 2 for the others.
 int encodingVersion(const std::string& encoding);
 /// The encoding of array `name` in an entry of `encoding` (png16 for T and the channels of the
-/// model encodings; png-light: F and T in png-light when the entry has no depth `channels`,
-/// every array in png16-log when it has).
+/// model encodings; png-light and png-depth: F and T in their own codes when the entry has no
+/// depth `channels` (png-depth: when they form an attenuation function, else png-light), every
+/// array in png16-log when it has).
 std::string arrayEncoding(
   const std::string& entryEncoding, const std::string& name, bool channels = false);
 

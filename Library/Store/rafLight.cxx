@@ -94,11 +94,8 @@ double decodeT(std::uint16_t qT, double step, double a, double k)
   return inverse(static_cast<double>(qT) * step, a, k);
 }
 
-namespace
-{
-/// The 8-bit image of a plane of codes and its height: H rows, or 2H (low, then high bytes).
-std::vector<std::uint8_t> planePng(const std::vector<std::uint16_t>& codes, int width, int height,
-  int level)
+std::vector<std::uint8_t> planePng(
+  const std::vector<std::uint16_t>& codes, int width, int height, int level)
 {
   const std::size_t n = codes.size();
   const bool wide = std::any_of(codes.begin(), codes.end(), [](std::uint16_t c) { return c > 255; });
@@ -114,6 +111,30 @@ std::vector<std::uint8_t> planePng(const std::vector<std::uint16_t>& codes, int 
   return encodeGrayPng(image.data(), width, wide ? 2 * height : height, 8, level);
 }
 
+std::vector<std::uint16_t> readCodes(const std::string& directory, const std::string& name,
+  int width, int height, int rows, const std::string& where)
+{
+  const std::string path = (std::filesystem::path(directory) / name).string();
+  std::vector<std::uint16_t> image;
+  try
+  {
+    image = decodeGrayPng(files::readBytes(directory, name, ""), width, rows, 8, path);
+  }
+  catch (const StoreError& e)
+  {
+    storeFail(where + ": " + e.what());
+  }
+  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  std::vector<std::uint16_t> out(n);
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    out[p] = static_cast<std::uint16_t>(image[p] | (rows == height ? 0 : image[n + p] << 8));
+  }
+  return out;
+}
+
+namespace
+{
 std::string binFile(int k)
 {
   char buf[64];
@@ -289,25 +310,8 @@ public:
 private:
   std::vector<std::uint16_t> codes(std::size_t i) const
   {
-    const int width = static_cast<int>(this->Shape[1]), height = static_cast<int>(this->Shape[0]);
-    const std::string path = (std::filesystem::path(this->Directory) / this->Names[i]).string();
-    std::vector<std::uint16_t> image;
-    try
-    {
-      image = decodeGrayPng(files::readBytes(this->Directory, this->Names[i], ""), width,
-        this->Rows[i], 8, path);
-    }
-    catch (const StoreError& e)
-    {
-      storeFail(this->Where + ": " + e.what());
-    }
-    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    std::vector<std::uint16_t> out(n);
-    for (std::size_t p = 0; p < n; ++p)
-    {
-      out[p] = static_cast<std::uint16_t>(image[p] | (this->Rows[i] == height ? 0 : image[n + p] << 8));
-    }
-    return out;
+    return readCodes(this->Directory, this->Names[i], static_cast<int>(this->Shape[1]),
+      static_cast<int>(this->Shape[0]), this->Rows[i], this->Where);
   }
 
   float checked(double v, std::size_t plane) const

@@ -63,6 +63,15 @@ std::pair<Json, Json> encode(const float* attenuation, const float* transmittanc
 void decoded(const float* attenuation, const float* transmittance, std::size_t pixels,
   std::size_t bins, double step, std::vector<float>& f, std::vector<float>& t);
 
+/// The 8-bit PNG of a plane of codes: W x H when every code is below 256, else W x 2H (low
+/// bytes, then high bytes).
+std::vector<std::uint8_t> planePng(
+  const std::vector<std::uint16_t>& codes, int width, int height, int level);
+/// The codes of such a plane (file `name` in `directory`, `rows` high: H or 2H); a damaged file
+/// throws StoreError starting with `where`.
+std::vector<std::uint16_t> readCodes(const std::string& directory, const std::string& name,
+  int width, int height, int rows, const std::string& where);
+
 /// A validated png-light array record (its PNG headers checked).
 std::unique_ptr<ArrayPayload> open(const std::filesystem::path& directory, const Json& record,
   const std::vector<std::int64_t>& shape, const std::string& name, const std::string& where);

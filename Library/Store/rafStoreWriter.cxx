@@ -4,6 +4,7 @@
 #include "rafCinemaIndex.h"
 #include "rafEncodings.h"
 #include "rafLight.h"
+#include "rafPngDepth.h"
 #include "rafPng.h"
 #include "rafPreview.h"
 #include "rafStoreError.h"
@@ -333,19 +334,38 @@ Json encodeArrays(const EntryArrays& a, const Encoding& encoding, const Json& pa
   EncodedFiles own;
   const bool hasChannels = !a.depthMoment.empty() || !a.opticalDepth.empty();
   Json arrayParams = params;
-  if (encoding.name == light::Encoding && !hasChannels)
+  if (!hasChannels && (encoding.name == light::Encoding || encoding.name == pngdepth::Encoding))
   {
-    auto [f, t] = light::encode(
-      a.attenuation.data(), a.transmittance.data(), a.width, a.height, a.bins, params, own);
-    records["attenuation"] = prefix.empty() ? f : prefixed(f, prefix);
-    records["transmittance"] = prefix.empty() ? t : prefixed(t, prefix);
+    const auto pixels = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
+    std::pair<Json, Json> ft;
+    if (encoding.name == pngdepth::Encoding &&
+      pngdepth::applies(a.attenuation.data(), a.transmittance.data(), pixels,
+        static_cast<std::size_t>(a.bins)))
+    {
+      ft = pngdepth::encode(
+        a.attenuation.data(), a.transmittance.data(), a.width, a.height, a.bins, params, own);
+    }
+    else
+    {
+      // png-light, or png-depth of what is not an attenuation function (T + sum F far from 1):
+      // png-light's codes hold any light (docs/format.md, "png-depth").
+      Json lightParams = params;
+      if (encoding.name == pngdepth::Encoding)
+      {
+        lightParams["step"] = light::DefaultStep;
+      }
+      ft = light::encode(a.attenuation.data(), a.transmittance.data(), a.width, a.height, a.bins,
+        lightParams, own);
+    }
+    records["attenuation"] = prefix.empty() ? ft.first : prefixed(ft.first, prefix);
+    records["transmittance"] = prefix.empty() ? ft.second : prefixed(ft.second, prefix);
     for (auto& file : own)
     {
       files.emplace_back(prefix + file.first, std::move(file.second));
     }
     return records;
   }
-  if (encoding.name == light::Encoding)
+  if (encoding.name == light::Encoding || encoding.name == pngdepth::Encoding)
   {
     arrayParams["step"] = 0.004; // the channels' png16-log planes, at that encoding's default
   }

@@ -488,3 +488,55 @@ TEST(DepthLayers, RoundTripInEveryEncoding)
   EXPECT_FALSE(r.entry().hasLayers());
   EXPECT_TRUE(r.entry().layerBoundaries().empty());
 }
+
+/// png-depth (docs/format.md "png-depth") of an attenuation function made by the contract's
+/// formulas: F and T within the step of the original, T has no plane of its own, and hostile or
+/// damaged records are refused naming the entry and the file.
+TEST(PngDepth, DecodesWithinAStepAndRefusesDamage)
+{
+  ScratchDir dir;
+  const raf::EntryData e = raftest::syntheticEntry(0, 0, 9, 7, 5, 3, false, false, true);
+  raf::writeStore(dir / "s.raf", { e }, { "png-depth", {} });
+  const std::string entry = dir / "s.raf/t000000_v000";
+  EXPECT_EQ(raftest::listing(entry).count("transmittance.png"), 0u);
+  {
+    const raf::StoreReader r(dir / "s.raf");
+    const raf::EntryArrays a = r.entry().readArrays();
+    ASSERT_EQ(a.attenuation.size(), e.arrays.attenuation.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.attenuation.size(); ++i)
+    {
+      worst = std::max(worst, std::fabs(double(a.attenuation[i]) - e.arrays.attenuation[i]));
+      if (e.arrays.attenuation[i] == 0.0f)
+      {
+        EXPECT_EQ(a.attenuation[i], 0.0f) << "an empty bin stays empty";
+      }
+    }
+    for (std::size_t p = 0; p < a.transmittance.size(); ++p)
+    {
+      worst = std::max(worst, std::fabs(double(a.transmittance[p]) - e.arrays.transmittance[p]));
+    }
+    EXPECT_LE(worst, 0.006);
+    EXPECT_EQ(a.transmittance[0], 0.0f) << "pixel 0 ends on an opaque sample";
+  }
+  const std::string meta = entry + "/meta.json";
+  const std::string original = raftest::readText(meta);
+  editJson(meta, [](raf::Json& m) { m["arrays"]["transmittance"]["step"] = 0.5; });
+  expectOpenFails(dir, { Entry, "arrays.transmittance", "'step' must be a number in" });
+  raftest::writeText(meta, original);
+  editJson(meta, [](raf::Json& m) { m["arrays"]["attenuation"]["files"].erase(0); });
+  expectOpenFails(dir, { Entry, "arrays.attenuation", "'files' must list 5 file names" });
+  raftest::writeText(meta, original);
+  editJson(meta, [](raf::Json& m) { m["arrays"]["transmittance"]["files"][1] = "../x.png"; });
+  expectOpenFails(dir, { Entry, "files[1]" });
+  raftest::writeText(meta, original);
+  const std::string png = entry + "/attenuation/bin_002.png";
+  auto cut = raftest::readBytes(png);
+  cut.resize(cut.size() - 20);
+  raftest::writeBytes(png, cut);
+  expectReadFails(dir, "transmittance", { Entry, "bin_002.png", "corrupt or truncated PNG" });
+  expectReadFails(dir, "attenuation", { Entry, "bin_002.png", "corrupt or truncated PNG" });
+  const std::vector<std::uint16_t> wrong(9 * 3, 1);
+  raftest::writeBytes(png, raf::encodeGrayPng(wrong.data(), 9, 3, 8, 9));
+  expectOpenFails(dir, { Entry, "bin_002.png must be an 8-bit gray PNG of 9x7 or 9x14" });
+}

@@ -21,7 +21,8 @@ from raf import depthlayers
 
 TOOL = os.environ.get("RAF_STORE_TOOL")
 pytestmark = pytest.mark.skipif(not TOOL, reason="RAF_STORE_TOOL (rafStoreTool) not given")
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light",
+             "png-depth")
 PAYLOADS = ("attenuation", "transmittance", "depth_moment", "optical_depth")
 
 
@@ -155,7 +156,7 @@ def test_python_reads_cpp_stores(tmp_path, encoding):
     # png-light: C's pow and numpy's likewise (one code: at most 0.0015 in light).
     assert_same(read_cpp, python_arrays(py), encoding,
                 0.0 if encoding in ("float32", "png16", "png8", "png16-log")
-                else 0.002 if encoding == "png-light" else 1e-4,
+                else 0.002 if encoding in ("png-light", "png-depth") else 1e-4,
                 0.02 if encoding == "png16-log" else 0.0)
     # And both readers agree on the files the C++ writer made.
     _, got = cpp_arrays(cpp, tmp_path / "dump")
@@ -417,3 +418,83 @@ def test_cpp_preview_is_the_reduced_reconstruction(tmp_path, size):
         "t000000_v000/preview.png"
     py = raf.read_png(source / "t000000_v000" / "preview.png")
     assert np.abs(py.astype(int) - got.astype(int)).max() <= 1
+
+
+def without_channels(fields):
+    """An entry's (or a layered entry's) fields with F and T only: the generator's default
+    store, where png-light and png-depth code F and T themselves."""
+    out = {k: v for k, v in fields.items() if k not in ("depth_moment", "optical_depth")}
+    if "layers" in out:
+        out["layers"] = [{n: layer[n] for n in ("attenuation", "transmittance")}
+                         for layer in out["layers"]]
+    return out
+
+
+def plain_arrays(store):
+    """{(time_step, view, layer or -1): {"attenuation", "transmittance"}} by raf.open."""
+    out = {}
+    for e in raf.open(store):
+        for i, part in [(-1, e)] + list(enumerate(e.layers or [])):
+            out[(e.time_step, e.view, i)] = {n: getattr(part, n)
+                                             for n in ("attenuation", "transmittance")}
+    return out
+
+
+def plain_cpp_arrays(store, out):
+    """The same decoded by the C++ reader."""
+    summary, arrays = cpp_arrays(store, out)
+    result = {}
+    for e in summary["entries"]:
+        key = (e["time_step"], e["view"])
+        result[key + (-1,)] = {n: arrays[key][n] for n in ("attenuation", "transmittance")}
+        for i, layer in enumerate(e.get("layers") or []):
+            result[key + (i,)] = {
+                n: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
+                for n, rec in layer.items()}
+    return result
+
+
+@pytest.mark.parametrize("encoding", ["png-light", "png-depth"])
+def test_light_and_depth_codes_across_languages(tmp_path, encoding):
+    """F and T without channels (plain and layered entries, an opaque pixel among them): each
+    language reads the other's files to the same values (the same codes decoded: up to libm's and
+    numpy's last bits), both writers make the same codes up to one where their exp, log and pow
+    round a tie the other way, and the decoded arrays are within the encoding's bound of the
+    float32 original (png-depth: F and T within its step, docs/format.md)."""
+    source = tmp_path / "source.raf"
+    layered = [dict(without_channels(e), view=2) for e in layered_entries()]
+    raf.write_store(source, [without_channels(e) for e in entries()] + layered)
+    py, cpp = tmp_path / "py.raf", tmp_path / "cpp.raf"
+    raf.encode(source, py, encoding)
+    tool("encode", source, cpp, encoding)
+    truth = plain_arrays(source)
+    for store in (py, cpp):
+        for e in raf.open(store):
+            assert e.encoding == encoding
+            assert {r["encoding"] for r in e.meta["arrays"].values()} == {encoding}
+        got = plain_arrays(store)
+        assert got.keys() == truth.keys() and len(got) == 3 + 2 + 2 * LAYERS
+        assert_same(plain_cpp_arrays(store, tmp_path / ("dump-" + store.name)), got, encoding,
+                    2e-7)
+        for key in truth:
+            for n in ("attenuation", "transmittance"):
+                err = np.abs(got[key][n].astype(np.float64) - truth[key][n])
+                assert err.max() <= (0.006 if encoding == "png-depth" else 0.01), (key, n)
+    assert_same(plain_arrays(cpp), plain_arrays(py), encoding, 0.002)
+
+
+def test_png_depth_of_what_is_not_an_attenuation_function_is_light_codes(tmp_path):
+    """Both writers store F and T of an entry whose pixels do not sum to 1 as png-light."""
+    fields = without_channels(entry(0, 0, seed=5))
+    fields["attenuation"] = fields["attenuation"] * 1.5
+    source = tmp_path / "source.raf"
+    raf.write_store(source, [fields])
+    py, cpp = tmp_path / "py.raf", tmp_path / "cpp.raf"
+    raf.encode(source, py, "png-depth")
+    tool("encode", source, cpp, "png-depth")
+    for store in (py, cpp):
+        e = raf.open(store).single()
+        assert e.encoding == "png-depth"
+        assert {r["encoding"] for r in e.meta["arrays"].values()} == {"png-light"}
+        assert np.abs(e.attenuation - fields["attenuation"]).max() < 0.01
+    assert_same(plain_arrays(cpp), plain_arrays(py), "png-depth", 0.002)

@@ -15,7 +15,7 @@ import raf
 from raf import depthlayers, modulation
 from conftest import base_meta
 
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-depth")
 
 
 def interval_raf(alpha, bins, depth, n_bins, keep):

@@ -34,8 +34,12 @@ def test_estimate_bounds_the_written_payloads(tmp_path, encoding, channels):
         assert bound == written == 4 * height * width * (bins * (3 if channels else 1) + 1)
     else:
         assert written <= bound
-        # ... and not a loose bound on data that does not compress: within 2x of it.
-        assert bound < 2 * written or encoding in ("gmm", "gmm-fixed", "kde")
+        # ... and not a loose bound on data that does not compress: within 2x of it. png-depth
+        # without channels has no T plane, and the codes of bins behind others mostly fit one
+        # byte (their step grows as light runs out), while the bound counts two bytes a code
+        # (the fallback to png-light's planes when F + T is not 1 needs them): within 3x.
+        slack = 3 if encoding == "png-depth" and not channels else 2
+        assert bound < slack * written or encoding in ("gmm", "gmm-fixed", "kde")
 
 
 def test_ground_truth_bound(tmp_path):

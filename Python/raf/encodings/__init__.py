@@ -16,6 +16,9 @@ png16-log     png16-log       png16-log                    (16-bit planes unifor
 png-light     png-light       T: png-light; channels       (codes of a curve of the light,
               (png16-log      png16-log                     :mod:`raf.encodings.light`)
               with channels)
+png-depth     png-depth       T: png-depth (no plane of    (each bin's optical depth coded
+              (png16-log      its own); channels            front to back,
+              with channels)  png16-log                     :mod:`raf.encodings.depth`)
 ============  ==============  ==========================================================
 
 :func:`check_params` fills in and validates an encoding's parameters, :func:`encode_arrays`
@@ -35,6 +38,7 @@ from ..errors import RafError
 from ..png import decode_png, encode_png
 from . import gmm as _gmm
 from . import kde as _kde
+from . import depth as _depth
 from . import light as _light
 from .planes import (DEFAULT_LEVEL, PNG_OPTIONS, PlaneSet, dequantize_log, encode_codes,
                      encode_planes, log_levels, pool_map, quantize_log)
@@ -52,6 +56,8 @@ DEFAULT_STEP = 0.004
 LOG_LEVEL = 6
 #: The encoding of F and T as codes of a curve of the light (raf.encodings.light).
 LIGHT = _light.ENCODING
+#: The encoding of each bin's optical depth, coded front to back (raf.encodings.depth).
+DEPTH = _depth.ENCODING
 
 #: name -> (default, description) of every encoding's parameters.
 PARAMS = {
@@ -63,6 +69,9 @@ PARAMS = {
     LIGHT: {"level": (DEFAULT_LEVEL, "zlib level 0..9"),
             "step": (_light.DEFAULT_STEP, "quantisation step of the light curve, %g..%g"
                      % _light.STEP_RANGE)},
+    DEPTH: {"level": (DEFAULT_LEVEL, "zlib level 0..9"),
+            "step": (_depth.DEFAULT_STEP, "largest move of a modulated colour per code, %g..%g"
+                     % _depth.STEP_RANGE)},
     "gmm": {"components": (4, "most Gaussians per pixel, 1..%d" % MAX_COMPONENTS),
             "iterations": (10, "k-means iterations (64 bins or more), 0..1000"),
             "bits": (16, "bits of the parameter images, 8 or 16"),
@@ -118,8 +127,8 @@ def check_params(encoding, params, bins, where):
             raise RafError("%s: encoding parameter 'sigma' must be 'auto' or a number of bins "
                            "in (0, %d], got %r" % (where, layout.MAX_BINS, s))
         out["sigma"] = float(s)
-    if encoding == LIGHT:
-        st, (lo, hi) = out["step"], _light.STEP_RANGE
+    if encoding in (LIGHT, DEPTH):
+        st, (lo, hi) = out["step"], (_light if encoding == LIGHT else _depth).STEP_RANGE
         if not layout.is_number(st) or not lo <= st <= hi:
             raise RafError("%s: encoding parameter 'step' must be a number in %g..%g, got %r"
                            % (where, lo, hi, st))
@@ -150,8 +159,9 @@ def array_encoding(encoding, name, channels=()):
     png-light keeps F and T as light codes when the entry has no depth channels, and every
     array in png16-log when it has them: the ``depth`` and ``consistent`` methods compare the
     layer depths of F with Tau, which needs F's relative precision (measured: up to 11/255
-    off under modulation with light codes, within 1/255 with png16-log)."""
-    if encoding == LIGHT:
+    off under modulation with light codes, within 1/255 with png16-log). png-depth does the
+    same (its optical-depth codes lose F's relative precision as light codes do)."""
+    if encoding in (LIGHT, DEPTH):
         return LIGHT if name in ("attenuation", "transmittance") and not channels else LOG
     if encoding in ("float32", "png16", "png8", LOG) or name == "attenuation":
         return encoding
@@ -232,12 +242,22 @@ def encode_arrays(arrays, encoding, params, where):
     """
     records, files = {}, {}
     channels = [n for n in arrays if n in layout.CHANNELS]
+    if encoding == DEPTH and not channels:
+        F, T = arrays["attenuation"], arrays["transmittance"]
+        if _depth.applies(F, T):
+            rf, rt, fs = _depth.encode(F, T, params, where,
+                                       plane_files("attenuation", F.shape[2]))
+            return {"attenuation": rf, "transmittance": rt}, fs
+        # Not an attenuation function (T + sum F far from 1): png-light's codes, which hold
+        # any light (docs/format.md, "png-depth").
+        encoding = LIGHT
+        params = dict(params, step=_light.DEFAULT_STEP)
     if encoding == LIGHT and not channels:
         rf, rt, fs = _light.encode(arrays["attenuation"], arrays["transmittance"], params, where,
                                    plane_files("attenuation", arrays["attenuation"].shape[2]),
                                    plane_files("transmittance", 1)[0])
         return {"attenuation": rf, "transmittance": rt}, fs
-    if encoding == LIGHT:
+    if encoding in (LIGHT, DEPTH):
         params = dict(params, step=DEFAULT_STEP)  # the channels' png16-log planes
         encoding = LOG
     for name, a in arrays.items():
@@ -510,6 +530,8 @@ def open_array(directory, record, shape, name, where, version):
         return PlanesPayload(directory, record, shape, name, where, allow_posinf, encoding)
     if encoding == LIGHT:
         return _light.LightPayload(directory, record, shape, name, where)
+    if encoding == DEPTH:
+        return _depth.DepthPayload(directory, record, shape, name, where)
     if encoding == "kde":
         return KdePayload(directory, record, shape, name, where)
     return GmmPayload(directory, record, shape, name, where, encoding)

@@ -8,7 +8,7 @@ bytes a file), so the figure is an upper bound; real stores are usually far smal
 
 #: Bytes per sample of the plane images of each encoding of the attenuation array.
 _SAMPLE_BYTES = {"float32": 4, "png16": 2, "png16-log": 2, "png8": 1,
-                 "png-light": 2}  # png-light: at most two 8-bit rows a row
+                 "png-light": 2, "png-depth": 2}  # at most two 8-bit rows a row
 #: PNG signature, IHDR, IDAT and IEND framing (57 bytes), zlib header and checksum, and a
 #: stored block header, with room to spare.
 _PNG_OVERHEAD = 128
@@ -39,7 +39,8 @@ def entry_bound(encoding, params, width, height, bins, channels=0, layers=1):
     arrays, times ``layers`` + 1 when the entry has depth layers (the layers and their
     composition)."""
     other = "float32" if encoding == "float32" else ("png16-log" if encoding in ("png16-log",
-                                                                               "png-light")
+                                                                               "png-light",
+                                                                               "png-depth")
                                                      else "png8" if encoding == "png8"
                                                      else "png16")
     per = (attenuation_bound(encoding, params, width, height, bins)
