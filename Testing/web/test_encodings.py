@@ -2,8 +2,8 @@
 (issue 14 item 4), in headless Chromium as in test_viewer.py.
 
 The stores are written here by the Python writer from synthetic rays (webstore.py): one per
-encoding the Python reader reads (float32, png16, png8, png16-log, gmm, gmm-fixed, kde; png-light,
-which is png16-log with channels, also without them) and
+encoding the Python reader reads (float32, png16, png8, png16-log, gmm, gmm-fixed, kde; png-light
+and png-depth, which are png16-log with channels, also without them) and
 depth-layered ones (raf.writer with ``layers``). The page decodes each in its workers; its
 read-back canvas must be within 1/255 of ``raf.reconstruct`` on the same entry, colours,
 factors and method: the two read the same codes and differ only by float32 against float64
@@ -77,25 +77,30 @@ def test_every_encoding_and_method_like_python(tmp_path, out, encoding):
     assert max_diff(got["plain"], got["layers"]) > 3 * TOLERANCE
 
 
-def test_light_store_without_channels_like_python(tmp_path, out):
-    """png-light's own planes (F and T as light codes: a store without depth channels)."""
-    store = webstore.write(tmp_path / "light.raf", width=W, height=H, bins=BINS,
-                           encoding="png-light", channels=False)
+@pytest.mark.parametrize("encoding", ["png-light", "png-depth"])
+def test_light_and_depth_stores_without_channels_like_python(tmp_path, out, encoding):
+    """png-light's and png-depth's own planes (F and T as light or optical-depth codes: a store
+    without depth channels, what the generator writes by default)."""
+    store = webstore.write(tmp_path / ("%s.raf" % encoding), width=W, height=H, bins=BINS,
+                           encoding=encoding, channels=False)
     entry = store.entry(time_step=0, view=0)
-    assert entry.meta["arrays"]["attenuation"]["encoding"] == "png-light"
+    assert entry.meta["arrays"]["attenuation"]["encoding"] == encoding
+    assert entry.meta["arrays"]["transmittance"]["encoding"] == encoding
     s = factors(BINS)
+    prefix = "nochannels_" + encoding
     with serve(store.path) as url:
-        report = run_scenario(url, method_steps("light", ["layers"], s), out / "enc_light")
+        report = run_scenario(url, method_steps(prefix, ["layers"], s), out / prefix)
     assert not report["pageErrors"], report["pageErrors"]
     state = report["steps"][-1]["state"]
     assert not [m for m in state["messages"] if m["kind"] == "error"], state["messages"]
-    got = check(out / "enc_light", "light", entry, {"plain": (None, "auto"), "layers": (s, "layers")})
+    got = check(out / prefix, prefix, entry, {"plain": (None, "auto"), "layers": (s, "layers")})
     assert max_diff(got["plain"], got["layers"]) > 3 * TOLERANCE
 
 
 @pytest.mark.parametrize("encoding,channels", [("float32", True), ("png16", True),
                                                ("png16-log", True), ("png8", False),
-                                               ("kde", True), ("png-light", False)])
+                                               ("kde", True), ("png-light", False),
+                                               ("png-depth", False)])
 def test_layered_stores_like_python(tmp_path, out, encoding, channels):
     store = webstore.write(tmp_path / "layered.raf", width=W, height=H, bins=BINS,
                            encoding=encoding, layers=3, channels=channels)

@@ -175,3 +175,40 @@ export function decodeLightF(q: Uint16Array, qT: Uint16Array, step: number, a: n
   }
   return out;
 }
+
+/** png-depth (raf/encodings/depth.py, docs/format.md "png-depth"): the constants of the code
+ * curve phi of an optical depth (correctly rounded e, exp(-1) and ln 10, as the Python and C++
+ * readers write them). */
+const E = 2.718281828459045;
+const E1 = 0.36787944117144233;
+const LN10 = 2.302585092994046;
+const PHI_1 = 1 - E1;
+const PHI_2 = PHI_1 + LN10 / E;
+const PHI_INF = PHI_2 + E1;
+
+function depthPhiInverse(u: number): number {
+  if (u <= PHI_1) return -0.5 * Math.log1p(-u);
+  if (u <= PHI_2) return 0.5 * Math.exp((u - PHI_1) * E);
+  return -5 * Math.log(Math.max(PHI_INF - u, 1e-300));
+}
+
+/** F (one plane per bin) and T of png-depth's code planes, front to back from L = 1:
+ * scale = L^0.2 / step, code >= ceil(PHI_INF scale) is opaque, else tau = phi^-1(code / scale);
+ * F_k = L (1 - exp(-tau)), L *= exp(-tau); T is the light left. As float32. */
+export function decodeDepth(codes: Uint16Array[], step: number): { F: Float32Array[]; T: Float32Array } {
+  const px = codes.length ? codes[0].length : 0;
+  const F = codes.map(() => new Float32Array(px));
+  const T = new Float32Array(px);
+  for (let i = 0; i < px; i++) {
+    let reach = 1;
+    for (let k = 0; k < codes.length; k++) {
+      const scale = Math.pow(Math.max(reach, 1e-300), 0.2) / step;
+      const q = codes[k][i];
+      const tau = q >= Math.ceil(PHI_INF * scale) ? Infinity : depthPhiInverse(q / scale);
+      F[k][i] = reach * -Math.expm1(-tau);
+      reach = reach * Math.exp(-tau);
+    }
+    T[i] = reach;
+  }
+  return { F, T };
+}

@@ -26,7 +26,7 @@ export interface CodeFile { url: string; bits: number; offset: number; scale: nu
 export interface ModelRequest {
   type: "model";
   id: number;
-  encoding: "png16-log" | "png-light" | "gmm" | "gmm-fixed" | "kde";
+  encoding: "png16-log" | "png-light" | "png-depth" | "gmm" | "gmm-fixed" | "kde";
   width: number;
   height: number;
   bins: number;
@@ -36,6 +36,7 @@ export interface ModelRequest {
   sigma?: number; // gmm-fixed
   bandwidth?: number; // kde
   light?: { step: number; power: number; knee: number }; // png-light: files = [plane] or [F plane, T plane]
+  depth?: { step: number; transmittance: boolean }; // png-depth: files = every bin's plane; F's planes or T
 }
 
 /** Method ``layered``: every depth layer modulated with ``inner``, the results composed. */

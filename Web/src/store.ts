@@ -35,7 +35,7 @@ export interface StoreIndex {
 export interface ModelSet { bits: number; files: string[]; offset: number[]; scale: number[] }
 
 export interface PlaneRecord {
-  encoding: "float32" | "png16" | "png8" | "png16-log" | "png-light" | "gmm" | "gmm-fixed" | "kde";
+  encoding: "float32" | "png16" | "png8" | "png16-log" | "png-light" | "png-depth" | "gmm" | "gmm-fixed" | "kde";
   shape: number[];
   /** gmm / gmm-fixed (weight, mean[, sigma] sets) and kde (the estimate set) */
   model?: { components?: number; count?: string; sets: ModelSet[]; sigma?: number; bandwidth?: number };
@@ -47,6 +47,8 @@ export interface PlaneRecord {
   posinf?: boolean;
   /** png-light: the curve and step, and (for F) the transmittance plane its codes are relative to */
   light?: { step: number; power: number; knee: number; transmittance?: string };
+  /** png-depth: the step (every bin's plane decoded together, into F or T) */
+  depth?: { step: number };
 }
 
 export interface EntryMeta {
@@ -301,6 +303,13 @@ function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names:
       const light = { step: num("step", 5e-5, 1), power: num("power", 0.01, 1), knee: num("knee", 1e-9, 1),
         transmittance: planar ? safeRelative(r.transmittance, where, `${label} transmittance`) : undefined };
       arrays[name] = { encoding: "png-light", shape, files: r.files as string[], light };
+    } else if (enc === "png-depth") {
+      if (name !== "attenuation" && name !== "transmittance") throw bad(`${label}: encoding png-depth is for the attenuation and the transmittance only`);
+      if (!Array.isArray(r.files) || r.files.length !== bins) throw bad(`${label}: "files" must be a list of ${bins} (one per bin)`);
+      (r.files as unknown[]).forEach((f, i) => safeRelative(f, where, `${label} file ${i}`));
+      const st = r.step;
+      if (!isNum(st) || !(st >= 1e-4 && st <= 0.1)) throw bad(`${label}: "step" must be a number in [0.0001, 0.1]`);
+      arrays[name] = { encoding: "png-depth", shape, files: r.files as string[], depth: { step: st } };
     } else if (enc === "kde") {
       const h = r.bandwidth;
       if (!isNum(h) || !(h > 0)) throw bad(`${label}: "bandwidth" must be a number > 0`);
@@ -418,6 +427,13 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
       r.files!.forEach((file) => jobs.push({
         file, req: { ...base, files: l.transmittance ? [code(file), code(l.transmittance)] : [code(file)], light: l },
       }));
+    } else if (r.encoding === "png-depth") {
+      // one job: every bin's plane, decoded front to back into F's planes or T
+      const code = (f: string) => ({ url: dir + f, bits: 8, offset: 0, scale: 1, posinf: false });
+      jobs.push({
+        file: r.files![0].replace(/[^/]*$/, ""), // the worker's message names the plane
+        req: { ...base, files: r.files!.map(code), depth: { step: r.depth!.step, transmittance: name === "transmittance" } },
+      });
     } else {
       const md = r.model!;
       const files = md.sets.flatMap((s) => s.files.map((f, j) => ({ url: dir + f, bits: s.bits, offset: s.offset[j], scale: s.scale[j], posinf: false })));
@@ -462,7 +478,7 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
 
 /** Jobs (and progress ticks) of an array's loading. */
 function fileCount(r: PlaneRecord): number {
-  if (r.encoding === "float32" || r.model) return 1;
+  if (r.encoding === "float32" || r.model || r.encoding === "png-depth") return 1;
   return r.files!.length;
 }
 

@@ -3,7 +3,7 @@
 
 import { decodeGrayPng, decodeGrayPngRows, PngError } from "./png";
 import { computeDepthOrder, planeValue } from "./order";
-import { decodeLightF, decodeLightT, dequantize, dequantizeLog, evaluateGmm, evaluateKde, joinLightCodes } from "./decoders";
+import { decodeDepth, decodeLightF, decodeLightT, dequantize, dequantizeLog, evaluateGmm, evaluateKde, joinLightCodes } from "./decoders";
 import { modulateLayersInto, PixelLayer } from "./modulate";
 import type { CodeFile, LayeredRequest, ModelRequest, Planes, WorkerRequest, WorkerReply } from "./protocol";
 
@@ -46,23 +46,30 @@ async function codesOf(url: string, id: number, width: number, height: number, b
 async function decodeModel(msg: ModelRequest): Promise<Float32Array[]> {
   const { width, height } = msg;
   const plane = async (f: CodeFile) => dequantize(await codesOf(f.url, msg.id, width, height, f.bits), f.offset, f.scale, f.bits, f.posinf);
+  // png-light and png-depth: 8-bit planes of W x H or W x 2H (low bytes, then high bytes),
+  // docs/format.md "png-light"
+  const splitCodes = async (f: CodeFile) => {
+    const bytes = await fetchBytes(f.url, msg.id);
+    try {
+      return joinLightCodes(await decodeGrayPngRows(bytes, width, [height, 2 * height], 8) as Uint8Array, width * height);
+    } catch (e) {
+      const name = f.url.replace(/^.*\/([^/]+\/[^/]+)$/, "$1");
+      if (e instanceof PngError) throw new Error(`${name}: ${e.message}`);
+      throw e;
+    }
+  };
   if (msg.encoding === "png-light") {
-    // 8-bit planes of W x H or W x 2H (low bytes, then high bytes): docs/format.md "png-light"
     const light = msg.light!;
-    const codes = async (f: CodeFile) => {
-      const bytes = await fetchBytes(f.url, msg.id);
-      try {
-        return joinLightCodes(await decodeGrayPngRows(bytes, width, [height, 2 * height], 8) as Uint8Array, width * height);
-      } catch (e) {
-        const name = f.url.replace(/^.*\/([^/]+\/[^/]+)$/, "$1");
-        if (e instanceof PngError) throw new Error(`${name}: ${e.message}`);
-        throw e;
-      }
-    };
-    if (msg.files.length === 1) return [decodeLightT(await codes(msg.files[0]), light.step, light.power, light.knee)];
-    const q = await codes(msg.files[0]);
-    const qT = await codes(msg.files[1]);
+    if (msg.files.length === 1) return [decodeLightT(await splitCodes(msg.files[0]), light.step, light.power, light.knee)];
+    const q = await splitCodes(msg.files[0]);
+    const qT = await splitCodes(msg.files[1]);
     return [decodeLightF(q, qT, light.step, light.power, light.knee)];
+  }
+  if (msg.encoding === "png-depth") {
+    const codes: Uint16Array[] = [];
+    for (const f of msg.files) codes.push(await splitCodes(f));
+    const { F, T } = decodeDepth(codes, msg.depth!.step);
+    return msg.depth!.transmittance ? [T] : F;
   }
   if (msg.encoding === "png16-log") {
     const f = msg.files[0];
