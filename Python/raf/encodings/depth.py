@@ -88,32 +88,42 @@ def applies(F, T):
 
 
 def quantize(F, T, step):
-    """Codes (H, W, N) uint16 of F and T (an attenuation function) at ``step``."""
-    from ..layers import layer_optical_depths
+    """Codes (H, W, N) uint16 of F and T (an attenuation function) at ``step``.
+
+    Bin-major (each bin's pixels contiguous), with the light reaching each bin summed from the
+    back in the order of :func:`raf.layers.light_reaching` (the C++ writer's too)."""
     height, width, bins = F.shape
-    f = np.asarray(F, np.float64).reshape(-1, bins)
-    tau = layer_optical_depths(f, np.asarray(T, np.float64).reshape(-1))
-    reach = np.ones(f.shape[0])
-    carry = np.zeros(f.shape[0])
+    f = np.ascontiguousarray(np.asarray(F, np.float64).reshape(-1, bins).T)
+    t_out = np.asarray(T, np.float64).reshape(-1)
+    reaching = np.empty_like(f)
+    behind = np.zeros(f.shape[1])
+    for k in range(bins - 1, -1, -1):
+        behind += f[k]
+        reaching[k] = t_out + behind
+    reach = np.ones(f.shape[1])
+    carry = np.zeros(f.shape[1])
     codes = np.zeros(f.shape, np.uint16)
     for k in range(bins):
+        lit = f[k] > 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.clip(np.where(reaching[k] > 0.0, f[k] / reaching[k], 0.0), 0.0, 1.0)
+            t = -np.log1p(-a)
         scale = scale_of(reach, step)
         top = np.ceil(PHI_INF * scale)
-        t = tau[:, k]
         opaque = np.isinf(t)
         t0 = np.where(opaque, 0.0, t)
         u = phi(t0) * scale
         u = np.clip(phi(np.maximum(t0 + carry, 0.0)) * scale, u - CARRY_LIMIT, u + CARRY_LIMIT)
         q = np.where(opaque, top, np.minimum(np.floor(u + 0.5), top - 1))
-        q[f[:, k] <= 0.0] = 0
+        q[~lit] = 0
         q = np.minimum(q, MAX_CODE)
         t_hat = decode_tau(q, scale, top)
-        used = (f[:, k] > 0.0) & ~opaque
+        used = lit & ~opaque
         with np.errstate(invalid="ignore"):
             carry = np.where(used, carry + t - t_hat, carry)
-        codes[:, k] = q
+        codes[k] = q
         reach = reach * np.exp(-t_hat)
-    return codes.reshape(height, width, bins)
+    return np.ascontiguousarray(codes.T).reshape(height, width, bins)
 
 
 def decode_tau(q, scale, top):
