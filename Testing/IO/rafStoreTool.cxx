@@ -12,12 +12,19 @@
 //   rafStoreTool encode SOURCE DEST ENCODING [PARAMS_JSON] [--overwrite | --append]
 //       reads SOURCE with the C++ reader and writes its entries with the C++ writer in ENCODING,
 //       as a new store (writeStore) or one appendEntry per entry
+//   rafStoreTool time-write SOURCE SCRATCH ENCODING [REPEATS]
+//       reads SOURCE's entries once, then writes them REPEATS times (default 3) as a float32
+//       store and as an ENCODING store under SCRATCH, alternating, in this one process; prints
+//       the best wall time of each and their ratio as JSON (the write-time benchmark of
+//       docs/format.md: a ratio measured in one process is fair on a loaded machine)
 //
 // Errors print one line to stderr and exit with status 2.
 #include "rafEncodings.h"
 #include "rafStoreReader.h"
 #include "rafStoreWriter.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -140,6 +147,41 @@ void encode(const std::string& source, const std::string& dest, const raf::Encod
   }
   raf::writeStore(dest, entries, encoding, overwrite);
 }
+
+void timeWrite(const std::string& source, const std::string& scratch,
+  const raf::Encoding& encoding, int repeats)
+{
+  const raf::StoreReader r(source);
+  std::vector<raf::EntryData> entries;
+  for (const auto& e : r.entries())
+  {
+    entries.push_back(entryData(e));
+  }
+  std::filesystem::create_directories(scratch);
+  auto best = [&](const raf::Encoding& enc, const std::string& name, double& seconds)
+  {
+    const std::string dest = (std::filesystem::path(scratch) / name).string();
+    const auto t0 = std::chrono::steady_clock::now();
+    raf::writeStore(dest, entries, enc, true);
+    const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds = seconds < 0 ? s : std::min(seconds, s);
+    std::filesystem::remove_all(dest);
+  };
+  double f32 = -1, other = -1;
+  for (int i = 0; i < repeats; ++i)
+  {
+    best({ "float32", raf::Json() }, "float32.raf", f32);
+    best(encoding, "encoded.raf", other);
+  }
+  raf::Json out = raf::Json::object();
+  out["float32_s"] = f32;
+  out["encoding"] = encoding.name;
+  out["encoding_s"] = other;
+  out["ratio"] = other / f32;
+  out["repeats"] = repeats;
+  std::cout << out.dump() << "\n";
+}
 }
 
 int main(int argc, char** argv)
@@ -179,8 +221,15 @@ int main(int argc, char** argv)
       encode(args[1], args[2], encoding, overwrite, append);
       return 0;
     }
+    if ((args.size() == 4 || args.size() == 5) && args[0] == "time-write")
+    {
+      const int repeats = args.size() == 5 ? std::stoi(args[4]) : 3;
+      timeWrite(args[1], args[2], { args[3], raf::Json() }, std::max(repeats, 1));
+      return 0;
+    }
     std::cerr << "usage: rafStoreTool check STORE | dump STORE OUTDIR | encode SOURCE DEST ENCODING "
-                 "[PARAMS_JSON] [--overwrite|--append]\n";
+                 "[PARAMS_JSON] [--overwrite|--append] | time-write SOURCE SCRATCH ENCODING "
+                 "[REPEATS]\n";
     return 2;
   }
   catch (const std::exception& e)
