@@ -5,15 +5,18 @@
 // Legacy Catalyst: a vtkCPProcessor on the adaptor's communicator, running the v2 script
 // Python/catalyst/raf_pipeline.py through vtkCPPythonScriptV2Pipeline. Each triggered step
 // hands the script a vtkImageData channel of this rank's block (zero-copy when the block has no
-// ghost layers) with the whole extent; the script computes the RAF with the RayAttenuation
-// filter, process 0 appends the entries, and the figures (phase times, bytes) come back
-// through the data description's user data.
+// ghost layers) with the whole extent; the script updates the RayAttenuation filter once per
+// view and hands each view's output to this module through a sink it was given at initialize
+// (a shallow copy is kept: no pixel copied); after CoProcess the rows go to rank 0 by the
+// adaptor's own gather, and rank 0's writer thread appends the entries (rafInsituDelivery.h).
+// An error of the script comes back in the data description's user data (raf_error).
 #include "vtkPython.h" // first: Python.h must precede the system headers
 
 #include "rafInsituInternal.h"
 #include "rafOutputFields.h"
 
 #include "vtkAOSDataArrayTemplate.h"
+#include "vtkAlgorithm.h"
 #include "vtkCPDataDescription.h"
 #include "vtkCPInputDataDescription.h"
 #include "vtkCPProcessor.h"
@@ -27,6 +30,7 @@
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPythonInterpreter.h"
+#include "vtkPythonUtil.h"
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkType.h"
@@ -37,6 +41,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace raf
 {
@@ -130,6 +135,18 @@ vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p)
   return img;
 }
 
+class CatalystBackend;
+
+/// raf_catalyst_support's adaptor sink, `take_view(view, algorithm)`: the script calls it after
+/// each view's update; the backend keeps a shallow copy of the filter's output (this rank's
+/// rows as compositing left them, no pixel copied) for the delivery after CoProcess.
+PyObject* takeView(PyObject* self, PyObject* args);
+
+PyMethodDef TakeViewMethod = { "raf_insitu_take_view", takeView, METH_VARARGS,
+  "take_view(view, algorithm): hand the filter's output for this view to the C adaptor" };
+
+constexpr const char* CapsuleName = "raf_insitu_catalyst_backend";
+
 class CatalystBackend : public Backend
 {
 public:
@@ -148,6 +165,7 @@ public:
     // The configuration, validated here, goes to the script once, before it is imported (a
     // Python call, not the environment): the script takes it instead of reading its own.
     this->check(directoryOf(c.script));
+    this->setSink(true);
     this->Pipeline = vtkSmartPointer<vtkCPPythonScriptV2Pipeline>::New();
     if (!this->Pipeline->Initialize(c.script.c_str()))
     {
@@ -163,9 +181,11 @@ public:
     if (this->Processor)
     {
       this->Processor->Finalize();
+      this->setSink(false);
     }
     this->Pipeline = nullptr;
     this->Processor = nullptr;
+    this->Taken.clear();
     return Figures();
   }
 
@@ -176,18 +196,20 @@ public:
     vtkNew<vtkCPDataDescription> dd;
     dd->AddInput(c.channel.c_str());
     dd->SetTimeData(time, static_cast<vtkIdType>(step));
+    // The adaptor has triggered this step (by the configuration the script's own trigger is
+    // made of): no RequestDataDescription round trip into Python, which vtkCPProcessor would
+    // otherwise make twice per step (once asked, once more inside CoProcess).
+    dd->SetForceOutput(true);
     vtkCPInputDataDescription* idd = dd->GetInputDescriptionByName(c.channel.c_str());
     idd->SetWholeExtent(const_cast<int*>(p.whole.data()));
     vtkNew<vtkFieldData> user;
     dd->SetUserData(user);
-    Figures f;
-    if (!this->Processor->RequestDataDescription(dd))
-    {
-      return f; // the script's trigger says no
-    }
-    vtkSmartPointer<vtkImageData> image = channelImage(p);
-    idd->SetGrid(image);
+    idd->SetGrid(channelImage(p));
+    this->Taken.clear();
+    const Clock::time_point t0 = Clock::now();
     const int ok = this->Processor->CoProcess(dd);
+    const double coprocess = since(t0);
+    Figures f;
     vtkFieldData* back = dd->GetUserData();
     if (auto* err = back ? vtkStringArray::SafeDownCast(back->GetAbstractArray(PipelineFigures::ErrorName)) : nullptr)
     {
@@ -197,18 +219,7 @@ public:
         localCode = RAF_INSITU_ERROR_CATALYST;
       }
     }
-    auto* fig = back ? vtkDoubleArray::SafeDownCast(back->GetArray(PipelineFigures::FieldName)) : nullptr;
-    if (fig && fig->GetNumberOfValues() >= PipelineFigures::Count)
-    {
-      const PipelineFigures got = PipelineFigures::unpack(fig->GetPointer(0));
-      f.exchange = got.exchange;
-      f.sampling = got.sampling;
-      f.compositing = got.compositing;
-      f.gather = got.gather;
-      f.write = got.write;
-      f.bytes = got.bytes; // the entries themselves are counted by the delivery
-    }
-    else if (localError.empty())
+    if (localError.empty() && this->Taken.size() != c.views.size())
     {
       localError = "the Catalyst pipeline did not run (see its messages above)";
       localCode = RAF_INSITU_ERROR_CATALYST;
@@ -218,6 +229,21 @@ public:
       localError = "the Catalyst pipeline failed (see its messages above)";
       localCode = RAF_INSITU_ERROR_CATALYST;
     }
+    // The filter's own phase times (raf_timings: total, sampling, exchange, compositing); the
+    // rest of CoProcess, the Python and ParaView around the filter, is counted with the gather.
+    double filter = 0.0;
+    for (const auto& image : this->Taken)
+    {
+      auto* t = image ? vtkDoubleArray::SafeDownCast(image->GetFieldData()->GetArray("raf_timings")) : nullptr;
+      if (t && t->GetNumberOfValues() >= 4)
+      {
+        filter += t->GetValue(0);
+        f.sampling += t->GetValue(1);
+        f.exchange += t->GetValue(2);
+        f.compositing += t->GetValue(3);
+      }
+    }
+    f.gather = std::max(0.0, coprocess - filter);
     // The delivery is collective: every rank takes part or none (the failing ranks' errors
     // are agreed after the step).
     int ready = localError.empty() ? 1 : 0, all = ready;
@@ -227,37 +253,62 @@ public:
     }
     if (all)
     {
-      this->deliverViews(step, time, p, back, f, localError, localCode);
+      this->deliverViews(step, time, p, f, localError, localCode);
     }
+    this->Taken.clear(); // the images' arrays go with them
     return f;
   }
 
+  /// The sink: keeps view `view`'s output of `algorithm` (a shallow copy: the filter's next
+  /// execution makes new arrays, these stay as they are).
+  void take(int view, vtkAlgorithm* algorithm)
+  {
+    auto* out = vtkImageData::SafeDownCast(algorithm->GetOutputDataObject(0));
+    if (view < 0 || static_cast<std::size_t>(view) >= this->Ctx.config->views.size() || !out)
+    {
+      throw std::invalid_argument("take_view: view " + std::to_string(view) + " of " +
+        std::to_string(this->Ctx.config->views.size()) + ", or an output that is not image data");
+    }
+    if (this->Taken.size() <= static_cast<std::size_t>(view))
+    {
+      this->Taken.resize(static_cast<std::size_t>(view) + 1);
+    }
+    auto copy = vtkSmartPointer<vtkImageData>::New();
+    copy->ShallowCopy(out);
+    this->Taken[static_cast<std::size_t>(view)] = copy;
+  }
+
 private:
-  /// The images the script left in the user data (one per view: this rank's rows of the
-  /// filter's output, as its compositing left them, and the output's field data, under
-  /// "raf_view<V>_"), delivered as the native path delivers its own: rows gathered to rank 0,
-  /// the entry written by rank 0's writer thread. Nothing travels through ParaView's gather.
-  void deliverViews(std::int64_t step, double time, const PreparedBlock& p, vtkFieldData* back,
-    Figures& f, std::string& localError, int& localCode)
+  /// Each view's image the script handed over (take): this rank's rows of the filter's
+  /// output, as its compositing left them (VTK's order, bottom to top), and the output's field
+  /// data, delivered as the native path delivers its own: rows gathered to rank 0 straight
+  /// from the filter's arrays (reversed to the store's order by the gather itself), the entry
+  /// written by rank 0's writer thread. Nothing travels through ParaView's gather, and no
+  /// pixel is copied before the gather.
+  void deliverViews(std::int64_t step, double time, const PreparedBlock& p, Figures& f,
+    std::string& localError, int& localCode)
   {
     const Config& c = *this->Ctx.config;
     bool writing = this->Ctx.rank == 0;
     for (std::size_t v = 0; v < c.views.size(); ++v)
     {
-      const std::string prefix = "raf_view" + std::to_string(v) + "_";
+      vtkImageData* taken = v < this->Taken.size() ? this->Taken[v].Get() : nullptr;
+      vtkFieldData* fd = taken ? taken->GetFieldData() : nullptr;
+      vtkPointData* pd = taken ? taken->GetPointData() : nullptr;
       ViewImage image;
-      for (int i = 0; i < back->GetNumberOfArrays(); ++i)
+      image.bottomUp = true;
+      for (int i = 0; fd && i < fd->GetNumberOfArrays(); ++i)
       {
-        vtkDataArray* a = back->GetArray(i);
+        vtkDataArray* a = fd->GetArray(i);
         const char* n = a ? a->GetName() : nullptr;
-        if (!n || std::strncmp(n, prefix.c_str(), prefix.size()) != 0 ||
-          std::strncmp(n + prefix.size(), "raf_", 4) != 0)
+        if (!n || std::strncmp(n, "raf_", 4) != 0)
         {
           continue;
         }
         FieldArray field;
-        field.name = n + prefix.size();
+        field.name = n;
         field.components = a->GetNumberOfComponents();
+        field.values.reserve(static_cast<std::size_t>(a->GetNumberOfValues()));
         for (vtkIdType t = 0; t < a->GetNumberOfTuples(); ++t)
         {
           for (int k = 0; k < field.components; ++k)
@@ -289,11 +340,12 @@ private:
         localCode = RAF_INSITU_ERROR_CATALYST;
         image.rows[0] = image.rows[1] = 0; // still take part in the gathers
       }
-      // VTK rows run bottom to top: this rank's rows reversed are the store's order. Set 0 is
-      // the RAF, set 1 + l depth layer l (layer_NN_<name>; every rank has depth_layers of them).
+      // Set 0 is the RAF, set 1 + l depth layer l (layer_NN_<name>; every rank has
+      // depth_layers of them).
       const int n = std::max(0, image.rows[1] - image.rows[0]);
       const std::size_t sets = 1 + static_cast<std::size_t>(c.depthLayers > 1 ? c.depthLayers : 0);
-      std::vector<std::array<std::vector<float>, 4>> channels(sets);
+      std::vector<std::array<const float*, 4>> channels(sets, { { nullptr, nullptr, nullptr, nullptr } });
+      std::vector<std::vector<float>> standIns; // zeros for a missing channel (see below)
       const char* names[4] = { "attenuation", "transmittance", "depth_moment", "optical_depth" };
       const int comps[4] = { image.bins, 1, image.bins, image.bins };
       for (std::size_t set = 0; set < sets; ++set)
@@ -305,42 +357,36 @@ private:
         }
         for (int k = 0; k < 4; ++k)
         {
-          auto* a = vtkFloatArray::SafeDownCast(back->GetArray((prefix + tag + names[k]).c_str()));
-          const std::size_t row = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(comps[k]);
-          std::vector<float>& to = channels[set][static_cast<std::size_t>(k)];
-          if (!a || n == 0 || a->GetNumberOfValues() < static_cast<vtkIdType>(row * static_cast<std::size_t>(n)))
+          const bool needed = n > 0 && (k < 2 || (k == 2 && c.depthMoment) || (k == 3 && c.opticalDepth));
+          if (!needed)
           {
-            const bool needed = set > 0 && n > 0 &&
-              (k < 2 || (k == 2 && c.depthMoment) || (k == 3 && c.opticalDepth));
-            if (needed)
-            {
-              // still take part in the gathers (collective), with the error agreed after
-              to.assign(row * static_cast<std::size_t>(n), 0.0f);
-              if (localError.empty())
-              {
-                localError = "the Catalyst pipeline left no " + std::string(tag) + names[k] +
-                  " for view " + std::to_string(v);
-                localCode = RAF_INSITU_ERROR_CATALYST;
-              }
-            }
             continue;
           }
-          to.resize(row * static_cast<std::size_t>(n));
-          const float* src = a->GetPointer(0);
-          for (int j = 0; j < n; ++j)
+          const vtkIdType values = static_cast<vtkIdType>(image.width) * comps[k] * n;
+          auto* a = pd ? vtkFloatArray::SafeDownCast(pd->GetArray((std::string(tag) + names[k]).c_str())) : nullptr;
+          if (a && a->GetNumberOfValues() >= values)
           {
-            std::memcpy(to.data() + row * static_cast<std::size_t>(j),
-              src + row * static_cast<std::size_t>(n - 1 - j), row * sizeof(float));
+            channels[set][static_cast<std::size_t>(k)] = a->GetPointer(0);
+            continue;
+          }
+          // Still take part in the gathers (collective), with the error agreed after.
+          standIns.emplace_back(static_cast<std::size_t>(values), 0.0f);
+          channels[set][static_cast<std::size_t>(k)] = standIns.back().data();
+          if (localError.empty())
+          {
+            localError = "the Catalyst pipeline left no " + std::string(tag) + names[k] +
+              " for view " + std::to_string(v);
+            localCode = RAF_INSITU_ERROR_CATALYST;
           }
         }
       }
-      auto channelsOf = [&](std::array<std::vector<float>, 4>& set)
+      auto channelsOf = [&](const std::array<const float*, 4>& set)
       {
         ViewImage::Channels ch;
-        ch.attenuation = set[0].data();
-        ch.transmittance = set[1].data();
-        ch.depthMoment = c.depthMoment ? set[2].data() : nullptr;
-        ch.opticalDepth = c.opticalDepth ? set[3].data() : nullptr;
+        ch.attenuation = set[0];
+        ch.transmittance = set[1];
+        ch.depthMoment = c.depthMoment ? set[2] : nullptr;
+        ch.opticalDepth = c.opticalDepth ? set[3] : nullptr;
         return ch;
       };
       const ViewImage::Channels whole = channelsOf(channels[0]);
@@ -354,6 +400,37 @@ private:
       }
       this->Ctx.delivery->deliver(step, time, static_cast<int>(v), p, image, "catalyst",
         value("raf_timings", 0), f, writing, localError, localCode);
+    }
+  }
+
+  /// Hands the sink to the script's support module (`set_adaptor_sink`), or takes it back
+  /// (before the backend goes, so that no script can call into a deleted backend).
+  void setSink(bool on)
+  {
+    vtkPythonScopeGilEnsurer gil;
+    PyObject* fn = nullptr;
+    if (on)
+    {
+      PyObject* capsule = PyCapsule_New(this, CapsuleName, nullptr);
+      fn = capsule ? PyCFunction_New(&TakeViewMethod, capsule) : nullptr;
+      Py_XDECREF(capsule);
+    }
+    PyObject* support = PyImport_ImportModule("raf_catalyst_support");
+    PyObject* result = support && (fn || !on)
+      ? PyObject_CallMethod(support, "set_adaptor_sink", "O", fn ? fn : Py_None)
+      : nullptr;
+    const bool done = result != nullptr;
+    if (!done)
+    {
+      PyErr_Clear();
+    }
+    Py_XDECREF(result);
+    Py_XDECREF(support);
+    Py_XDECREF(fn);
+    if (on && !done)
+    {
+      fail(RAF_INSITU_ERROR_CATALYST,
+        "the Catalyst script's support module (raf_catalyst_support) takes no adaptor sink");
     }
   }
 
@@ -441,7 +518,35 @@ private:
   Context Ctx;
   vtkSmartPointer<vtkCPProcessor> Processor;
   vtkSmartPointer<vtkCPPythonScriptV2Pipeline> Pipeline;
+  std::vector<vtkSmartPointer<vtkImageData>> Taken; ///< this step's views (take)
 };
+
+PyObject* takeView(PyObject* self, PyObject* args)
+{
+  auto* backend = static_cast<CatalystBackend*>(PyCapsule_GetPointer(self, CapsuleName));
+  int view = 0;
+  PyObject* object = nullptr;
+  if (!backend || !PyArg_ParseTuple(args, "iO", &view, &object))
+  {
+    return nullptr;
+  }
+  auto* algorithm =
+    vtkAlgorithm::SafeDownCast(vtkPythonUtil::GetPointerFromObject(object, "vtkAlgorithm"));
+  if (!algorithm)
+  {
+    return nullptr; // GetPointerFromObject set the TypeError
+  }
+  try
+  {
+    backend->take(view, algorithm);
+  }
+  catch (const std::exception& e)
+  {
+    PyErr_SetString(PyExc_ValueError, e.what());
+    return nullptr;
+  }
+  Py_RETURN_NONE;
+}
 }
 }
 }

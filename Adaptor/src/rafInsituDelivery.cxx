@@ -26,15 +26,43 @@ void waitAll(std::vector<MPI_Request>& pending)
   pending.clear();
 }
 
-/// Rows of every rank (each `local` holds its rows, store order) gathered into one top-down
-/// image on rank 0 (an empty vector elsewhere). Non-blocking: the gather is posted into
-/// `pending` (its counts kept in `keep` until it completes), so that all channels of a view
+/// Rows of every rank (each `local` holds its rows, store order, or bottom to top with
+/// `bottomUp`) gathered into one top-down image on rank 0 (an empty vector elsewhere).
+/// Non-blocking: the gather is posted into `pending` (its counts kept in `keep`, a bottom-up
+/// rank's rows put in order in `reversed`, until it completes), so that all channels of a view
 /// travel at once and a rank waits once (waitAll), not once per channel.
 void gatherChannel(MPI_Comm comm, int size, int rank, const int rows[2], const float* local,
-  int width, int comps, const std::vector<int>& spans, std::vector<float>& out,
-  std::vector<MPI_Request>& pending, std::deque<std::vector<int>>& keep)
+  int width, int comps, bool bottomUp, const std::vector<int>& spans, std::vector<float>& out,
+  std::vector<MPI_Request>& pending, std::deque<std::vector<int>>& keep,
+  std::deque<std::vector<float>>& reversed)
 {
-  const int count = std::max(0, rows[1] - rows[0]) * width * comps;
+  const int n = std::max(0, rows[1] - rows[0]);
+  const std::size_t row = static_cast<std::size_t>(width) * static_cast<std::size_t>(comps);
+  const int count = n * width * comps;
+  if (bottomUp && n > 1)
+  {
+    // Reversed here, one copy per rank in parallel, so that the rows travel as one contiguous
+    // block: MPI's single-copy transfer. A datatype walking the rows backwards copied nothing
+    // but went in fragments, each a hand-shake between the ranks: as fast on an idle machine,
+    // 3 to 20 times slower on average with the cores shared (measured with both).
+    std::vector<float>* to = &out;
+    if (size > 1)
+    {
+      reversed.emplace_back();
+      to = &reversed.back();
+    }
+    to->resize(static_cast<std::size_t>(count));
+    for (int j = 0; j < n; ++j)
+    {
+      std::copy(local + static_cast<std::size_t>(n - 1 - j) * row,
+        local + static_cast<std::size_t>(n - j) * row, to->data() + static_cast<std::size_t>(j) * row);
+    }
+    if (size == 1)
+    {
+      return;
+    }
+    local = to->data();
+  }
   if (size == 1)
   {
     out.assign(local, local + count);
@@ -128,22 +156,23 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
   const int W = image.width, N = image.bins;
   std::vector<MPI_Request> pending;
   std::deque<std::vector<int>> keep; // counts and displacements of the posted gathers
+  std::deque<std::vector<float>> reversed; // bottom-up rows in order, until sent
   // F, T and the channels asked for of one set of channels (the RAF's or a layer's).
   auto gatherAll = [&](const ViewImage::Channels& from, EntryArrays& to)
   {
     gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.attenuation,
-      W, N, all, to.attenuation, pending, keep);
+      W, N, image.bottomUp, all, to.attenuation, pending, keep, reversed);
     gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.transmittance,
-      W, 1, all, to.transmittance, pending, keep);
+      W, 1, image.bottomUp, all, to.transmittance, pending, keep, reversed);
     if (c.depthMoment)
     {
       gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.depthMoment,
-        W, N, all, to.depthMoment, pending, keep);
+        W, N, image.bottomUp, all, to.depthMoment, pending, keep, reversed);
     }
     if (c.opticalDepth)
     {
       gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
-        from.opticalDepth, W, N, all, to.opticalDepth, pending, keep);
+        from.opticalDepth, W, N, image.bottomUp, all, to.opticalDepth, pending, keep, reversed);
     }
     to.width = W;
     to.height = image.height;

@@ -129,12 +129,16 @@ struct Figures
 };
 
 /// This rank's rows of one view's image, as compositing left them, in the store's order (row 0
-/// on top): each channel holds (rows[1] - rows[0]) x width x its components floats (null when
-/// the channel was not computed), and `fields` the image's field data (rafOutputFields.h).
+/// on top; with `bottomUp`, VTK's order: the rows of the same span, last first): each channel
+/// holds (rows[1] - rows[0]) x width x its components floats (null when the channel was not
+/// computed), and `fields` the image's field data (rafOutputFields.h).
 struct ViewImage
 {
   int width = 0, height = 0, bins = 0;
   int rows[2] = { 0, 0 }; ///< store rows [first, end)
+  /// The channels' rows run bottom to top (a VTK image's, as the Catalyst path's filter left
+  /// them): the gather reverses them on the way, without a copy.
+  bool bottomUp = false;
   /// One set of RAF channels of those rows: the whole ray's, or one depth layer's.
   struct Channels
   {

@@ -190,6 +190,22 @@ class Config:
                 for v in range(self.views)]
 
 
+def quiet_silent_logging():
+    """On a process whose VTK log prints nothing (ParaView's satellites: verbosity cutoff
+    OFF), make ParaView's Python logger drop its records instead of formatting each one and
+    handing it to VTK to discard. ParaView maps the OFF cutoff to Python's DEBUG level, so
+    there every ``paraview.log`` call of its Catalyst modules (several per CoProcess) was
+    formatted and emitted for nothing: 0.4 ms per CoProcess on each satellite against 25 us on
+    process 0, enough to make every other process wait for the satellites at the filter's
+    collectives. Nothing that would have been shown is lost."""
+    import logging
+    import paraview
+    from vtkmodules.vtkCommonCore import vtkLogger
+    logger = getattr(paraview, "logger", None)
+    if logger is not None and vtkLogger.GetCurrentVerbosityCutoff() == vtkLogger.VERBOSITY_OFF:
+        logger.setLevel(logging.CRITICAL + 1)
+
+
 def add_python_paths(script_dir):
     """Put the directory holding the ``raf`` package (``Python/``, the parent of this folder)
     on ``sys.path``, unless ``raf`` can already be imported from elsewhere."""
@@ -217,9 +233,27 @@ def adopt_config(text, where):
 
 
 def adopted():
-    """Whether a C adaptor handed its configuration over (:func:`adopt_config`): it then also
-    takes each step's images (:func:`hand_over_image`) and writes the entries itself."""
+    """Whether a C adaptor handed its configuration over (:func:`adopt_config`)."""
     return _ADOPTED is not None
+
+
+#: The C adaptor's sink (:func:`set_adaptor_sink`), or None.
+_SINK = None
+
+
+def set_adaptor_sink(sink):
+    """The C adaptor's Catalyst module hands over, at initialize, the callable that takes each
+    view's filter after its update, ``sink(view, algorithm)`` (it keeps a shallow copy of the
+    output: this process's rows as compositing left them), and takes it back (None) at
+    finalize. With a sink the adaptor gathers the rows to process 0 and writes the entries
+    (:meth:`Pipeline.execute_for_adaptor`)."""
+    global _SINK
+    _SINK = sink
+
+
+def adaptor_sink():
+    """The C adaptor's sink, or None (ParaView's miniapps, other adaptors: the script writes)."""
+    return _SINK
 
 
 def load_config(script_dir=None, environ=None):
@@ -437,31 +471,6 @@ def gather_image(local, controller, comm=None, headers=None, layers=1):
     return merged
 
 
-def hand_over_image(fd, view, image):
-    """Put the filter's output on this process (its rows, as compositing left them) into the
-    data description's user data ``fd`` for the C adaptor, without copying: its point arrays
-    and numeric field arrays under ``raf_view<view>_``. The adaptor gathers the rows to rank 0
-    and writes the entry as its native path does; nothing goes through ParaView's gather."""
-    prefix = "raf_view%d_" % view
-    if image is None:
-        return
-    pd, ifd = image.GetPointData(), image.GetFieldData()
-    arrays = [pd.GetArray(n) for n in _IMAGE_ARRAYS]
-    # the depth layers (DepthLayers > 1): layer_NN_attenuation, ..., front first
-    arrays += [a for a in (pd.GetArray(i) for i in range(pd.GetNumberOfArrays()))
-               if a is not None and (a.GetName() or "").startswith("layer_")]
-    arrays += [a for a in (ifd.GetArray(i) for i in range(ifd.GetNumberOfArrays()))
-               if a is not None and (a.GetName() or "").startswith("raf_")]
-    for a in arrays:
-        if a is None:
-            continue
-        b = a.NewInstance()
-        b.ShallowCopy(a)
-        b.SetName(prefix + a.GetName())
-        fd.RemoveArray(b.GetName())
-        fd.AddArray(b)
-
-
 def _numpy_type(vtk_type):
     from vtkmodules.util.numpy_support import get_numpy_array_type
     return get_numpy_array_type(vtk_type)
@@ -495,6 +504,7 @@ class Pipeline:
         self._comm = None
         self._part = ""
         self._configured = None  # the FilterSettings the filter holds
+        self._adaptor = None  # under the C adaptor: the views' settings and the kept observers
 
     def setup(self):
         """Create the producer and the filter (in situ: at import, when Catalyst registers
@@ -652,12 +662,10 @@ class Pipeline:
         if self.array is None:
             raise _error("channel %r has no point arrays" % self.config.channel)
 
-    def _update(self, time_value, agree=True):
-        """Run the filter (collective) and, with ``agree``, agree on its outcome over the
-        processes: all raise alike, with one line per distinct error naming the processes.
-        Returns this process's output and every process's :func:`image_header` (None on one
-        process, or without ``agree``: then this process's error is raised as it is, for a
-        caller that agrees itself, as the C adaptor does after the step)."""
+    def _update(self, time_value):
+        """Run the filter (collective) and agree on its outcome over the processes: all raise
+        alike, with one line per distinct error naming the processes. Returns this process's
+        output and every process's :func:`image_header` (None on one process)."""
         from raf import pvsupport
         errors = pvsupport.VtkErrors(self.filter)
         quiet = _ExecutiveErrors(self.filter)
@@ -675,10 +683,6 @@ class Pipeline:
         finally:
             errors.close()
             quiet.close()
-        if not agree:
-            if local_error:
-                raise _error(local_error)
-            return self.filter.GetClientSideObject().GetOutputDataObject(0), None
         # Every process learns every process's outcome before the collective gather: all
         # raise alike, with one line per distinct error naming the processes (rank 0 prints).
         # The same collective carries what the gather needs to know of every piece.
@@ -718,26 +722,49 @@ class Pipeline:
         if self.config.overwrite and os.path.isfile(os.path.join(out, "raf.json")):
             shutil.rmtree(out)
 
-    def execute(self, step, time_value, hand_over=None):
-        """Compute and write the entries of one step. Returns per-process figures (seconds):
-        exchange, sampling, compositing, gather, write, total, entry bytes, views. With
-        ``hand_over`` (the user data of a C adaptor's data description) each view's image is
-        left there instead (:func:`hand_over_image`): the adaptor gathers and writes it."""
+    def execute_for_adaptor(self, time_value, sink):
+        """Under the C adaptor: update the filter for each view and hand it to the adaptor's
+        ``sink(view, algorithm)``, which keeps the output (this process's rows, as the filter's
+        compositing left them; no pixel copied); after CoProcess the adaptor gathers the rows
+        to process 0 with its own gather (never ParaView's) and its writer thread appends the
+        entries. The adaptor made the channel from the block it validated and agreed on before
+        the step (the array by name, its components, the layout) and agrees on this step's
+        errors after it, and it measures the phases (the filter's field data): nothing else
+        runs here per step. Raises on this process's error (the caller hands it over)."""
+        if self.filter is None:
+            self.setup()
+        if self._adaptor is None:
+            from raf import pvsupport
+            if self._adaptor_array() is None:
+                raise _error("channel %r has no point arrays" % self.config.channel)
+            # Once for the run: the views' settings (one view: set once, then never pushed
+            # again), the VTK filter object, its error observers.
+            self._adaptor = (self.config.view_settings(self.array),
+                             self.filter.GetClientSideObject(), pvsupport.VtkErrors(self.filter),
+                             _ExecutiveErrors(self.filter))
+        settings, algorithm, errors, _ = self._adaptor
+        for view, s in enumerate(settings):
+            if s != self._configured:
+                from raf import pvsupport
+                pvsupport.configure(self.filter, s, opacity=self.opacity)
+                self._configured = s
+            # As ParaView's proxy update asks: this process's piece, no ghost levels.
+            algorithm.UpdateTimeStep(float(time_value), self.rank, self.size, 0)
+            errors.check("RayAttenuation filter")
+            sink(view, algorithm)
+
+    def execute(self, step, time_value):
+        """Compute and write the entries of one step (no C adaptor: ParaView's miniapps, other
+        Catalyst adaptors). Returns per-process figures (seconds): exchange, sampling,
+        compositing, gather, write, total, entry bytes, views."""
         import raf
         from raf import outputfields, pvsupport
         c = self.config
         start = time.perf_counter()
         if self.filter is None:
             self.setup()
-        source = None
-        if hand_over is not None and self._adaptor_array():
-            # The C adaptor made the channel from the block it validated and agreed on before
-            # the step (the array by name, its components, the layout); it agrees on this
-            # step's errors after it. Nothing to check or agree on here first.
-            pass
-        else:
-            name, error, source = self._local_description(time_value)
-            self._agree(name, error)
+        name, error, source = self._local_description(time_value)
+        self._agree(name, error)
         settings = c.view_settings(self.array)
         figures = dict(exchange=0.0, sampling=0.0, compositing=0.0, gather=0.0, write=0.0,
                        bytes=0, views=len(settings))
@@ -746,12 +773,7 @@ class Pipeline:
             if s != self._configured:  # one view: the same settings every step, set once
                 pvsupport.configure(self.filter, s, opacity=self.opacity)
                 self._configured = s
-            if hand_over is not None:
-                local, _ = self._update(time_value, agree=False)
-                hand_over_image(hand_over, view, local)
-                result = None
-            else:
-                result = self._update_and_gather(time_value)
+            result = self._update_and_gather(time_value)
             t1 = time.perf_counter()
             # This process's own phase times (the fetched metadata holds process 0's).
             own = outputfields.read_output_fields(
@@ -761,7 +783,7 @@ class Pipeline:
             figures["sampling"] += own["sampling_s"]
             figures["compositing"] += own["compositing_s"]
             figures["gather"] += max(0.0, (t1 - t0) - own["total_s"])
-            if self.rank != 0 or hand_over is not None:
+            if self.rank != 0:
                 continue
             self._prepare_output()
             entry = raf.append_entry(c.output, **outputfields.entry_from_result(

@@ -50,6 +50,8 @@ _support.add_python_paths(_HERE)
 
 from paraview.catalyst import detail as _detail  # noqa: E402
 
+_support.quiet_silent_logging()
+
 # The v2 loader imports the script with its helper active; the v1 loader does not.
 _V2 = _detail.IsInsitu()
 
@@ -90,12 +92,17 @@ def _report_error(step, error, description):
 
 
 def _run(step, time_value, description):
-    # Under the C adaptor (which handed its configuration over) the images go back to it, and
-    # it writes the entries; otherwise this script writes them.
-    user = description.GetUserData() if description is not None else None
-    hand_over = user if user is not None and _support.adopted() else None
+    # Under the C adaptor (which handed its configuration and a sink over) each view's image
+    # goes to it, and it writes the entries; otherwise this script writes them.
+    sink = _support.adaptor_sink()
+    if sink is not None and description is not None and description.GetUserData() is not None:
+        try:
+            _pipeline.execute_for_adaptor(time_value, sink)
+        except Exception as exc:  # the adaptor agrees on it and reports it
+            _report_error(step, str(exc), description)
+        return
     try:
-        figures = _pipeline.execute(step, time_value, hand_over)
+        figures = _pipeline.execute(step, time_value)
     except Exception as exc:  # a bad step must not stop the simulation
         _report_error(step, str(exc), description)
         return

@@ -171,10 +171,15 @@ def test_insitu_store_equals_offline_store(offline, tmp_path, np_, ghosts):
 
 # ---------------------------------------------------------------- native and Catalyst agree
 
-@pytest.mark.parametrize("case", ["ghosts-float64-cameras", "contiguous-float32-png16"])
+@pytest.mark.parametrize("case", ["ghosts-float64-cameras", "contiguous-float32-png16",
+                                  "one-rank-float64"])
 def test_catalyst_and_native_paths_write_the_same_store(tmp_path, case):
     base = dict(array="v", bins=10, size=[40, 32], overwrite=True, report=False)
-    if case.startswith("ghosts"):
+    if case.startswith("one-rank"):
+        # one process: the rows are reversed to the store's order without a gather
+        np_, extra = 1, []
+        base.update(channels=["optical_depth"], azimuth=-25.0)
+    elif case.startswith("ghosts"):
         np_, extra = 3, []
         base.update(channels=["depth_moment"], cameras=[
             {"position": [80.0, 50.0, 60.0], "focal_point": [16.0, 12.0, 10.0],
