@@ -13,7 +13,10 @@ writing; barriers between phases, "separate_phases") and the simulation hands it
 its step and of the raw write; the adaptor prints the table at the end of the run and stores it
 in the store (insitu_report.json). This script collects those reports (the best of --repeat
 runs per rank count, by RAF time: the machine is shared) into results/table1.json and
-results/table1.md.
+results/table1.md. With --catalyst it also measures, on those rank counts, what one Catalyst
+call costs by itself (build/bin/catalyst_call_cost on empty_pipeline.py, a script that does
+nothing, as ParaView ships it and with the logging change raf_pipeline.py makes): the fixed
+part of a Catalyst rendered step that no pipeline script removes.
 """
 
 import argparse
@@ -80,6 +83,43 @@ def run_once(args, ranks, mode, work):
     report["path"] = mode
     shutil.rmtree(raw)
     return report
+
+
+def catalyst_call_cost(args, ranks, calls=300):
+    """The cost of one legacy Catalyst call by itself on `ranks` ranks (catalyst_call_cost with
+    a script that does nothing, as ParaView ships it and with the one logging change
+    raf_pipeline.py makes): {script: [(median_s, min_s) per rank]}, or None without the
+    program."""
+    exe = args.build / "bin" / "catalyst_call_cost"
+    if not exe.exists():
+        return None
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    out = {}
+    for script in ("empty_pipeline.py", "empty_pipeline_quiet.py"):
+        p = subprocess.run([args.mpiexec, "-np", str(ranks), "--oversubscribe", str(exe),
+                            str(HERE / script), str(calls)], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, env=env)
+        found = re.findall(r"rank (\d+): CoProcess of .*: median ([\d.]+) us, minimum ([\d.]+) us",
+                           p.stdout)
+        if p.returncode != 0 or len(found) != ranks:
+            sys.exit("catalyst_call_cost failed (%d ranks, %s):\n%s" % (ranks, script,
+                                                                       p.stdout[-3000:]))
+        out[script] = [(float(m) * 1e-6, float(lo) * 1e-6)
+                       for _, m, lo in sorted(found, key=lambda f: int(f[0]))]
+    return out
+
+
+def call_cost_text(costs):
+    lines = []
+    for ranks, c in sorted(costs.items()):
+        def per_rank(script):
+            return ", ".join("rank %d %s (min %s)" % (r, fmt_s(m), fmt_s(lo))
+                             for r, (m, lo) in enumerate(c[script]))
+        lines.append("- %d rank(s): one `CoProcess` of a script that does nothing costs %s as "
+                     "ParaView ships it, %s with the logging change `raf_pipeline.py` makes "
+                     "(median of 300 calls)." % (ranks, per_rank("empty_pipeline.py"),
+                                                 per_rank("empty_pipeline_quiet.py")))
+    return "\n".join(lines)
 
 
 def fmt_s(s):
@@ -252,6 +292,17 @@ def report_text(md, rows, machine, setup, args):
         "",
     ]
     ratios = ratio_table(rows)
+    costs = {int(k): v for k, v in (setup.get("catalyst_call_cost") or {}).items()}
+    if costs:
+        lines += [
+            "What a Catalyst call costs by itself (`catalyst_call_cost`, "
+            "Benchmarks/insitu/empty_pipeline*.py: `vtkCPProcessor::CoProcess` as the adaptor "
+            "calls it, on a script with an empty `catalyst_execute`), measured in the same "
+            "invocation: the part of a Catalyst rendered step no pipeline script removes.",
+            "",
+            call_cost_text(costs),
+            "",
+        ]
     if ratios:
         lines += [
             "Catalyst against native, same rank count: the runs of the two paths alternated "
@@ -350,10 +401,15 @@ def main(argv=None):
     machine = {"cpu": cpu_model(), "cores": cores, "system": platform.platform(),
                "load_average_before": load_before, "load_average_after": os.getloadavg(),
                "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+    costs = {}
+    for ranks in sorted(set(args.catalyst)):
+        c = catalyst_call_cost(args, ranks)
+        if c is not None:
+            costs[str(ranks)] = c
     setup = {"grid": [args.size] * 3, "dtype": "float64", "steps": args.steps,
              "every": args.every, "image": [args.image, args.image], "bins": args.bins,
              "views": 1, "encoding": "float32", "repeat": args.repeat,
-             "separate_phases": not args.unseparated}
+             "separate_phases": not args.unseparated, "catalyst_call_cost": costs}
     (args.output / "table1.json").write_text(json.dumps(
         {"machine": machine, "setup": setup, "rows": rows}, indent=2) + "\n")
     md = table(rows, args, cores)
@@ -363,6 +419,9 @@ def main(argv=None):
     print(share_table(rows, args.every))
     print()
     print(ratio_table(rows))
+    if costs:
+        print()
+        print(call_cost_text({int(k): v for k, v in costs.items()}))
 
 
 if __name__ == "__main__":
