@@ -260,16 +260,7 @@ public:
       const std::string rel =
         layout::plainRelative(names[i], key + ".files[" + std::to_string(i) + "]", where);
       const std::string path = (directory / rel).string();
-      const PngHeader h = files::pngHeader(this->Directory, rel, this->Where);
-      if (h.colorType != 0 || h.bitDepth != 8 || h.width != width ||
-        (h.height != height && h.height != 2 * height))
-      {
-        storeFail(this->Where + ": " + path + " must be an 8-bit gray PNG of " +
-          std::to_string(width) + "x" + std::to_string(height) + " or " + std::to_string(width) +
-          "x" + std::to_string(2 * height) + ", it is " + std::to_string(h.bitDepth) +
-          "-bit of colour type " + std::to_string(h.colorType) + ", " + std::to_string(h.width) +
-          "x" + std::to_string(h.height));
-      }
+      const PngHeader h = files::codePlaneHeader(this->Directory, rel, this->Where, width, height);
       this->Names.push_back(rel);
       this->Rows.push_back(static_cast<int>(h.height));
       if (i < planes)

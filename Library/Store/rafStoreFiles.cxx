@@ -266,6 +266,23 @@ PngHeader pngHeader(
   return h;
 }
 
+PngHeader codePlaneHeader(const std::string& directory, const std::string& relative,
+  const std::string& where, std::uint32_t width, std::uint32_t height)
+{
+  const PngHeader h = pngHeader(directory, relative, where);
+  if (h.colorType != 0 || h.bitDepth != 8 || h.width != width ||
+    (h.height != height && h.height != 2 * height))
+  {
+    const std::string path = (std::filesystem::path(directory) / relative).string();
+    storeFail(where + ": " + path + " must be an 8-bit gray PNG of " + std::to_string(width) +
+      "x" + std::to_string(height) + " or " + std::to_string(width) + "x" +
+      std::to_string(2 * height) + ", it is " + std::to_string(h.bitDepth) +
+      "-bit of colour type " + std::to_string(h.colorType) + ", " + std::to_string(h.width) +
+      "x" + std::to_string(h.height));
+  }
+  return h;
+}
+
 std::pair<std::string, std::string> splitPath(const std::string& path)
 {
   const std::filesystem::path p(path);

@@ -64,6 +64,11 @@ void checkDirectory(
 /// claims more image data than the file can hold (layout::PngMaxRatio times its size).
 PngHeader pngHeader(
   const std::string& directory, const std::string& relative, const std::string& where);
+/// The header of a code plane of png-light / png-depth, `directory`/`relative`: refused unless
+/// it is an 8-bit gray PNG `width` wide and `height` high, or 2 * `height` when its codes need a
+/// second byte (the high bytes below the low ones).
+PngHeader codePlaneHeader(const std::string& directory, const std::string& relative,
+  const std::string& where, std::uint32_t width, std::uint32_t height);
 /// Image bytes a PNG header claims: height * (1 + width * bytes per pixel).
 std::uintmax_t pngRawBytes(const PngHeader& h);
 /// (directory, name) of a path given by the user.
