@@ -189,6 +189,19 @@ def png_header(directory, rel, where=None):
     return header
 
 
+def code_plane_header(directory, rel, where, width, height):
+    """The header of a code plane of png-light / png-depth, ``directory/rel``: refused unless
+    it is an 8-bit gray PNG ``width`` wide and ``height`` high, or ``2 * height`` when its codes
+    need a second byte (the high bytes below the low ones)."""
+    w, h, depth, color_type = png_header(directory, rel, where)
+    if (color_type, depth, w) != (0, 8, width) or h not in (height, 2 * height):
+        raise RafError("%s: %s must be an 8-bit gray PNG of %dx%d or %dx%d, it is %d-bit "
+                       "of colour type %d, %dx%d" % (where, Path(directory) / str(rel), width,
+                                                      height, width, 2 * height, depth,
+                                                      color_type, w, h))
+    return w, h, depth, color_type
+
+
 def split(path):
     """``(directory, name)`` of a path given by the user: the directory is trusted as given,
     the name must be a plain file in it."""

@@ -196,12 +196,7 @@ class DepthPayload:
         height, width = shape[0], shape[1]
         for i, f in enumerate(files):
             rel = layout.plain_relative(f, "%s.files[%d]" % (key, i), where)
-            w, h, depth, color_type = storefiles.png_header(directory, rel, self.where)
-            if (color_type, depth, w) != (0, 8, width) or h not in (height, 2 * height):
-                raise RafError("%s: %s must be an 8-bit gray PNG of %dx%d or %dx%d, it is %d-bit "
-                               "of colour type %d, %dx%d" % (self.where, directory / rel, width,
-                                                              height, width, 2 * height, depth,
-                                                              color_type, w, h))
+            storefiles.code_plane_header(directory, rel, self.where, width, height)
             self.files.append(rel)
             paths.append(directory / rel)
         self.paths = paths if name == "attenuation" else []
