@@ -191,24 +191,9 @@ public:
   RAF_ALWAYS_INLINE void operator()(double v, double rgb[3]) const
   {
     const double w = (v - this->S0) * this->InvH;
-    if (w >= 0.0 && w < ClassificationTable::Cells)
-    {
-      const int j = static_cast<int>(w);
-      const Cell& c = this->Table[static_cast<std::size_t>(j)];
-      if (c.exact == 0)
-      {
-        const double f = w - j;
-        for (int i = 0; i < 3; ++i)
-        {
-          rgb[i] = c.c0[i] + f * c.dc[i];
-        }
-        return;
-      }
-    }
-    const PiecewiseLinear<3>::Value c = this->Color(v);
-    rgb[0] = c[0];
-    rgb[1] = c[1];
-    rgb[2] = c[2];
+    const bool inside = w >= 0.0 && w < ClassificationTable::Cells; // false for NaN
+    const int j = inside ? static_cast<int>(w) : -1;
+    this->atCell(j, inside ? w - j : 0.0, v, rgb);
   }
 
   /// The colour of value v given its cell and position there, as ClassificationTable::classify
