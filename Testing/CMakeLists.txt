@@ -19,6 +19,7 @@ add_executable(rafCoreTests
   Cxx/rafCompositeTests.cxx
   Cxx/rafDepthLayerTests.cxx
   Cxx/rafMarcherTests.cxx
+  Cxx/rafMomentTests.cxx
   Cxx/rafScheduleTests.cxx
   Cxx/rafTestVectors.cxx
   Cxx/rafValidationTests.cxx)

@@ -45,6 +45,11 @@ DepthSlabs::DepthSlabs(const CameraSpec& camera, const Box& box, int count)
   this->Bounds[static_cast<std::size_t>(count)] = z1;
 }
 
+double momentOriginOf(const CameraSpec& camera, const Box& wholeBox)
+{
+  return DepthSlabs(camera, wholeBox, 1).boundaries().front();
+}
+
 int DepthSlabs::layerOf(double z) const
 {
   const double z0 = this->Bounds.front(), z1 = this->Bounds.back();

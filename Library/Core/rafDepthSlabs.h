@@ -19,6 +19,12 @@ constexpr int MaxDepthLayers = options::MaxDepthLayers;
 /// Most slabs of one render: the fine slabs a layered RAF is merged from (rafDepthIntervals.h).
 constexpr int MaxDepthSlabs = 256;
 
+/// The origin of the optical-depth moments of a render (RafTarget::momentOrigin, the store's
+/// `moment_origin`): the nearest view depth (p - P) . f of the 8 corners of the whole volume's
+/// box, raised to 0 when negative (the eye inside the box); the front boundary of DepthSlabs.
+/// Throws std::invalid_argument when the camera position and focal point coincide.
+double momentOriginOf(const CameraSpec& camera, const Box& wholeBox);
+
 class DepthSlabs
 {
 public:

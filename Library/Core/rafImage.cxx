@@ -5,7 +5,7 @@
 
 namespace raf
 {
-RafImage::RafImage(int w, int h, int n, bool withDepth, bool withTau)
+RafImage::RafImage(int w, int h, int n, bool withDepth, bool withTau, bool withMoments)
   : width(w)
   , height(h)
   , bins(n)
@@ -17,9 +17,14 @@ RafImage::RafImage(int w, int h, int n, bool withDepth, bool withTau)
   {
     this->depthMoment.assign(px * n, 0.0f);
   }
-  if (withTau)
+  if (withTau || withMoments)
   {
     this->opticalDepth.assign(px * n, 0.0f);
+  }
+  if (withMoments)
+  {
+    this->moment1.assign(px * n, 0.0f);
+    this->moment2.assign(px * n, 0.0f);
   }
 }
 
@@ -30,8 +35,26 @@ RafTarget RafImage::target(bool bottomUp)
   t.transmittance = this->transmittance.data();
   t.depthMoment = this->depthMoment.empty() ? nullptr : this->depthMoment.data();
   t.opticalDepth = this->opticalDepth.empty() ? nullptr : this->opticalDepth.data();
+  t.moment1 = this->moment1.empty() ? nullptr : this->moment1.data();
+  t.moment2 = this->moment2.empty() ? nullptr : this->moment2.data();
   t.bottomUp = bottomUp;
   return t;
+}
+
+void addChannel(std::int64_t n, float* acc, const float* add)
+{
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    acc[i] += add[i];
+  }
+}
+
+void sumChannel(std::int64_t n, float* out, const float* a, const float* b)
+{
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    out[i] = a[i] + b[i];
+  }
 }
 
 namespace
@@ -231,7 +254,8 @@ void compositeOver(RafImage& front, const RafImage& back)
 {
   if (front.width != back.width || front.height != back.height || front.bins != back.bins ||
     front.depthMoment.empty() != back.depthMoment.empty() ||
-    front.opticalDepth.empty() != back.opticalDepth.empty())
+    front.opticalDepth.empty() != back.opticalDepth.empty() ||
+    front.moment1.size() != back.moment1.size() || front.moment2.size() != back.moment2.size())
   {
     throw std::invalid_argument("composited RAF images differ in size, bins or channels");
   }
@@ -240,5 +264,10 @@ void compositeOver(RafImage& front, const RafImage& back)
     front.opticalDepth.empty() ? nullptr : front.opticalDepth.data(), back.attenuation.data(),
     back.transmittance.data(), back.depthMoment.empty() ? nullptr : back.depthMoment.data(),
     back.opticalDepth.empty() ? nullptr : back.opticalDepth.data());
+  if (front.hasMoments())
+  {
+    addChannel(static_cast<std::int64_t>(front.moment1.size()), front.moment1.data(), back.moment1.data());
+    addChannel(static_cast<std::int64_t>(front.moment2.size()), front.moment2.data(), back.moment2.data());
+  }
 }
 }

@@ -17,14 +17,25 @@ struct RafImage
   std::vector<float> transmittance; ///< (H, W)
   std::vector<float> depthMoment;   ///< (H, W, N) or empty
   std::vector<float> opticalDepth;  ///< (H, W, N) or empty
+  /// The optical-depth moments M1, M2 (RafTarget::moment1), (H, W, N) each, or both empty; only
+  /// with opticalDepth. They compose like Tau: by addition.
+  std::vector<float> moment1, moment2;
 
-  /// An empty interval everywhere: F = D = Tau = 0, T = 1 (the identity of the operator).
-  RafImage(int w, int h, int n, bool withDepth, bool withTau);
+  /// An empty interval everywhere: F = D = Tau = M1 = M2 = 0, T = 1 (the identity of the
+  /// operator). withMoments implies withTau.
+  RafImage(int w, int h, int n, bool withDepth, bool withTau, bool withMoments = false);
   RafImage() = default;
 
   std::int64_t pixels() const { return static_cast<std::int64_t>(this->width) * this->height; }
   RafTarget target(bool bottomUp = false);
+  bool hasMoments() const { return !this->moment1.empty(); }
 };
+
+/// acc[i] += add[i] for n values: the operator on the channels that compose by addition (the
+/// moments; Tau is part of the functions below). Compositors apply it next to them.
+void addChannel(std::int64_t n, float* acc, const float* add);
+/// out[i] = a[i] + b[i] for n values, out overlapping neither.
+void sumChannel(std::int64_t n, float* out, const float* a, const float* b);
 
 /// front := front (+) back for pixels [first, first + count): F = F_f + T_f F_b, D = D_f + T_f D_b,
 /// T = T_f T_b, Tau = Tau_f + Tau_b. Raw-pointer form so that compositors can apply it to message
@@ -47,7 +58,8 @@ void compositeOverInto(int bins, std::int64_t count, float* F, float* T, float* 
   const float* fF, const float* fT, const float* fD, const float* fTau, const float* bF,
   const float* bT, const float* bD, const float* bTau);
 
-/// Whole-image form; both images must have the same size, bins and channels.
+/// Whole-image form; both images must have the same size, bins and channels (the moments
+/// included).
 void compositeOver(RafImage& front, const RafImage& back);
 }
 

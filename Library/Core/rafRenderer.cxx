@@ -299,20 +299,65 @@ template <typename T>
 std::uint64_t marchRay(const MarchContext& ctx, const T* data, const Ray& ray,
   LayeredRafIntegrator& visit);
 
-/// Accumulates F, T, D, Tau of one pixel in double, then stores them as float.
+/// Where a ray's samples lie for the optical-depth moments: w(t) = max(0, a + t b) with
+/// a = (origin - P) . f - momentOrigin and b = direction . f (RafTarget::moment1).
+struct MomentFrame
+{
+  Vec3 eye{ 0, 0, 0 };
+  Vec3 forward{ 0, 0, 1 };
+  double origin = 0.0;
+  double a = 0.0, b = 0.0;
+
+  MomentFrame(const RayCamera& camera, const RafTarget& target)
+    : eye(camera.spec().position)
+    , forward(camera.forward())
+    , origin(target.momentOrigin)
+  {
+  }
+  void begin(const Ray& ray)
+  {
+    this->a = dot(ray.origin - this->eye, this->forward) - this->origin;
+    this->b = dot(ray.direction, this->forward);
+  }
+  RAF_ALWAYS_INLINE double w(double t) const
+  {
+    const double z = this->a + t * this->b;
+    return z > 0.0 ? z : 0.0;
+  }
+};
+
+/// Stores one pixel's moments: +inf where the bin's Tau is +inf (an opaque sample, whose
+/// tau w may be NaN when w = 0), so they compose like Tau.
+void storeMoments(int N, const double* tau, const double* m1, const double* m2, float* o1, float* o2)
+{
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < N; ++k)
+  {
+    const bool opaque = tau[k] == inf;
+    o1[k] = static_cast<float>(opaque ? inf : m1[k]);
+    o2[k] = static_cast<float>(opaque ? inf : m2[k]);
+  }
+}
+
+/// Accumulates F, T, D, Tau (and with Moments M1, M2) of one pixel in double, then stores them
+/// as float. Moments is a template argument so that the render without them runs the same
+/// loop as before the channel existed.
+template <bool Moments>
 class RafIntegrator
 {
 public:
-  RafIntegrator(const BinSpec& bins, const ClassificationTable& table, const RafTarget& target)
+  RafIntegrator(const BinSpec& bins, const ClassificationTable& table, const RafTarget& target,
+    const RayCamera& camera)
     : Table(table)
     , Target(target)
     , N(bins.bins())
     , WantD(target.depthMoment != nullptr)
-    , WantTau(target.opticalDepth != nullptr)
+    , WantTau(Moments || target.opticalDepth != nullptr)
+    , Frame(camera, target)
   {
   }
 
-  void begin()
+  void begin(const Ray& ray)
   {
     std::fill(this->F, this->F + this->N, 0.0);
     if (this->WantD)
@@ -322,6 +367,12 @@ public:
     if (this->WantTau)
     {
       std::fill(this->Tau, this->Tau + this->N, 0.0);
+    }
+    if (Moments)
+    {
+      std::fill(this->M1, this->M1 + this->N, 0.0);
+      std::fill(this->M2, this->M2 + this->N, 0.0);
+      this->Frame.begin(ray);
     }
     this->T = 1.0;
   }
@@ -358,6 +409,13 @@ public:
       {
         this->Tau[k] += tau[s];
       }
+      if (Moments)
+      {
+        const double z = this->Frame.w(t[s]);
+        const double m = tau[s] * z;
+        this->M1[k] += m;
+        this->M2[k] += m * z;
+      }
       T *= 1.0 - alpha[s];
     }
     this->T = T;
@@ -385,6 +443,11 @@ public:
         this->Target.opticalDepth[base + k] = static_cast<float>(this->Tau[k]);
       }
     }
+    if (Moments)
+    {
+      storeMoments(this->N, this->Tau, this->M1, this->M2, this->Target.moment1 + base,
+        this->Target.moment2 + base);
+    }
   }
 
 private:
@@ -392,7 +455,9 @@ private:
   const RafTarget& Target;
   const int N;
   const bool WantD, WantTau;
+  MomentFrame Frame;
   double F[MaxBins], D[MaxBins], Tau[MaxBins];
+  double M1[Moments ? MaxBins : 1], M2[Moments ? MaxBins : 1];
   double T = 1.0;
 };
 
@@ -401,36 +466,46 @@ private:
 class LayeredRafIntegrator
 {
 public:
-  LayeredRafIntegrator(const BinSpec& bins, const ClassificationTable& table, const RafTarget& target)
+  LayeredRafIntegrator(const BinSpec& bins, const ClassificationTable& table,
+    const RafTarget& target, const RayCamera& camera)
     : Table(table)
     , Target(target)
     , Slabs(*target.slabs)
     , N(bins.bins())
     , L(target.slabs->count())
     , WantD(target.depthMoment != nullptr)
-    , WantTau(target.opticalDepth != nullptr)
+    , WantM(target.moment1 != nullptr)
+    , WantTau(WantM || target.opticalDepth != nullptr)
     , LF(static_cast<std::size_t>(L) * N)
     , LD(WantD ? static_cast<std::size_t>(L) * N : 0)
     , LTau(WantTau ? static_cast<std::size_t>(L) * N : 0)
+    , LM1(WantM ? static_cast<std::size_t>(L) * N : 0)
+    , LM2(WantM ? static_cast<std::size_t>(L) * N : 0)
     , LT(static_cast<std::size_t>(L))
     , LQ(target.slabDepth ? static_cast<std::size_t>(L) : 0)
     , WantQ(target.slabDepth != nullptr)
+    , Frame(camera, target)
   {
   }
 
   const DepthSlabs& slabs() const { return this->Slabs; }
 
-  void begin()
+  void begin(const Ray& ray)
   {
     std::fill(this->F, this->F + this->N, 0.0);
     std::fill(this->D, this->D + this->N, 0.0);
     std::fill(this->Tau, this->Tau + this->N, 0.0);
+    std::fill(this->M1, this->M1 + this->N, 0.0);
+    std::fill(this->M2, this->M2 + this->N, 0.0);
     this->T = 1.0;
     std::fill(this->LF.begin(), this->LF.end(), 0.0);
     std::fill(this->LD.begin(), this->LD.end(), 0.0);
     std::fill(this->LTau.begin(), this->LTau.end(), 0.0);
+    std::fill(this->LM1.begin(), this->LM1.end(), 0.0);
+    std::fill(this->LM2.begin(), this->LM2.end(), 0.0);
     std::fill(this->LT.begin(), this->LT.end(), 1.0);
     std::fill(this->LQ.begin(), this->LQ.end(), 0);
+    this->Frame.begin(ray);
     this->enter(0);
   }
 
@@ -441,6 +516,8 @@ public:
     this->CurF = this->LF.data() + base;
     this->CurD = this->WantD ? this->LD.data() + base : nullptr;
     this->CurTau = this->WantTau ? this->LTau.data() + base : nullptr;
+    this->CurM1 = this->WantM ? this->LM1.data() + base : nullptr;
+    this->CurM2 = this->WantM ? this->LM2.data() + base : nullptr;
     this->CurT = &this->LT[static_cast<std::size_t>(l)];
     this->CurQ = this->WantQ ? &this->LQ[static_cast<std::size_t>(l)] : nullptr;
   }
@@ -479,19 +556,30 @@ public:
       this->Tau[k] += tau;
       this->CurTau[k] += tau;
     }
+    if (this->WantM)
+    {
+      const double z = this->Frame.w(t);
+      const double m = tau * z;
+      this->M1[k] += m;
+      this->CurM1[k] += m;
+      this->M2[k] += m * z;
+      this->CurM2[k] += m * z;
+    }
     this->T *= 1.0 - alpha;
     *this->CurT *= 1.0 - alpha;
   }
 
   void end(std::int64_t pixel)
   {
-    store(this->Target, pixel, this->F, this->T, this->D, this->Tau);
+    store(this->Target, pixel, this->F, this->T, this->D, this->Tau, this->M1, this->M2);
     for (int l = 0; l < this->L; ++l)
     {
       const std::size_t base = static_cast<std::size_t>(l) * this->N;
       store(this->Target.layers[l], pixel, this->LF.data() + base, this->LT[static_cast<std::size_t>(l)],
         this->WantD ? this->LD.data() + base : nullptr,
-        this->WantTau ? this->LTau.data() + base : nullptr);
+        this->WantTau ? this->LTau.data() + base : nullptr,
+        this->WantM ? this->LM1.data() + base : nullptr,
+        this->WantM ? this->LM2.data() + base : nullptr);
     }
     if (this->WantQ)
     {
@@ -501,7 +589,7 @@ public:
 
 private:
   void store(const RafTarget& to, std::int64_t pixel, const double* f, double t, const double* d,
-    const double* tau) const
+    const double* tau, const double* m1, const double* m2) const
   {
     const std::int64_t base = pixel * this->N;
     for (int k = 0; k < this->N; ++k)
@@ -516,12 +604,16 @@ private:
         to.depthMoment[base + k] = static_cast<float>(d[k]);
       }
     }
-    if (this->WantTau)
+    if (to.opticalDepth)
     {
       for (int k = 0; k < this->N; ++k)
       {
         to.opticalDepth[base + k] = static_cast<float>(tau[k]);
       }
+    }
+    if (this->WantM)
+    {
+      storeMoments(this->N, tau, m1, m2, to.moment1 + base, to.moment2 + base);
     }
   }
 
@@ -529,13 +621,15 @@ private:
   const RafTarget& Target;
   const DepthSlabs& Slabs;
   const int N, L;
-  const bool WantD, WantTau;
-  double F[MaxBins], D[MaxBins], Tau[MaxBins];
+  const bool WantD, WantM, WantTau;
+  double F[MaxBins], D[MaxBins], Tau[MaxBins], M1[MaxBins], M2[MaxBins];
   double T = 1.0;
-  std::vector<double> LF, LD, LTau, LT; ///< L x N per slab (LT: L)
-  std::vector<std::uint64_t> LQ;        ///< fixed-point optical depth per slab
+  std::vector<double> LF, LD, LTau, LM1, LM2, LT; ///< L x N per slab (LT: L)
+  std::vector<std::uint64_t> LQ;                  ///< fixed-point optical depth per slab
   const bool WantQ;
-  double *CurF = nullptr, *CurD = nullptr, *CurTau = nullptr, *CurT = nullptr;
+  MomentFrame Frame;
+  double *CurF = nullptr, *CurD = nullptr, *CurTau = nullptr, *CurM1 = nullptr, *CurM2 = nullptr,
+         *CurT = nullptr;
   std::uint64_t* CurQ = nullptr;
 };
 
@@ -574,7 +668,7 @@ public:
   {
   }
 
-  void begin()
+  void begin(const Ray&)
   {
     this->C[0] = this->C[1] = this->C[2] = 0.0;
     this->T = 1.0;
@@ -657,8 +751,9 @@ std::uint64_t marchRows(const MarchContext& ctx, const T* data, bool bottomUp, i
       const std::int64_t row = bottomUp ? (H - 1 - y) : y;
       for (int x = x0; x < x1; ++x)
       {
-        integrator.begin();
-        taken += marchRay(ctx, data, ctx.camera.ray(x, y), integrator);
+        const Ray ray = ctx.camera.ray(x, y);
+        integrator.begin(ray);
+        taken += marchRay(ctx, data, ray, integrator);
         integrator.end(row * W + x);
       }
     }
@@ -676,7 +771,7 @@ void checkLayers(const RafTarget& target)
   {
     const RafTarget& t = target.layers[l];
     if (!t.attenuation || !t.transmittance || (target.depthMoment && !t.depthMoment) ||
-      (target.opticalDepth && !t.opticalDepth))
+      (target.opticalDepth && !t.opticalDepth) || (target.moment1 && (!t.moment1 || !t.moment2)))
     {
       std::ostringstream msg;
       msg << "depth layer " << l << " of the RAF target lacks an array of the target's channels";
@@ -837,13 +932,23 @@ std::uint64_t Renderer::renderRaf(const BinSpec& bins, const RafTarget& target, 
   {
     throw std::invalid_argument("the RAF target needs attenuation and transmittance arrays");
   }
+  if ((target.moment1 != nullptr) != (target.moment2 != nullptr) ||
+    (target.moment1 && !target.opticalDepth))
+  {
+    throw std::invalid_argument(
+      "the RAF target's optical-depth moments need both moment arrays and the optical depth");
+  }
+  if (target.moment1 && !std::isfinite(target.momentOrigin))
+  {
+    throw std::invalid_argument("the RAF target's moment origin must be finite");
+  }
   this->checkBinScale(bins);
   const std::shared_ptr<const ClassificationTable> table = this->table(bins);
   const MarchContext ctx(this->Camera, this->Block, this->Sampling.sampleDistance, *table, *this->Cache->minmax);
   if (target.slabs && target.slabs->count() > 1)
   {
     checkLayers(target);
-    LayeredRafIntegrator integrator(bins, *table, target);
+    LayeredRafIntegrator integrator(bins, *table, target, this->Camera);
     return this->dispatch(rowBegin, rowEnd,
       [&](auto tag, int r0, int r1) -> std::uint64_t
       {
@@ -852,14 +957,23 @@ std::uint64_t Renderer::renderRaf(const BinSpec& bins, const RafTarget& target, 
           colBegin, colEnd, integrator);
       });
   }
-  RafIntegrator integrator(bins, *table, target);
-  return this->dispatch(rowBegin, rowEnd,
-    [&](auto tag, int r0, int r1) -> std::uint64_t
-    {
-      using T = decltype(tag);
-      return marchRows(ctx, static_cast<const T*>(this->Block.values), target.bottomUp, r0, r1,
-        colBegin, colEnd, integrator);
-    });
+  const auto render = [&](auto& integrator)
+  {
+    return this->dispatch(rowBegin, rowEnd,
+      [&](auto tag, int r0, int r1) -> std::uint64_t
+      {
+        using T = decltype(tag);
+        return marchRows(ctx, static_cast<const T*>(this->Block.values), target.bottomUp, r0, r1,
+          colBegin, colEnd, integrator);
+      });
+  };
+  if (target.moment1)
+  {
+    RafIntegrator<true> integrator(bins, *table, target, this->Camera);
+    return render(integrator);
+  }
+  RafIntegrator<false> integrator(bins, *table, target, this->Camera);
+  return render(integrator);
 }
 
 std::uint64_t Renderer::renderDvr(const ColorFunction& color, const BinSpec& bins,

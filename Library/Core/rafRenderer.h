@@ -60,6 +60,16 @@ struct RafTarget
   float* transmittance = nullptr; ///< T, W*H
   float* depthMoment = nullptr;   ///< D, W*H*N, optional
   float* opticalDepth = nullptr;  ///< Tau, W*H*N, optional
+  /// The optical-depth moments (docs/conventions.md, channel `optical_depth_moments`), W*H*N
+  /// each, optional and together: M1 = sum of tau_i w_i and M2 = sum of tau_i w_i^2 over the
+  /// bin's samples, tau_i the sample's optical depth (what Tau sums) and w_i = max(0, z_i -
+  /// momentOrigin), z_i its view depth (distance along the unit view direction from the camera
+  /// position). Accumulated in double; +inf where Tau is +inf.
+  float* moment1 = nullptr;
+  float* moment2 = nullptr;
+  /// The view depth the moments are measured from: momentOriginOf(camera, whole box) (rafDepthSlabs.h) for every
+  /// block and process, so that moments of blocks and intervals add like Tau.
+  double momentOrigin = 0.0;
   bool bottomUp = false;
   /// Depth layers (docs/conventions.md item 16): with `slabs` of count L > 1, `layers` points to
   /// L targets (the same channels and orientation) that receive the interval RAF of each slab's

@@ -430,7 +430,9 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         msg << "depth layers " << req.depthLayers << " is outside 1.." << MaxDepthLayers;
         throw std::invalid_argument(msg.str());
       }
-      const double channels = 1.0 + (req.depthMoment ? 1 : 0) + (req.opticalDepth ? 1 : 0);
+      const bool moments = req.opticalDepthMoments;
+      const double channels = 1.0 + (req.depthMoment ? 1 : 0) + (req.opticalDepth || moments ? 1 : 0) +
+        (moments ? 2 : 0);
       // the whole ray's RAF, and with layers one interval RAF per fine slab and per layer
       // besides (the fine slabs are merged into the layers at the end)
       const double copies = req.dvr || req.depthLayers == 1
@@ -672,7 +674,14 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
     boxes[r] = boxOf(rankOwner[r], origin, spacing);
   }
 
-  RafImage image(req.width, req.height, N, !req.dvr && req.depthMoment, !req.dvr && req.opticalDepth);
+  const bool wantMoments = !req.dvr && req.opticalDepthMoments;
+  RafImage image(req.width, req.height, N, !req.dvr && req.depthMoment,
+    !req.dvr && (req.opticalDepth || wantMoments), wantMoments);
+  if (wantMoments)
+  {
+    // of the whole box: every rank measures from the same depth, so the moments add
+    result.momentOrigin = momentOriginOf(result.camera, global);
+  }
   // Depth layers (conventions item 16): K fine slabs of the whole box, the same on every rank
   // (camera and box are), each with its exact fixed-point optical depth per pixel; merged into
   // the L per-pixel intervals once composited
@@ -684,7 +693,8 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   std::vector<std::uint64_t> slabDepth;
   for (int l = 0; l < (layerCount > 1 ? fineCount : 0); ++l)
   {
-    layerImages.emplace_back(req.width, req.height, N, req.depthMoment, req.opticalDepth);
+    layerImages.emplace_back(req.width, req.height, N, req.depthMoment,
+      req.opticalDepth || wantMoments, wantMoments);
   }
   for (RafImage& li : layerImages)
   {
@@ -730,6 +740,7 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
         }
       }
       RafTarget rafTarget = image.target(false);
+      rafTarget.momentOrigin = result.momentOrigin;
       if (layerCount > 1)
       {
         rafTarget.slabs = &slabs;

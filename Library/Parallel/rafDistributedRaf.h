@@ -51,6 +51,9 @@ struct RafRequest
   std::vector<std::array<double, 2>> opacity;
   std::vector<double> binOpacityScale;
   bool depthMoment = false, opticalDepth = false;
+  /// The optical-depth moments M1, M2 (RafTarget::moment1; implies opticalDepth), measured from
+  /// RafResult::momentOrigin.
+  bool opticalDepthMoments = false;
   /// Depth layers L (docs/conventions.md item 16): L > 1 also gives, per pixel, the interval RAF
   /// of each of L intervals of the ray closed by accumulated opacity, made of whole fine
   /// view-depth slabs of the volume's box (fineSlabCount(L) of them; RAF only; 1 = none).
@@ -109,6 +112,9 @@ struct RafResult
   /// the intervals (0, 1/L, ..., 1).
   std::vector<RafPiece> layers;
   std::vector<double> layerBoundaries;
+  /// With opticalDepthMoments: the view depth the moments are measured from,
+  /// momentOriginOf(camera, whole box) (the store's `moment_origin`).
+  double momentOrigin = 0.0;
   double range[2] = { 0, 1 };
   CameraSpec camera;
   SamplingSettings sampling;

@@ -46,12 +46,12 @@ struct ProfileScope
 
 namespace raf
 {
-RafImage identityImage(int width, int rows, int bins, bool depth, bool tau)
+RafImage identityImage(int width, int rows, int bins, bool depth, bool tau, bool moments)
 {
-  return RafImage(width, std::max(0, rows), bins, depth, tau);
+  return RafImage(width, std::max(0, rows), bins, depth, tau, moments);
 }
 
-void resetToIdentity(RafImage& img, int width, int rows, int bins, bool depth, bool tau)
+void resetToIdentity(RafImage& img, int width, int rows, int bins, bool depth, bool tau, bool moments)
 {
   rows = std::max(0, rows);
   const std::size_t px = static_cast<std::size_t>(width) * static_cast<std::size_t>(rows);
@@ -61,7 +61,9 @@ void resetToIdentity(RafImage& img, int width, int rows, int bins, bool depth, b
   img.attenuation.assign(px * bins, 0.0f);
   img.transmittance.assign(px, 1.0f);
   img.depthMoment.assign(depth ? px * bins : 0, 0.0f);
-  img.opticalDepth.assign(tau ? px * bins : 0, 0.0f);
+  img.opticalDepth.assign(tau || moments ? px * bins : 0, 0.0f);
+  img.moment1.assign(moments ? px * bins : 0, 0.0f);
+  img.moment2.assign(moments ? px * bins : 0, 0.0f);
 }
 
 PixelRect clipRows(const PixelRect& rect, const RowSpan& rows)
@@ -121,11 +123,12 @@ MpiCompositor::Layout MpiCompositor::layout(const PixelRect& r) const
   Layout l;
   std::size_t at = 0;
   const std::size_t sizes[MaxSegments] = { sizeof(Header) + runs * sizeof(Run), px * N * sizeof(float),
-    px * sizeof(float), px * N * sizeof(float), px * N * sizeof(float) };
+    px * sizeof(float), px * N * sizeof(float), px * N * sizeof(float), px * N * sizeof(float),
+    px * N * sizeof(float) };
   int k = 0;
   for (int i = 0; i < MaxSegments; ++i)
   {
-    if ((i == 3 && !this->Depth) || (i == 4 && !this->Tau))
+    if ((i == 3 && !this->Depth) || (i == 4 && !this->Tau) || (i >= 5 && !this->Moments))
     {
       continue;
     }
@@ -138,7 +141,7 @@ MpiCompositor::Layout MpiCompositor::layout(const PixelRect& r) const
 
 namespace
 {
-/// Whether pixel p of an image holds the identity (F = D = Tau = 0, T = 1).
+/// Whether pixel p of an image holds the identity (F = D = Tau = M1 = M2 = 0, T = 1).
 inline bool isIdentity(const RafImage& img, std::size_t p, int N)
 {
   if (img.transmittance[p] != 1.0f)
@@ -153,7 +156,7 @@ inline bool isIdentity(const RafImage& img, std::size_t p, int N)
       return false;
     }
   }
-  for (const std::vector<float>* c : { &img.depthMoment, &img.opticalDepth })
+  for (const std::vector<float>* c : { &img.depthMoment, &img.opticalDepth, &img.moment1, &img.moment2 })
   {
     if (!c->empty())
     {
@@ -256,9 +259,17 @@ MpiCompositor::Segments MpiCompositor::pack(
   }
   seg.data[0] = p;
   seg.bytes[0] = sizeof h + runs.size() * sizeof(Run);
-  const std::vector<float>* channels[4] = { &img.attenuation, &img.transmittance,
-    this->Depth ? &img.depthMoment : &img.opticalDepth, &img.opticalDepth };
-  const int per[4] = { N, 1, N, N };
+  // the channels present, in message order
+  const std::vector<float>* channels[MaxSegments - 1] = { &img.attenuation, &img.transmittance };
+  int present = 2;
+  for (const std::vector<float>* c : { &img.depthMoment, &img.opticalDepth, &img.moment1, &img.moment2 })
+  {
+    if (!c->empty())
+    {
+      channels[present++] = c;
+    }
+  }
+  const int per[MaxSegments - 1] = { N, 1, N, N, N, N };
   for (int c = 0; c + 1 < C; ++c)
   {
     const std::vector<float>& v = *channels[c];
@@ -314,8 +325,8 @@ bool MpiCompositor::parse(const RafPiece& into, const Piece& msg, Parsed& m) con
     active += static_cast<std::size_t>(run.n);
   }
   const int C = this->segments();
-  const std::size_t per[4] = { static_cast<std::size_t>(N), 1, static_cast<std::size_t>(N),
-    static_cast<std::size_t>(N) };
+  const std::size_t n = static_cast<std::size_t>(N);
+  const std::size_t per[MaxSegments - 1] = { n, 1, n, n, n, n };
   for (int c = 0; c + 1 < C; ++c)
   {
     if (msg.bytes[c + 1] != active * per[c] * sizeof(float))
@@ -325,8 +336,11 @@ bool MpiCompositor::parse(const RafPiece& into, const Piece& msg, Parsed& m) con
   }
   m.F = msg.channel[0];
   m.T = msg.channel[1];
-  m.D = this->Depth ? msg.channel[2] : nullptr;
-  m.Tau = this->Tau ? msg.channel[this->Depth ? 3 : 2] : nullptr;
+  int c = 2;
+  m.D = this->Depth ? msg.channel[c++] : nullptr;
+  m.Tau = this->Tau ? msg.channel[c++] : nullptr;
+  m.M1 = this->Moments ? msg.channel[c++] : nullptr;
+  m.M2 = this->Moments ? msg.channel[c++] : nullptr;
   return true;
 }
 
@@ -359,6 +373,13 @@ void MpiCompositor::compositeMessage(RafPiece& into, int base, const Piece& msg,
     {
       compositeOver(N, run.n, aF, aT, aD, aTau, mF, mT, mD, mTau);
     }
+    if (this->Moments)
+    {
+      // they add like Tau, in either order
+      const std::int64_t n = static_cast<std::int64_t>(run.n) * N;
+      addChannel(n, into.image.moment1.data() + local * N, m.M1 + at * N);
+      addChannel(n, into.image.moment2.data() + local * N, m.M2 + at * N);
+    }
     at += static_cast<std::size_t>(run.n);
   }
   into.valid = unite(into.valid, m.rect);
@@ -381,30 +402,33 @@ void MpiCompositor::placeComposited(RafPiece& next, const RafPiece& from, int fr
   const int W = this->Width, N = this->Bins;
   RafImage& img = next.image;
   const RowSpan rows = next.rows;
-  const bool D = this->Depth, Tau = this->Tau;
+  const bool D = this->Depth, Tau = this->Tau, M = this->Moments;
   // pixel pointers: of the new storage (q), of the own rows (o), of the message (a)
   struct Px
   {
-    float *F, *T, *D, *Tau;
+    float *F, *T, *D, *Tau, *M1, *M2;
   };
   struct CPx
   {
-    const float *F, *T, *D, *Tau;
+    const float *F, *T, *D, *Tau, *M1, *M2;
   };
   const auto out = [&](std::size_t q) -> Px
   {
     return { img.attenuation.data() + q * N, img.transmittance.data() + q,
-      D ? img.depthMoment.data() + q * N : nullptr, Tau ? img.opticalDepth.data() + q * N : nullptr };
+      D ? img.depthMoment.data() + q * N : nullptr, Tau ? img.opticalDepth.data() + q * N : nullptr,
+      M ? img.moment1.data() + q * N : nullptr, M ? img.moment2.data() + q * N : nullptr };
   };
   const auto mine = [&](std::size_t o) -> CPx
   {
     return { from.image.attenuation.data() + o * N, from.image.transmittance.data() + o,
       D ? from.image.depthMoment.data() + o * N : nullptr,
-      Tau ? from.image.opticalDepth.data() + o * N : nullptr };
+      Tau ? from.image.opticalDepth.data() + o * N : nullptr,
+      M ? from.image.moment1.data() + o * N : nullptr, M ? from.image.moment2.data() + o * N : nullptr };
   };
   const auto theirs = [&](std::size_t a) -> CPx
   {
-    return { m.F + a * N, m.T + a, m.D ? m.D + a * N : nullptr, m.Tau ? m.Tau + a * N : nullptr };
+    return { m.F + a * N, m.T + a, m.D ? m.D + a * N : nullptr, m.Tau ? m.Tau + a * N : nullptr,
+      m.M1 ? m.M1 + a * N : nullptr, m.M2 ? m.M2 + a * N : nullptr };
   };
   const auto copy = [&](Px to, CPx src, std::size_t count)
   {
@@ -418,6 +442,11 @@ void MpiCompositor::placeComposited(RafPiece& next, const RafPiece& from, int fr
     {
       std::copy_n(src.Tau, count * N, to.Tau);
     }
+    if (M)
+    {
+      std::copy_n(src.M1, count * N, to.M1);
+      std::copy_n(src.M2, count * N, to.M2);
+    }
   };
   const auto identity = [&](Px to, std::size_t count)
   {
@@ -430,6 +459,11 @@ void MpiCompositor::placeComposited(RafPiece& next, const RafPiece& from, int fr
     if (Tau)
     {
       std::fill_n(to.Tau, count * N, 0.0f);
+    }
+    if (M)
+    {
+      std::fill_n(to.M1, count * N, 0.0f);
+      std::fill_n(to.M2, count * N, 0.0f);
     }
   };
   // pixels [x0, x1) of row y: the own rectangle's values, the identity around them
@@ -474,6 +508,12 @@ void MpiCompositor::placeComposited(RafPiece& next, const RafPiece& from, int fr
         const CPx& f = inFront ? msgPx : self;
         const CPx& k = inFront ? self : msgPx;
         compositeOverInto(N, b - a, o.F, o.T, o.D, o.Tau, f.F, f.T, f.D, f.Tau, k.F, k.T, k.D, k.Tau);
+        if (M)
+        {
+          const std::int64_t n = static_cast<std::int64_t>(b - a) * N;
+          sumChannel(n, o.M1, f.M1, k.M1);
+          sumChannel(n, o.M2, f.M2, k.M2);
+        }
       }
       copy(out(row + b), theirs(at + static_cast<std::size_t>(b - run.x)), static_cast<std::size_t>(e - b));
       at += static_cast<std::size_t>(run.n);
@@ -501,6 +541,8 @@ void MpiCompositor::startFrom(RafPiece& next, const RowSpan& rows, const PixelRe
   img.transmittance.resize(px);
   img.depthMoment.resize(this->Depth ? px * N : 0);
   img.opticalDepth.resize(this->Tau ? px * N : 0);
+  img.moment1.resize(this->Moments ? px * N : 0);
+  img.moment2.resize(this->Moments ? px * N : 0);
   next.rows = rows;
   next.valid = r;
 }
@@ -523,6 +565,11 @@ void MpiCompositor::placeRows(RafPiece& next, const RafPiece& from, int fromBase
     {
       std::fill_n(img.opticalDepth.data() + first * N, count * N, 0.0f);
     }
+    if (this->Moments)
+    {
+      std::fill_n(img.moment1.data() + first * N, count * N, 0.0f);
+      std::fill_n(img.moment2.data() + first * N, count * N, 0.0f);
+    }
   };
   auto copy = [&](std::size_t to, std::size_t fromPixel, std::size_t count)
   {
@@ -535,6 +582,11 @@ void MpiCompositor::placeRows(RafPiece& next, const RafPiece& from, int fromBase
     if (this->Tau)
     {
       std::copy_n(from.image.opticalDepth.data() + fromPixel * N, count * N, img.opticalDepth.data() + to * N);
+    }
+    if (this->Moments)
+    {
+      std::copy_n(from.image.moment1.data() + fromPixel * N, count * N, img.moment1.data() + to * N);
+      std::copy_n(from.image.moment2.data() + fromPixel * N, count * N, img.moment2.data() + to * N);
     }
   };
   for (int y = std::max(span.begin, rows.begin); y < std::min(span.end, rows.end); ++y)
@@ -573,6 +625,8 @@ void MpiCompositor::compact(RafPiece& piece, int base) const
   front(img.transmittance, 1);
   front(img.depthMoment, static_cast<std::size_t>(N));
   front(img.opticalDepth, static_cast<std::size_t>(N));
+  front(img.moment1, static_cast<std::size_t>(N));
+  front(img.moment2, static_cast<std::size_t>(N));
   img.width = W;
   img.height = piece.rows.size();
   img.bins = N;
@@ -585,7 +639,7 @@ int MpiCompositor::chunkRows() const
     return std::numeric_limits<int>::max();
   }
   const std::size_t perPixel = static_cast<std::size_t>(this->Bins) *
-      (1 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0)) + 1;
+      (1 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0) + (this->Moments ? 2 : 0)) + 1;
   const std::size_t row = std::max<std::size_t>(1, perPixel * sizeof(float) * this->Width);
   return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(this->ChunkBytes / row, 1 << 30)));
 }
@@ -635,6 +689,11 @@ RafPiece MpiCompositor::composite(const CompositeSchedule& schedule, const std::
   this->Bins = local.bins;
   this->Depth = !local.depthMoment.empty();
   this->Tau = !local.opticalDepth.empty();
+  this->Moments = local.hasMoments();
+  if (this->Moments && (!this->Tau || local.moment2.size() != local.moment1.size()))
+  {
+    throw std::invalid_argument("compositing: the optical-depth moments need both arrays and Tau");
+  }
   std::vector<int> positionOf(static_cast<std::size_t>(size), -1);
   for (int q = 0; q < size; ++q)
   {

@@ -111,7 +111,7 @@ private:
   };
   /// A piece of a transfer travels as 1 + C messages with the same tag (MPI keeps their order): the Header
   /// with `runs` Run records, then one message per channel (F: N floats per pixel of the runs, in
-  /// run order; T; D and Tau when present). Channels are sent straight from the image when the
+  /// run order; T; D, Tau, M1 and M2 when present). Channels are sent straight from the image when the
   /// runs are whole rows (a dense full-width rectangle: one contiguous block per channel), and
   /// from a packed copy otherwise.
   struct Header
@@ -125,7 +125,7 @@ private:
   {
     std::int32_t y, x, n;
   };
-  static constexpr int MaxSegments = 5;
+  static constexpr int MaxSegments = 7;
   /// The 1 + C messages of one transfer: where their bytes are and how many.
   struct Segments
   {
@@ -151,7 +151,10 @@ private:
     int seq; ///< the peer's pieces are numbered in the order sent
   };
 
-  int segments() const { return 3 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0); }
+  int segments() const
+  {
+    return 3 + (this->Depth ? 1 : 0) + (this->Tau ? 1 : 0) + (this->Moments ? 2 : 0);
+  }
   Layout layout(const PixelRect& r) const;
   /// Pieces keep their rows in storage whose first row is image row `base` (<= rows.begin): a
   /// piece composited in place keeps the storage of the rows it held before.
@@ -171,7 +174,8 @@ private:
     Header header;
     PixelRect rect;
     const Run* runs = nullptr;
-    const float *F = nullptr, *T = nullptr, *D = nullptr, *Tau = nullptr;
+    const float *F = nullptr, *T = nullptr, *D = nullptr, *Tau = nullptr, *M1 = nullptr,
+                *M2 = nullptr;
   };
   bool parse(const RafPiece& into, const Piece& msg, Parsed& m) const;
   /// `into` composited with the message `msg`, which lies behind (or, with inFront, in front of)
@@ -195,7 +199,7 @@ private:
   int Rank = 0;
   bool Synchronous = false;
   int Width = 0, Bins = 0;
-  bool Depth = false, Tau = false;
+  bool Depth = false, Tau = false, Moments = false;
   CompositeStats Stats;
   std::vector<Buffer> SendBuffers, RecvBuffers;
   RafImage Spare; ///< storage of an earlier stage's piece, reused by the next one
@@ -205,10 +209,11 @@ private:
 };
 
 /// Identity IAF (F = 0, T = 1, D = Tau = 0) of `rows` rows.
-RafImage identityImage(int width, int rows, int bins, bool depth, bool tau);
+RafImage identityImage(int width, int rows, int bins, bool depth, bool tau, bool moments = false);
 
 /// `img` resized to `rows` rows and set to the identity, reusing its storage.
-void resetToIdentity(RafImage& img, int width, int rows, int bins, bool depth, bool tau);
+void resetToIdentity(
+  RafImage& img, int width, int rows, int bins, bool depth, bool tau, bool moments = false);
 
 /// Rows r of `rect` clipped to `rows`.
 PixelRect clipRows(const PixelRect& rect, const RowSpan& rows);

@@ -2,9 +2,10 @@
 // seen along an axis, the split of a ray's samples at exactly the samples the rule puts in the
 // next slab, and the interval RAFs of a constant volume, whose samples per slab are counted by
 // hand. The whole ray's RAF of a layered render is the unlayered render, bit for bit. The
-// per-pixel intervals closed by accumulated opacity: the interval of each fine slab for slabs of
-// hand-picked optical depth, and a ray through a volume whose every fine slab halves (or
-// divides by sqrt 2) the light, whose interval boundaries are worked out by hand.
+// per-pixel intervals closed at equal steps of log(1 + accumulated optical depth): the interval
+// of each fine slab for slabs of hand-picked optical depth, and a ray through a volume of
+// constant optical depth per sample, whose interval boundaries and optical-depth moments are
+// worked out by hand.
 #include "rafDepthIntervals.h"
 #include "rafDepthSlabs.h"
 #include "rafImage.h"
@@ -225,23 +226,25 @@ TEST(DepthLayers, TargetWithoutLayerArraysIsRefused)
   EXPECT_THROW(renderer.renderRaf(raf::BinSpec(1, 0.0, 1.0), target, 0, 2), std::invalid_argument);
 }
 
-TEST(DepthIntervals, FineSlabsGoToTheIntervalOfTheirMiddleOpacity)
+TEST(DepthIntervals, FineSlabsGoToTheIntervalOfTheirMiddleLogOpticalDepth)
 {
   // Slabs letting through 3/4, 2/3, 1, 1/2, 1/2 and 1 of the light that reaches them: the
-  // accumulated opacity after each is 1/4, 1/2, 1/2, 3/4, 7/8, 7/8, so their middles are 1/8,
-  // 3/8, 1/2, 5/8, 13/16, 7/8 of which L = 2 puts the first two (below 7/16) in interval 0.
+  // optical depth accumulated after each is C = ln 4/3, ln 2, ln 2, ln 4, ln 8, ln 8, so
+  // G = ln(1 + C) = 0.2529, 0.5266, 0.5266, 0.8697, 1.1246, 1.1246, and the middles of the
+  // slabs over the total G are 0.112, 0.347, 0.468, 0.621, 0.887, 1: L = 2 puts the first
+  // three (below 1/2) in interval 0 (the opacity rule would have put the third in interval 1).
   const auto fixed = [](double transmitted) { return raf::fixedOpticalDepth(-std::log(transmitted)); };
   const std::uint64_t q[6] = { fixed(0.75), fixed(2.0 / 3.0), 0, fixed(0.5), fixed(0.5), 0 };
   int got[6];
   raf::assignIntervals(q, 6, 2, got);
-  const int want2[6] = { 0, 0, 1, 1, 1, 1 };
+  const int want2[6] = { 0, 0, 0, 1, 1, 1 };
   for (int j = 0; j < 6; ++j)
   {
     EXPECT_EQ(got[j], want2[j]) << "slab " << j;
   }
-  // L = 4: thresholds 7/32, 14/32, 21/32 on the middles 4/32, 12/32, 16/32, 20/32, 26/32, 28/32
+  // L = 4: thresholds 1/4, 1/2, 3/4 on those middles
   raf::assignIntervals(q, 6, 4, got);
-  const int want4[6] = { 0, 1, 2, 2, 3, 3 };
+  const int want4[6] = { 0, 1, 1, 2, 3, 3 };
   for (int j = 0; j < 6; ++j)
   {
     EXPECT_EQ(got[j], want4[j]) << "slab " << j;
@@ -268,13 +271,16 @@ TEST(DepthIntervals, FineSlabsGoToTheIntervalOfTheirMiddleOpacity)
 TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
 {
   // A constant volume in [-1, 1]^3 seen down z from z = 10 in parallel, dt = u = 1/64, so every
-  // ray takes the samples m = 576..704 (t = 9..11, 129 of them), each of optical depth ln(2) / 8.
-  // L = 2 renders 16 fine slabs of 8 samples (the last 9): each halves the light, so after slab
-  // j the opacity is 1 - 2^-(j+1), and the middles 1/4, 5/8, ... put only slab 0 below half of
-  // the total (1 - 2^-16.125): layer 0 is 8 samples, layer 1 the other 121.
-  // L = 4 renders 32 slabs of 4 (the last 5), each dividing the light by sqrt 2: the middles
-  // 1 - 0.854 2^(-j/2) = 0.146, 0.396, 0.573, 0.698, 0.787, ... against 1/4, 1/2, 3/4 of the
-  // total give layers of 4, 4, 8 and 113 samples.
+  // ray takes the samples m = 576..704 (t = 9..11, 129 of them), each of optical depth
+  // q = ln(2) / 8, and the optical depth after n samples is C = n q (total 129 q = 11.18,
+  // G = ln(1 + C) = 2.4997 at the end).
+  // L = 2 renders 16 fine slabs of 8 samples (the last 9); slab j ends at C = 8 (j + 1) q, and
+  // its middle (ln(1 + 8 j q) + ln(1 + 8 (j + 1) q)) / 2 is below half the total G for j < 4:
+  // layer 0 is 32 samples, layer 1 the other 97.
+  // L = 4: 32 slabs of 4 (the last 5), the same middles against 1/4, 1/2, 3/4 of the total give
+  // layers of 12, 16, 36 and 65 samples.
+  // The optical-depth moments are measured from the box's front view depth, 9: sample m lies at
+  // w = m / 64 - 9, so layer l of samples m0..m1 has M1 = q sum w and M2 = q sum w^2.
   ASSERT_EQ(raf::FineSlabsPerLayer, 8) << "the hand-worked slabs below assume 8 per layer";
   raftest::Volume vol(9, 9, 9, { -1.0, -1.0, -1.0 }, { 0.25, 0.25, 0.25 });
   vol.fill([](double, double, double) { return 1.0; });
@@ -288,25 +294,31 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
   const raf::OpacityFunction opacity({ { 0.0, alpha }, { 2.0, alpha } });
   const raf::Renderer renderer(camera, vol.block(), sampling, opacity);
   const raf::BinSpec bins(2, 0.0, 2.0);
-  raf::RafImage plain(W, H, 2, true, true);
-  raftest::renderWhole(renderer, bins, plain);
+  const double origin = raf::momentOriginOf(cam, vol.grid.bounds());
+  EXPECT_NEAR(origin, 9.0, 1e-12);
+  raf::RafImage plain(W, H, 2, true, true, true);
+  raf::RafTarget plainTarget = plain.target(false);
+  plainTarget.momentOrigin = origin;
+  renderer.renderRaf(bins, plainTarget, 0, H);
+  const double q = std::log(2.0) / 8.0;
 
   struct Case
   {
     int layers;
     std::vector<int> samples; // per layer, by hand
   };
-  // L = 16: 128 fine slabs of one sample (the last two); slab j lets through 2^-1/8, its middle
-  // opacity 1 - 2^(-j/8) (1 + 2^-1/8) / 2 against l / 16 of the total (worked out in double,
-  // none within 1e-3 of a threshold) puts 1, 1, 0, 1, 1, 1, 2, 1, 2, 1, 2, 3, 3, 5, 8 samples in
-  // layers 0..14 (layer 2 empty: the identity) and the other 97 in layer 15.
-  for (const Case& c : { Case{ 2, { 8, 121 } }, Case{ 4, { 4, 4, 8, 113 } },
-         Case{ 16, { 1, 1, 0, 1, 1, 1, 2, 1, 2, 1, 2, 3, 3, 5, 8, 97 } } })
+  // L = 16: 128 fine slabs of one sample (the last two); slab j's middle
+  // (ln(1 + j q) + ln(1 + (j + 1) q)) / 2 against l / 16 of the total (worked out in double,
+  // none within 5e-4 of a threshold) puts 2, 2, 3, 3, 4, 4, 5, 6, 7, 8, 9, 11, 12, 15, 18 samples
+  // in layers 0..14 and the other 20 in layer 15: the back of the ray, which the opacity rule
+  // put into the last layer whole, is spread over the layers.
+  for (const Case& c : { Case{ 2, { 32, 97 } }, Case{ 4, { 12, 16, 36, 65 } },
+         Case{ 16, { 2, 2, 3, 3, 4, 4, 5, 6, 7, 8, 9, 11, 12, 15, 18, 20 } } })
   {
     const int K = raf::fineSlabCount(c.layers);
     const raf::DepthSlabs slabs(cam, vol.grid.bounds(), K);
-    raf::RafImage whole(W, H, 2, true, true);
-    std::vector<raf::RafImage> fine(static_cast<std::size_t>(K), raf::RafImage(W, H, 2, true, true));
+    raf::RafImage whole(W, H, 2, true, true, true);
+    std::vector<raf::RafImage> fine(static_cast<std::size_t>(K), raf::RafImage(W, H, 2, true, true, true));
     std::vector<raf::RafTarget> targets;
     for (raf::RafImage& f : fine)
     {
@@ -317,6 +329,7 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
     target.slabs = &slabs;
     target.layers = targets.data();
     target.slabDepth = depth.data();
+    target.momentOrigin = origin;
     renderer.renderRaf(bins, target, 0, H);
     std::vector<const raf::RafImage*> pointers;
     for (const raf::RafImage& f : fine)
@@ -331,11 +344,14 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
       for (int l = 0; l < c.layers; ++l)
       {
         const int n = c.samples[static_cast<std::size_t>(l)];
-        double D = 0.0, T = 1.0;
+        double D = 0.0, T = 1.0, M1 = 0.0, M2 = 0.0;
         for (int i = 0; i < n; ++i)
         {
           D += alpha * T * (first + i) / 64.0;
           T *= 1.0 - alpha;
+          const double w = (first + i) / 64.0 - 9.0;
+          M1 += q * w;
+          M2 += q * w * w;
         }
         EXPECT_NEAR(T, std::pow(2.0, -n / 8.0), 1e-12);
         const raf::RafImage& img = layers[static_cast<std::size_t>(l)];
@@ -345,6 +361,10 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
         EXPECT_NEAR(img.depthMoment[2 * p + 1], D, 2e-5) << "L " << c.layers << " layer " << l;
         EXPECT_NEAR(img.opticalDepth[2 * p + 1], n * std::log(2.0) / 8.0, 1e-5)
           << "L " << c.layers << " layer " << l;
+        EXPECT_NEAR(img.moment1[2 * p + 1], M1, 1e-5 * (1.0 + M1)) << "L " << c.layers << " layer " << l;
+        EXPECT_NEAR(img.moment2[2 * p + 1], M2, 1e-5 * (1.0 + M2)) << "L " << c.layers << " layer " << l;
+        EXPECT_EQ(img.moment1[2 * p + 0], 0.0f);
+        EXPECT_EQ(img.moment2[2 * p + 0], 0.0f);
         first += n;
       }
       // composing the layers gives the unlayered RAF
@@ -359,6 +379,18 @@ TEST(DepthIntervals, ARayThroughSlabsOfKnownOpticalDepth)
       EXPECT_NEAR(composed.transmittance[0], plain.transmittance[p], 1e-6);
       EXPECT_NEAR(composed.depthMoment[1], plain.depthMoment[2 * p + 1], 1e-5);
       EXPECT_NEAR(composed.opticalDepth[1], plain.opticalDepth[2 * p + 1], 1e-5);
+      // the moments add like Tau: the layers' sums are the whole ray's
+      double m1 = 0.0, m2 = 0.0;
+      for (const raf::RafImage& img : layers)
+      {
+        m1 += img.moment1[2 * p + 1];
+        m2 += img.moment2[2 * p + 1];
+      }
+      EXPECT_NEAR(m1, plain.moment1[2 * p + 1], 1e-6 * plain.moment1[2 * p + 1]);
+      EXPECT_NEAR(m2, plain.moment2[2 * p + 1], 1e-6 * plain.moment2[2 * p + 1]);
+      // and the whole ray of a layered render is the unlayered one, bit for bit
+      EXPECT_EQ(whole.moment1[2 * p + 1], plain.moment1[2 * p + 1]);
+      EXPECT_EQ(whole.moment2[2 * p + 1], plain.moment2[2 * p + 1]);
     }
   }
 }

@@ -198,6 +198,7 @@ raf::RafRequest request(const Case& c)
   r.opacity = { { -2.0, 0.0 }, { 0.0, 0.15 }, { 1.5, 0.6 } };
   r.depthMoment = !c.dvr;
   r.opticalDepth = !c.dvr;
+  r.opticalDepthMoments = !c.dvr;
   r.colorX = { -2.0, 1.0, 3.0 };
   r.colorRGB = { { 0.1, 0.2, 0.9 }, { 0.9, 0.9, 0.1 }, { 0.8, 0.1, 0.1 } };
   r.strategy = c.strategy;
@@ -270,6 +271,14 @@ void runCase(const Case& c, unsigned seed)
   {
     EXPECT_LT(maxDiff(serial.piece.image.depthMoment, got.piece.image.depthMoment, at * N, px * N), 1e-5) << c.name;
     EXPECT_LT(maxDiff(serial.piece.image.opticalDepth, got.piece.image.opticalDepth, at * N, px * N), 1e-5) << c.name;
+    // the optical-depth moments add over the ranks like Tau, from the same origin
+    EXPECT_EQ(got.momentOrigin, serial.momentOrigin) << c.name;
+    ASSERT_EQ(got.piece.image.moment1.size(), px * N) << c.name;
+    EXPECT_LT(maxDiff(serial.piece.image.moment1, got.piece.image.moment1, at * N, px * N), 1e-5) << c.name;
+    EXPECT_LT(maxDiff(serial.piece.image.moment2, got.piece.image.moment2, at * N, px * N), 1e-5) << c.name;
+    const auto positive = [](const std::vector<float>& v)
+    { return std::count_if(v.begin(), v.end(), [](float x) { return x > 0.0f; }); };
+    EXPECT_GT(positive(serial.piece.image.moment1), 0) << c.name;
   }
   // No sample lost or counted twice at a seam, and every row is somewhere.
   EXPECT_EQ(got.totalSamples, serial.totalSamples) << c.name;
@@ -377,6 +386,8 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
   EXPECT_EQ(serial.piece.image.transmittance, plain.piece.image.transmittance);
   EXPECT_EQ(serial.piece.image.depthMoment, plain.piece.image.depthMoment);
   EXPECT_EQ(serial.piece.image.opticalDepth, plain.piece.image.opticalDepth);
+  EXPECT_EQ(serial.piece.image.moment1, plain.piece.image.moment1);
+  EXPECT_EQ(serial.piece.image.moment2, plain.piece.image.moment2);
   EXPECT_TRUE(plain.layers.empty() && plain.layerBoundaries.empty());
 
   const std::vector<raf::Extent> parts = decompose(we, Size, shared, seed);
@@ -390,7 +401,7 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
   const raf::RowSpan rows = got.piece.rows;
   const std::size_t N = static_cast<std::size_t>(req.bins), W = static_cast<std::size_t>(req.width);
   const std::size_t at = static_cast<std::size_t>(rows.begin) * W, px = static_cast<std::size_t>(rows.size()) * W;
-  raf::RafImage composed(req.width, rows.size(), req.bins, true, true);
+  raf::RafImage composed(req.width, rows.size(), req.bins, true, true, true);
   for (int l = 0; l < layers; ++l)
   {
     const raf::RafPiece& gl = got.layers[static_cast<std::size_t>(l)];
@@ -401,6 +412,8 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
     EXPECT_LT(maxDiff(sl.transmittance, gl.image.transmittance, at, px), 1e-6) << "layer " << l;
     EXPECT_LT(maxDiff(sl.depthMoment, gl.image.depthMoment, at * N, px * N), 1e-6) << "layer " << l;
     EXPECT_LT(maxDiff(sl.opticalDepth, gl.image.opticalDepth, at * N, px * N), 1e-6) << "layer " << l;
+    EXPECT_LT(maxDiff(sl.moment1, gl.image.moment1, at * N, px * N), 1e-6) << "layer " << l;
+    EXPECT_LT(maxDiff(sl.moment2, gl.image.moment2, at * N, px * N), 1e-6) << "layer " << l;
     raf::compositeOver(composed, gl.image);
   }
   // the layers composed to one: the unlayered serial RAF
@@ -408,6 +421,8 @@ void runLayeredCase(const raf::CameraSpec& camera, bool shared, int layers, unsi
   EXPECT_LT(maxDiff(plain.piece.image.transmittance, composed.transmittance, at, px), 1e-6);
   EXPECT_LT(maxDiff(plain.piece.image.depthMoment, composed.depthMoment, at * N, px * N), 1e-6);
   EXPECT_LT(maxDiff(plain.piece.image.opticalDepth, composed.opticalDepth, at * N, px * N), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.moment1, composed.moment1, at * N, px * N), 1e-6);
+  EXPECT_LT(maxDiff(plain.piece.image.moment2, composed.moment2, at * N, px * N), 1e-6);
   EXPECT_LT(maxDiff(plain.piece.image.attenuation, got.piece.image.attenuation, at * N, px * N), 1e-6);
   EXPECT_EQ(got.totalSamples, plain.totalSamples);
   // at least two layers hold samples somewhere (the slabs do split the rays)
