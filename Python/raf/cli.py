@@ -15,7 +15,7 @@ import pkgutil
 import sys
 
 from . import store as _store
-from . import argtypes, options
+from . import argtypes, layout, options
 from .compare import difference, error_figures, heatmap
 from .errors import RafError
 from .image import to_uint8
@@ -36,7 +36,7 @@ def _check_arrays(r):
     count = 0
     for e in entries:
         for source in [e] + list(e.layers):  # the entry's arrays, then each depth layer's
-            for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+            for name in layout.PAYLOAD_FILES:
                 count += getattr(source, name) is not None
         if e.ground_truth is not None:
             e.ground_truth.rgb, e.ground_truth.transmittance  # noqa: B018 - decodes them

@@ -29,7 +29,8 @@ import os
 
 import numpy as np
 
-from . import consistent, depthlayers, layers
+from . import consistent, depthlayers, layers, spread
+from . import layout
 from .errors import RafError
 from .tf import TransferFunction, bin_centers, bin_edges, load_transfer_function, opacity_function
 
@@ -46,17 +47,20 @@ METHODS = {
                    "mean-depth layers reconciled with Tau (hidden remainders behind), "
                    "model residual carried over"),
     # Needs an entry with depth layers (the pseudo-channel of channels_of); modulates each
-    # depth interval with the best of the methods above and composes them exactly.
-    "layered": (None, (LAYERS,), (),
-                "each depth layer modulated with the best single-layer method, layers "
-                "composed exactly (needs raf_generate.py --depth-layers L, L > 1)"),
+    # depth interval with the spread model of raf.spread when the layers carry Tau and the
+    # optical-depth moments, else with the best of the methods above, and composes them exactly.
+    "layered": (None, (LAYERS,), ("optical_depth", "optical_depth_moments"),
+                "each depth layer modulated with the spread model (with the optical-depth "
+                "moments) or the best single-layer method, layers composed exactly (needs "
+                "raf_generate.py --depth-layers L, L > 1)"),
 }
 
 #: The methods that work on one interval (a plain RAF), best-informed last.
 SINGLE = ("layers", "depth", "consistent")
 
 #: Channel name -> the raf_generate.py option value that produces it.
-_CHANNEL_OPTION = {"depth_moment": "depth", "optical_depth": "tau"}
+_CHANNEL_OPTION = {"depth_moment": "depth", "optical_depth": "tau",
+                   "optical_depth_moments": "moments"}
 _OPTION = {"depth_moment": "--channels depth", "optical_depth": "--channels tau",
            LAYERS: "--depth-layers L (L > 1)"}
 
@@ -129,8 +133,8 @@ def channels_of(r):
     if channels is not None:
         channels = tuple(channels)
     else:
-        channels = tuple(c for c in ("depth_moment", "optical_depth")
-                         if getattr(r, c, None) is not None)
+        channels = tuple(c for c, names in layout.CHANNEL_ARRAYS.items()
+                         if all(getattr(r, n, None) is not None for n in names))
     if len(getattr(r, "layers", None) or ()) > 1:
         channels += (LAYERS,)
     return channels
@@ -311,27 +315,46 @@ def modulate(r, s, method="auto"):
         yield start, min(start + step, F.shape[0]), Fp, Tp
 
 
+def uses_spread(channels):
+    """True when ``layered`` modulates each interval with :func:`raf.spread.modulate`: the
+    layers carry Tau and the optical-depth moments M1, M2."""
+    return "optical_depth" in channels and "optical_depth_moments" in channels
+
+
+def _spread_interval(F, T, D, Tau, M1, M2, s):
+    return spread.modulate(F, T, Tau, M1, M2, s)
+
+
 def _modulate_layered(r, s, channels):
     """:func:`modulate` with method ``layered``: every depth layer of ``r`` (attribute
-    ``layers``, front first, each with the entry's arrays) modulated with the best
+    ``layers``, front first, each with the entry's arrays) modulated with the spread model when
+    the layers carry Tau and the moments (:func:`uses_spread`), else with the best
     single-interval method, the results composed exactly (:mod:`raf.depthlayers`)."""
-    inner = best_single_method(channels)
-    fn, needs, uses, _ = METHODS[inner]
-    want = set(needs) | {c for c in uses if c in channels}
     bins = np.shape(r.attenuation)[-1]
+    if uses_spread(channels):
+        inner, names = _spread_interval, depthlayers.ARRAYS
+    else:
+        fn, needs, uses, _ = METHODS[best_single_method(channels)]
+        want = set(needs) | {c for c in uses if c in channels}
+        inner = lambda F, T, D, Tau, M1, M2, s: fn(F, T, D, Tau, s)  # noqa: E731
+        names = [n for n in depthlayers.ARRAYS
+                 if n in layout.REQUIRED_PAYLOADS or layout.CHANNEL_OF[n] in want]
     flat = []
     for layer in r.layers:
-        flat.append((np.asarray(layer.attenuation).reshape(-1, bins),
-                     np.asarray(layer.transmittance).reshape(-1),
-                     np.asarray(layer.depth_moment).reshape(-1, bins)
-                     if "depth_moment" in want else None,
-                     np.asarray(layer.optical_depth).reshape(-1, bins)
-                     if "optical_depth" in want else None))
+        arrays = []
+        for n in depthlayers.ARRAYS:
+            if n not in names:
+                arrays.append(None)
+            elif n == "transmittance":
+                arrays.append(np.asarray(layer.transmittance).reshape(-1))
+            else:
+                arrays.append(np.asarray(getattr(layer, n)).reshape(-1, bins))
+        flat.append(arrays)
     step = block_pixels(bins)
     pixels = flat[0][0].shape[0]
     for start in range(0, pixels, step):
         sl = slice(start, start + step)
         cut = lambda a: None if a is None else a[sl].astype(np.float64)  # noqa: E731
-        blocks = [(cut(F), cut(T), cut(D), cut(Tau)) for F, T, D, Tau in flat]
-        Fp, Tp = depthlayers.modulate_blocks(blocks, s, fn)
+        blocks = [tuple(cut(a) for a in arrays) for arrays in flat]
+        Fp, Tp = depthlayers.modulate_blocks(blocks, s, inner)
         yield start, min(start + step, pixels), Fp, Tp

@@ -205,6 +205,17 @@ class _ChannelArrays:
         """Tau, (H, W, N) float32, or None when the entry does not hold it."""
         return self._channel("optical_depth")
 
+    @cached_property
+    def optical_depth_moment1(self):
+        """M1 = sum over the bin's samples of tau_i w_i (w_i the sample's view depth minus the
+        entry's ``moment_origin``), (H, W, N) float32 (+inf where Tau is), or None."""
+        return self._channel("optical_depth_moment1")
+
+    @cached_property
+    def optical_depth_moment2(self):
+        """M2 = sum of tau_i w_i^2, (H, W, N) float32 (+inf where Tau is), or None."""
+        return self._channel("optical_depth_moment2")
+
 
 class Entry(_ChannelArrays):
     """One (time step, view) of a store: the RAF of one image, and its metadata.
@@ -213,9 +224,10 @@ class Entry(_ChannelArrays):
     ``time_step``, ``time``, ``view``, ``size`` (W, H), ``bins`` (N), ``range`` (s0, s1),
     ``channels`` (optional channels present), ``encoding`` (``"float32"``, ``"png16"``, ...),
     ``encoding_params`` (dict, empty for float32), ``ground_truth`` (:class:`GroundTruth` or
-    None). The arrays ``attenuation``, ``transmittance``, ``depth_moment``, ``optical_depth``
-    are read-only float32 arrays with row 0 at the top, decoded on first access whatever the
-    encoding.
+    None). The arrays ``attenuation``, ``transmittance``, ``depth_moment``, ``optical_depth``,
+    ``optical_depth_moment1``, ``optical_depth_moment2`` are read-only float32 arrays with row 0
+    at the top, decoded on first access whatever the encoding; ``moment_origin`` is the view
+    depth the moments are measured from (None without them).
     """
 
     _REQUIRED = ("time_step", "time", "view", "size", "bins", "range", "row_order", "encoding",
@@ -256,14 +268,22 @@ class Entry(_ChannelArrays):
         if not isinstance(arrays, dict):
             raise RafError("%s: 'arrays' must be an object, got %r" % (where, arrays))
         self.channels = layout.check_channels(meta.get("channels", []), where)
+        self.moment_origin = None
+        if "optical_depth_moments" in self.channels:
+            origin = meta.get(layout.MOMENT_ORIGIN)
+            if not layout.is_number(origin):
+                raise RafError("%s: %r must be a finite number (the view depth the moments' "
+                               "positions are measured from), got %r"
+                               % (where, layout.MOMENT_ORIGIN, origin))
+            #: View depth from which the positions of the moments M1, M2 are measured.
+            self.moment_origin = float(origin)
         self._files = {}
-        for name in layout.PAYLOAD_FILES:
-            if name in layout.REQUIRED_PAYLOADS or name in self.channels:
-                if name not in arrays:
-                    raise RafError("%s: 'arrays' has no record of %r" % (where, name))
-                shape = layout.payload_shape(name, width, height, self.bins)
-                self._files[name] = encodings.open_array(self.path, arrays[name], shape, name,
-                                                         where, version)
+        for name in layout.payload_names(self.channels):
+            if name not in arrays:
+                raise RafError("%s: 'arrays' has no record of %r" % (where, name))
+            shape = layout.payload_shape(name, width, height, self.bins)
+            self._files[name] = encodings.open_array(self.path, arrays[name], shape, name,
+                                                     where, version)
         gt = meta.get("ground_truth")
         self.ground_truth = (None if gt is None
                              else GroundTruth(self.path, gt, width, height, where))
@@ -303,8 +323,8 @@ class DepthLayer(_ChannelArrays):
     """One depth interval of a layered entry (``docs/format.md``, "Depth layers"): the interval
     attenuation function of the samples whose view depth lies in ``depth`` = (z_l, z_l+1).
 
-    ``attenuation``, ``transmittance``, ``depth_moment``, ``optical_depth`` are read-only float32
-    arrays like an entry's (D and Tau when the entry has those channels), decoded on first use;
+    ``attenuation``, ``transmittance``, ``depth_moment``, ``optical_depth`` and the moments are
+    read-only float32 arrays like an entry's (the channels the entry has), decoded on first use;
     ``index`` is l (0 = front), and ``bins``, ``range``, ``size``, ``channels`` are the entry's.
     Composing the layers front to back (:func:`raf.depthlayers.compose`) gives the entry's RAF.
     """
@@ -312,7 +332,7 @@ class DepthLayer(_ChannelArrays):
     def __init__(self, entry, index, files, depth):
         self.index, self._files, self.depth = index, files, depth
         self.bins, self.range, self.size = entry.bins, entry.range, entry.size
-        self.channels = entry.channels
+        self.channels, self.moment_origin = entry.channels, entry.moment_origin
 
     def __repr__(self):
         return "<raf.DepthLayer %d depth %g..%g>" % (self.index, *self.depth)
@@ -348,7 +368,7 @@ def _open_layers(entry, spec, where, version):
         awhere = "%s: arrays[%d]" % (lwhere, i)
         if not isinstance(arrays, dict):
             raise RafError("%s must be an object, got %r" % (awhere, arrays))
-        names = layout.REQUIRED_PAYLOADS + tuple(entry.channels)
+        names = layout.payload_names(entry.channels)
         extra = sorted(set(arrays) - set(names))
         if extra:
             raise RafError("%s: unexpected arrays %s (the entry's channels are %s)"
@@ -365,7 +385,8 @@ def _open_layers(entry, spec, where, version):
 
 
 #: Entry attributes a one-entry :class:`Store` answers itself.
-DELEGATED = ("attenuation", "transmittance", "depth_moment", "optical_depth", "ground_truth",
+DELEGATED = ("attenuation", "transmittance", "depth_moment", "optical_depth",
+             "optical_depth_moment1", "optical_depth_moment2", "moment_origin", "ground_truth",
              "meta", "bins", "range", "size", "bin_centers", "bin_edges", "channels",
              "time_step", "time", "view", "encoding", "encoding_params", "layers",
              "layer_boundaries", "depth_layers")

@@ -4,7 +4,8 @@ An entry names one ``encoding``; every array record in its ``meta.json`` names i
 the model encodings (gmm, kde) describe F only and keep T and the channels as 16-bit planes:
 
 ============  ==============  ==========================================================
-entry         attenuation     transmittance, depth_moment, optical_depth
+entry         attenuation     transmittance, depth_moment, optical_depth, and the moments
+                              optical_depth_moment1/2 (stored as depth_moment is)
 ============  ==============  ==========================================================
 float32       float32         float32                      (lossless, format version 1)
 png16         png16           png16                        (one 16-bit PNG per bin)
@@ -188,7 +189,7 @@ def _encode_one(name, a, encoding, params, where):
         return record, {file: memoryview(np.ascontiguousarray(a).reshape(-1).view(np.uint8))}
     if encoding == LOG:
         planes = [a] if a.ndim == 2 else [a[..., k] for k in range(a.shape[2])]
-        posinf = name == "optical_depth" and bool(np.isposinf(a).any())
+        posinf = name in layout.POSINF_PAYLOADS and bool(np.isposinf(a).any())
         quantised = pool_map(lambda p: quantize_log(p, 16, params["step"], posinf), planes)
         rec, files = encode_codes([q[0] for q in quantised], [q[1] for q in quantised],
                                   [q[2] for q in quantised], 16, plane_files(name, len(planes)),
@@ -196,7 +197,7 @@ def _encode_one(name, a, encoding, params, where):
         return {"encoding": encoding, "shape": shape, **rec}, files
     if encoding in BITS:
         planes = [a] if a.ndim == 2 else [a[..., k] for k in range(a.shape[2])]
-        posinf = name == "optical_depth" and bool(np.isposinf(a).any())
+        posinf = name in layout.POSINF_PAYLOADS and bool(np.isposinf(a).any())
         rec, files = encode_planes(planes, BITS[encoding], plane_files(name, len(planes)),
                                    posinf=posinf, level=level, what=what)
         return {"encoding": encoding, "shape": shape, **rec}, files
@@ -241,7 +242,7 @@ def encode_arrays(arrays, encoding, params, where):
     ``arrays`` object of ``meta.json`` and ``{relative file name: bytes}``.
     """
     records, files = {}, {}
-    channels = [n for n in arrays if n in layout.CHANNELS]
+    channels = [n for n in arrays if n in layout.OPTIONAL_PAYLOADS]
     if encoding == DEPTH and not channels:
         F, T = arrays["attenuation"], arrays["transmittance"]
         if _depth.applies(F, T):
@@ -522,7 +523,7 @@ def open_array(directory, record, shape, name, where, version):
     if record["shape"] != list(shape):
         raise RafError("%s: %s.shape is %r, expected %r from size and bins"
                        % (where, key, record["shape"], list(shape)))
-    allow_posinf = name == "optical_depth"
+    allow_posinf = name in layout.POSINF_PAYLOADS
     directory = Path(directory)
     if encoding == "float32":
         return Float32Payload(directory, record, shape, name, where, allow_posinf)

@@ -7,7 +7,7 @@ from .meta import DERIVED_KEYS
 
 #: The fields of an entry that hold (or shape) its payloads: changing one means encoding anew.
 PAYLOAD_FIELDS = ("attenuation", "transmittance", "depth_moment", "optical_depth",
-                  "layers", "layer_boundaries")
+                  "optical_depth_moment1", "optical_depth_moment2", "layers", "layer_boundaries")
 
 
 def from_entry(entry_class, entry, changes):
@@ -18,6 +18,8 @@ def from_entry(entry_class, entry, changes):
         "time_step": entry.time_step, "time": entry.time, "view": entry.view,
         "attenuation": entry.attenuation, "transmittance": entry.transmittance,
         "depth_moment": entry.depth_moment, "optical_depth": entry.optical_depth,
+        "optical_depth_moment1": entry.optical_depth_moment1,
+        "optical_depth_moment2": entry.optical_depth_moment2,
         "meta": {k: v for k, v in entry.meta.items() if k not in DERIVED_KEYS},
         "ground_truth": entry.ground_truth,
         "encoding": entry.encoding, "encoding_params": params,

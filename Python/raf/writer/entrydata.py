@@ -28,9 +28,12 @@ class EntryData:
         F, shape (H, W, N) with 1 <= N <= 256; it fixes the size and bin count of the entry.
     ``transmittance``
         T, shape (H, W).
-    ``depth_moment``, ``optical_depth``
-        Optional channels D and Tau, shape (H, W, N); present ones are listed in ``channels``.
-        Tau may hold +inf (a sample of opacity 1); every other array must be finite.
+    ``depth_moment``, ``optical_depth``, ``optical_depth_moment1``, ``optical_depth_moment2``
+        Optional channels D, Tau and the moments M1, M2 of the position of the optical depth
+        (both or neither, and only with Tau; ``meta["moment_origin"]``, the view depth they are
+        measured from, is then required), shape (H, W, N); present ones are listed in
+        ``channels``. Tau and the moments may hold +inf (a sample of opacity 1); every other
+        array must be finite.
     ``meta``
         A dict of the other ``meta.json`` keys of ``docs/format.md``. ``range`` ([s0, s1],
         s0 < s1) is required; ``array``, ``component``, ``range_mode``, ``camera``,
@@ -56,16 +59,19 @@ class EntryData:
     """
 
     def __init__(self, *, time_step, time, view, attenuation=None, transmittance=None,
-                 depth_moment=None, optical_depth=None, meta=None, ground_truth=None,
+                 depth_moment=None, optical_depth=None, optical_depth_moment1=None,
+                 optical_depth_moment2=None, meta=None, ground_truth=None,
                  encoding="float32", encoding_params=None, layers=None, layer_boundaries=None):
         where = "entry (time step %r, view %r)" % (time_step, view)
         self.where = where
+        given = {"attenuation": attenuation, "transmittance": transmittance,
+                 "depth_moment": depth_moment, "optical_depth": optical_depth,
+                 "optical_depth_moment1": optical_depth_moment1,
+                 "optical_depth_moment2": optical_depth_moment2}
         if layers is not None:
             layers = list(layers)
             if len(layers) == 1 and attenuation is None:
-                one = layers[0]
-                attenuation, transmittance, depth_moment, optical_depth = (
-                    field(one, n) for n in depthlayers.ARRAYS)
+                given = {n: field(layers[0], n) for n in depthlayers.ARRAYS}
                 layers = None
             elif attenuation is None and transmittance is None:
                 first = payload(field(layers[0], "attenuation"), "attenuation",
@@ -77,17 +83,15 @@ class EntryData:
                             lwhere = "%s: layers[%d]" % (where, i)
                             a = payload(value, name, lwhere, first.shape[:2]
                                          if name == "transmittance" else first.shape)
-                            check_values(a, name, lwhere, name == "optical_depth")
-                composed = depthlayers.compose(layers)
-                attenuation, transmittance, depth_moment, optical_depth = (
-                    composed[n] for n in depthlayers.ARRAYS)
+                            check_values(a, name, lwhere, name in layout.POSINF_PAYLOADS)
+                given = depthlayers.compose(layers)
         self.time_step = layout.check_int(time_step, "time_step", where)
         self.view = layout.check_int(view, "view", where)
         if not layout.is_number(time):
             raise RafError("%s: 'time' must be a finite number, got %r" % (where, time))
         self.time = float(time)
 
-        f = payload(attenuation, "attenuation", where, ndim=3)
+        f = payload(given["attenuation"], "attenuation", where, ndim=3)
         height, width, bins = f.shape
         if bins > layout.MAX_BINS:
             raise RafError("%s: 'attenuation' has %d bins; at most %d are allowed"
@@ -97,14 +101,22 @@ class EntryData:
         self.encoding = encoding
         self.encoding_params = encodings.check_params(encoding, encoding_params, bins, where)
         self.arrays = {"attenuation": f,
-                       "transmittance": payload(transmittance, "transmittance", where,
+                       "transmittance": payload(given["transmittance"], "transmittance", where,
                                                  (height, width))}
-        for name, value in (("depth_moment", depth_moment), ("optical_depth", optical_depth)):
-            if value is not None:
-                self.arrays[name] = payload(value, name, where, (height, width, bins))
+        for name in layout.OPTIONAL_PAYLOADS:
+            if given[name] is not None:
+                self.arrays[name] = payload(given[name], name, where, (height, width, bins))
         for name, a in self.arrays.items():
-            check_values(a, name, where, allow_posinf=(name == "optical_depth"))
-        self.channels = [c for c in layout.CHANNELS if c in self.arrays]
+            check_values(a, name, where, allow_posinf=name in layout.POSINF_PAYLOADS)
+        self.channels = [c for c in layout.CHANNELS
+                         if any(n in self.arrays for n in layout.CHANNEL_ARRAYS[c])]
+        for c in self.channels:
+            missing = [n for n in layout.CHANNEL_ARRAYS[c] if n not in self.arrays]
+            if missing:
+                raise RafError("%s: channel %s needs %s too" % (where, c, " and ".join(missing)))
+        if "optical_depth_moments" in self.channels and "optical_depth" not in self.channels:
+            raise RafError("%s: the optical-depth moments need optical_depth too (they are "
+                           "its moments)" % where)
         self.size = (width, height)
         self.bins = bins
         self.ground_truth = (None if ground_truth is None
@@ -137,14 +149,15 @@ class EntryData:
             arrays = {}
             for name in depthlayers.ARRAYS:
                 value = field(layer, name)
-                if name in layout.CHANNELS and name not in self.channels:
+                if name in layout.CHANNEL_OF and layout.CHANNEL_OF[name] not in self.channels:
                     if value is not None:
                         raise RafError("%s: holds %r, which the entry's channels (%s) do not"
                                        % (lwhere, name, ", ".join(self.channels) or "none"))
                     continue
                 shape = (height, width) if name == "transmittance" else (height, width, self.bins)
                 arrays[name] = payload(value, name, lwhere, shape)
-                check_values(arrays[name], name, lwhere, allow_posinf=(name == "optical_depth"))
+                check_values(arrays[name], name, lwhere,
+                             allow_posinf=name in layout.POSINF_PAYLOADS)
             out.append(arrays)
         self.layers = out
 

@@ -33,6 +33,10 @@ def check_known_meta(meta, where):
         layout.check_camera(meta["camera"], where)
     if "opacity" in meta:
         layout.check_point_list(meta["opacity"], ("v", "a"), "opacity", where)
+    if layout.MOMENT_ORIGIN in meta and not layout.is_number(meta[layout.MOMENT_ORIGIN]):
+        raise RafError("%s: %r must be a finite number (the view depth the optical-depth "
+                       "moments are measured from), got %r"
+                       % (where, layout.MOMENT_ORIGIN, meta[layout.MOMENT_ORIGIN]))
     for key in ("sample_distance", "unit_distance"):
         if key in meta:
             layout.check_positive(meta[key], key, where)
@@ -80,6 +84,8 @@ def build_meta(data, meta):
             raise RafError("%s: %r is %r, but the writer derives %r from the arguments; "
                            "leave it out" % (where, key, user[key], derived[key]))
     layout.require_keys(user, ("range",), where)
+    if "optical_depth_moments" in data.channels:
+        layout.require_keys(user, (layout.MOMENT_ORIGIN,), where)
     check_known_meta(user, where)
     out = {k: derived[k] for k in ("format", "format_version", "time_step", "time", "view")}
     out.update((k, v) for k, v in user.items() if k not in DERIVED_KEYS)
