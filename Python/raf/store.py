@@ -284,6 +284,7 @@ class Entry(_ChannelArrays):
             shape = layout.payload_shape(name, width, height, self.bins)
             self._files[name] = encodings.open_array(self.path, arrays[name], shape, name,
                                                      where, version)
+        self._files = encodings.open_moments(self._files, arrays, where)
         gt = meta.get("ground_truth")
         self.ground_truth = (None if gt is None
                              else GroundTruth(self.path, gt, width, height, where))
@@ -380,6 +381,7 @@ def _open_layers(entry, spec, where, version):
             shape = layout.payload_shape(name, width, height, entry.bins)
             files[name] = encodings.open_array(entry.path, arrays[name], shape, name, awhere,
                                                version)
+        files = encodings.open_moments(files, arrays, awhere)
         layers.append(DepthLayer(entry, i, files, (bounds[i], bounds[i + 1])))
     return layers, bounds
 

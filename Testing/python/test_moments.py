@@ -270,23 +270,36 @@ def test_store_round_trip_of_the_moments(tmp_path, encoding):
     e = raf.open(tmp_path / "s.raf").single()
     assert e.channels == ("depth_moment", "optical_depth", "optical_depth_moments")
     assert e.moment_origin == fields["meta"]["moment_origin"]
-    # Stored the way the encoding stores depth_moment (docs/format.md).
-    for name in ("optical_depth_moment1", "optical_depth_moment2"):
+    # Stored the way the encoding stores depth_moment (docs/format.md), in a quantising
+    # encoding as the mean position and spread of each bin's optical depth.
+    for name, form in (("optical_depth_moment1", "mean"), ("optical_depth_moment2", "sd")):
         rec = e.meta["arrays"][name]
         want = raf.encodings.array_encoding(encoding, "depth_moment", ("x",))
         assert rec.get("encoding", "float32") == want, name
-    tol = {"float32": 0.0, "png16": 2e-5, "png8": 5e-3}.get(encoding, 3e-3)
+        assert rec.get("form") == (None if encoding == "float32" else form)
+    # Relative bound of a quantised value: png16-log within exp(step / 2), linear planes within
+    # half a quantum of the plane's range.
+    rel = {"float32": 0.0, "png16": 0.0, "png8": 0.0}.get(encoding, 0.0021)
+    quanta = {"float32": 0.0, "png8": 0.5 / 253}.get(encoding, 0.5 / 65533 if rel == 0 else 0.0)
     for source, given in [(e, fields)] + list(zip(e.layers, fields["layers"])):
+        tau, tau_h = (np.asarray(x, np.float64) for x in (given["optical_depth"],
+                                                          source.optical_depth))
         for name in ("optical_depth_moment1", "optical_depth_moment2"):
-            got, want = np.asarray(getattr(source, name)), given[name]
-            assert np.array_equal(np.isposinf(got), np.isposinf(want)), name
-            fin = np.isfinite(want)
-            scale = want[fin].max()
-            err = np.abs(got[fin] - want[fin])
-            if encoding in ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde"):
-                assert err.max() <= tol * scale + 1e-30, (name, err.max() / scale)
-            else:  # png16-log: relative to each value
-                assert np.all(err <= tol * want[fin]), name
+            got = np.asarray(getattr(source, name))
+            assert np.array_equal(np.isposinf(got), np.isposinf(given[name])), name
+        lit = np.isfinite(tau) & (tau > 0)
+        assert np.all(np.asarray(source.optical_depth_moment1)[tau == 0] == 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mu = given["optical_depth_moment1"] / tau
+            sd = np.sqrt(np.maximum(given["optical_depth_moment2"] / tau - mu * mu, 0))
+            mu_h = source.optical_depth_moment1 / tau_h
+            sd_h = np.sqrt(np.maximum(source.optical_depth_moment2 / tau_h - mu_h * mu_h, 0))
+        # float32 M1, M2 give the spread back to sqrt(float32 epsilon) of the mean position
+        # (the reader's float32 arrays, whatever the encoding)
+        for what, true, back, floor in (("mean", mu, mu_h, 1e-6), ("sd", sd, sd_h, 5e-4)):
+            t, b = true[lit], back[lit]
+            bound = rel * t + 2 * quanta * t.max() + floor * mu[lit]
+            assert np.all(np.abs(b - t) <= bound), (encoding, what, np.abs(b - t).max())
     # The layers compose to the entry's moments (float32 store: to float rounding).
     if encoding == "float32":
         composed = depthlayers.compose(e.layers)
@@ -320,4 +333,17 @@ def test_reader_refuses_moments_without_origin(tmp_path):
     del meta["moment_origin"]
     meta_path.write_text(json.dumps(meta))
     with pytest.raises(raf.RafError, match="moment_origin"):
+        raf.open(tmp_path / "s.raf")
+
+
+def test_reader_refuses_a_wrong_moment_form(tmp_path):
+    import json
+    fields = store_fields(np.random.default_rng(6))
+    base = {k: v for k, v in fields.items() if k not in ("layers", "layer_boundaries")}
+    raf.write_store(tmp_path / "s.raf", [base], encoding="png16")
+    meta_path = tmp_path / "s.raf" / "t000000_v000" / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    meta["arrays"]["optical_depth_moment2"]["form"] = "mean"
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(raf.RafError, match="optical_depth_moment2.form must be 'sd'"):
         raf.open(tmp_path / "s.raf")

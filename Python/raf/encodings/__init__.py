@@ -264,11 +264,92 @@ def encode_arrays(arrays, encoding, params, where):
     for name, a in arrays.items():
         if encoding == LOG and name == "depth_moment":
             rec, fs = _encode_ordered_depth(a, arrays["attenuation"], params, where)
+        elif name in MOMENT_FORMS and array_encoding(encoding, name) != "float32":
+            form = moment_forms(arrays["optical_depth"], arrays["optical_depth_moment1"],
+                                arrays["optical_depth_moment2"])[MOMENT_FORMS[name]]
+            rec, fs = _encode_one(name, form, array_encoding(encoding, name), params, where)
+            rec["form"] = MOMENT_FORMS[name]
         else:
             rec, fs = _encode_one(name, a, array_encoding(encoding, name), params, where)
         records[name] = rec
         files.update(fs)
     return records, files
+
+
+#: The form in which a quantising encoding stores each optical-depth moment (``docs/format.md``,
+#: "Optical-depth moments"): the mean position ``mu = M1 / Tau`` and the standard deviation
+#: ``sd = sqrt(M2 / Tau - mu^2)`` of the bin's optical depth, which the reader multiplies back
+#: by the decoded Tau. Quantising M1 and M2 themselves loses the spread model: its variance
+#: ``M2 / Tau - mu^2`` is a difference of nearly equal numbers, and a relative error of 1e-3 in
+#: Tau, M1 or M2 (png16-log) makes it anything (measured: Marschner-Lobb at L = 4, worst mean
+#: 0.355 / 255 with M1, M2 in png16-log against 0.080 in this form and 0.077 in float32).
+MOMENT_FORMS = {"optical_depth_moment1": "mean", "optical_depth_moment2": "sd"}
+
+
+def moment_forms(Tau, M1, M2):
+    """``{"mean": mu, "sd": sd}`` (float32, the shapes of Tau) of float32 Tau, M1, M2, in
+    double: ``mu = M1 / Tau``, ``sd = sqrt(max(M2 / Tau - mu^2, 0))``; 0 where Tau is 0, +inf
+    where Tau is +inf."""
+    tau = np.asarray(Tau, np.float64)
+    lit = np.isfinite(tau) & (tau > 0)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        mu = np.where(lit, np.asarray(M1, np.float64) / np.where(lit, tau, 1.0), 0.0)
+        var = np.where(lit, np.asarray(M2, np.float64) / np.where(lit, tau, 1.0) - mu * mu, 0.0)
+    sd = np.sqrt(np.maximum(var, 0.0))
+    inf = np.isposinf(tau)
+    return {"mean": np.where(inf, np.inf, mu).astype(np.float32),
+            "sd": np.where(inf, np.inf, sd).astype(np.float32)}
+
+
+def moments_from_forms(Tau, mean, sd):
+    """M1, M2 (float32) back from decoded float32 Tau, mean and sd, in double:
+    ``M1 = Tau mu``, ``M2 = Tau (sd^2 + mu^2)``; 0 where Tau is 0, +inf where it is +inf."""
+    tau = np.asarray(Tau, np.float64)
+    mu, s = np.asarray(mean, np.float64), np.asarray(sd, np.float64)
+    lit = np.isfinite(tau) & (tau > 0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        m1 = np.where(lit, tau * np.where(lit, mu, 0.0), 0.0)
+        m2 = np.where(lit, tau * np.where(lit, s * s + mu * mu, 0.0), 0.0)
+    inf = np.isposinf(tau)
+    return (np.where(inf, np.inf, m1).astype(np.float32),
+            np.where(inf, np.inf, m2).astype(np.float32))
+
+
+class MomentPayload:
+    """An optical-depth moment stored in its form (:data:`MOMENT_FORMS`): ``load()`` decodes the
+    form's planes and those it needs (Tau, and the mean for M2) and gives M1 or M2."""
+
+    def __init__(self, name, form_payload, tau_payload, mean_payload, where):
+        self.name, self.form, self.tau, self.mean = name, form_payload, tau_payload, mean_payload
+        self.paths, self.where = form_payload.paths, where
+
+    def load(self):
+        mean = self.mean.load()
+        m1, m2 = moments_from_forms(self.tau.load(), mean,
+                                    self.form.load() if self.name.endswith("2") else mean)
+        out = m1 if self.name.endswith("1") else m2
+        return _finite_result(out, "the moments of %s" % self.paths[0].parent, self.where,
+                              allow_posinf=True)
+
+
+def open_moments(files, records, where):
+    """Replace the payloads of moments stored in their form (records with ``form``) in
+    ``files`` (name -> payload) by :class:`MomentPayload`; refuse a form that is not the one of
+    :data:`MOMENT_FORMS`, or one without the arrays it needs."""
+    forms = {n: records[n].get("form") for n in MOMENT_FORMS if n in files}
+    if not any(f is not None for f in forms.values()):
+        return files
+    for name, form in forms.items():
+        if form != MOMENT_FORMS[name]:
+            raise RafError("%s: arrays.%s.form must be %r (with the other moment in its form), "
+                           "got %r" % (where, name, MOMENT_FORMS[name], form))
+    if "optical_depth" not in files:
+        raise RafError("%s: the moments' forms need arrays.optical_depth" % where)
+    out = dict(files)
+    mean = files["optical_depth_moment1"]
+    for name in MOMENT_FORMS:
+        out[name] = MomentPayload(name, files[name], files["optical_depth"], mean, where)
+    return out
 
 
 def _decoded_log(codes, offset, scale, posinf=False):
@@ -526,6 +607,9 @@ def open_array(directory, record, shape, name, where, version):
     allow_posinf = name in layout.POSINF_PAYLOADS
     directory = Path(directory)
     if encoding == "float32":
+        if "form" in record:
+            raise RafError("%s: %s.form: float32 stores the moments themselves, not a form"
+                           % (where, key))
         return Float32Payload(directory, record, shape, name, where, allow_posinf)
     if encoding in BITS or encoding == LOG:
         return PlanesPayload(directory, record, shape, name, where, allow_posinf, encoding)
