@@ -23,6 +23,7 @@ FIELDS = {
                    "parallel_projection", "parallel_scale"),
     "raf_sampling": ("sample_distance", "unit_distance"),
     "raf_layer_boundaries": "list",
+    "raf_moment_origin": ("moment_origin",),
     "raf_opacity": "pairs",
     "raf_timings": ("total_s", "sampling_s", "exchange_s", "compositing_s"),
     "raf_samples": ("samples",),
@@ -89,6 +90,8 @@ def result_meta(fields):
     if s is not None:
         meta["sample_distance"] = s["sample_distance"]
         meta["unit_distance"] = s["unit_distance"]
+    if fields.get("raf_moment_origin") is not None:
+        meta["moment_origin"] = fields["raf_moment_origin"]["moment_origin"]
     if fields.get("raf_layer_boundaries"):
         meta["layer_boundaries"] = list(fields["raf_layer_boundaries"])
     meta["opacity"] = fields.get("raf_opacity") or []
@@ -129,7 +132,9 @@ def entry_from_result(result, *, time_step, time, view, array, component_index, 
     entry = dict(time_step=int(time_step), time=float(time), view=int(view),
                  attenuation=result["attenuation"], transmittance=result["transmittance"],
                  depth_moment=result.get("depth_moment"),
-                 optical_depth=result.get("optical_depth"), meta=meta,
+                 optical_depth=result.get("optical_depth"),
+                 optical_depth_moment1=result.get("optical_depth_moment1"),
+                 optical_depth_moment2=result.get("optical_depth_moment2"), meta=meta,
                  encoding=encoding, encoding_params=encoding_params or None)
     if ground_truth is not None:
         entry["ground_truth"] = ground_truth

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import options, outputfields
+from . import layout, options, outputfields
 from .errors import RafError
 
 #: Values of the filter's CompositeStrategy and BoundaryExchange properties, by index.
@@ -98,7 +98,7 @@ class FilterSettings:
     sample_distance: float = 0.0  # 0 = half the smallest spacing
     unit_distance: float = 1.0
     opacity_nodes: list = None  # None = linear ramp over the range
-    channels: tuple = ()        # of "depth_moment", "optical_depth"
+    channels: tuple = ()        # of "depth_moment", "optical_depth", "optical_depth_moments"
     threads: int = 0
     bin_opacity_scale: list = None  # one factor >= 0 per bin (contract section 9), or None
     compositing: str = "2-3 swap"   # or "direct send", "gather" (MPI runs)
@@ -147,7 +147,10 @@ def configure(f, s, opacity=None):
     if opacity is not None:
         f.OpacityFunction = opacity
     f.ComputeDepthMoment = 1 if "depth_moment" in s.channels else 0
-    f.ComputeOpticalDepth = 1 if "optical_depth" in s.channels else 0
+    moments = "optical_depth_moments" in s.channels
+    f.ComputeOpticalDepth = 1 if "optical_depth" in s.channels or moments else 0
+    if moments or "ComputeOpticalDepthMoments" in f.ListProperties():
+        f.ComputeOpticalDepthMoments = 1 if moments else 0
     f.NumberOfThreads = int(s.threads)
     f.BinOpacityScales = [float(x) for x in (s.bin_opacity_scale or [])]
     f.CompositeStrategy = COMPOSITING.index(s.compositing)
@@ -331,8 +334,8 @@ def image_result(image):
         raise RafError("RayAttenuation filter: unexpected row order in its output")
     out = {}
     bins = int(fields["raf_bins"]["bins"])
-    for name, comps in (("attenuation", bins), ("depth_moment", bins), ("optical_depth", bins),
-                        ("rgb", 3), ("transmittance", 1)):
+    per_bin = [(n, bins) for n in ("attenuation",) + layout.OPTIONAL_PAYLOADS]
+    for name, comps in per_bin + [("rgb", 3), ("transmittance", 1)]:
         a = _image_array(pd, name, width, height, comps, planar=name == "transmittance")
         if a is not None:
             out[name] = a
@@ -343,8 +346,7 @@ def image_result(image):
         for l in range(len(boundaries) - 1):
             prefix = "layer_%02d_" % l
             layer = {}
-            for name, comps in (("attenuation", bins), ("depth_moment", bins),
-                                ("optical_depth", bins), ("transmittance", 1)):
+            for name, comps in per_bin + [("transmittance", 1)]:
                 a = _image_array(pd, prefix + name, width, height, comps,
                                  planar=name == "transmittance")
                 if a is not None:
