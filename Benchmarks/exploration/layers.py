@@ -39,36 +39,20 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
 import numpy as np  # noqa: E402
 
 import raf  # noqa: E402
-from raf import modulation  # noqa: E402
+from raf import depthlayers, modulation  # noqa: E402
+from raf.depthlayers import fine_slab_count  # noqa: E402
 from raf.tf import bin_centers, color_function  # noqa: E402
 from datasets import DATASETS  # noqa: E402
-from figures import ArrayRaf, rgb8  # noqa: E402
+from figures import ArrayRaf  # noqa: E402
+from layerbench import (BINS, TARGET_MAX, TARGET_MEAN, cases, error, plot_vs_bytes,  # noqa: E402
+                        plot_vs_layers, worst, write_results)
 
-BINS = 16
 ENCODINGS = ("float32", "png16", "png16-log", "png8", "gmm", "gmm-fixed", "kde")
-#: Issue 14, target of item 2: the worst case of the best method at L = 4 (8-bit units).
-TARGET_MEAN, TARGET_MAX = 0.1, 16
-
-
-def fine_slab_count(layers):
-    """K, the fine slabs of a render with L layers (rafDepthIntervals.h: 8 per layer, at most
-    256)."""
-    return 1 if layers <= 1 else layers * max(1, min(8, 256 // layers))
-
-
-def cases(bins):
-    """name -> per-bin opacity factors (N,)."""
-    k = np.arange(bins)
-    mid = (k >= bins // 2 - 2) & (k < bins // 2 + 2)
-    return {"all x0.5": np.full(bins, 0.5), "all x2": np.full(bins, 2.0),
-            "high x0.2": np.where(k >= bins // 2, 0.2, 1.0),
-            "low x3": np.where(k < bins // 2, 3.0, 1.0),
-            "middle 4 removed": np.where(mid, 0.0, 1.0)}
 
 
 class Layer:
     def __init__(self, arrays):
-        for name in ("attenuation", "transmittance", "depth_moment", "optical_depth"):
+        for name in depthlayers.ARRAYS:
             setattr(self, name, arrays.get(name))
 
 
@@ -79,16 +63,6 @@ class LayeredRaf(ArrayRaf):
     def __init__(self, result, opacity):
         super().__init__(result, opacity)
         self.layers = [Layer(l) for l in result.get("layers", [])]
-
-
-def error(img, gt):
-    f = raf.compare_images(rgb8(img), rgb8(gt))
-    return {"mean": f["mean_abs"], "max": f["max_abs"]}
-
-
-def worst(errors):
-    """Worst mean and worst max over a list of error dicts."""
-    return {"mean": max(e["mean"] for e in errors), "max": max(e["max"] for e in errors)}
 
 
 def methods_for(r):
@@ -176,80 +150,23 @@ def measure_dataset(ds, size, counts, encodings, tmp):
     return out
 
 
-def plot_vs_layers(path, doc):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    styles = {"layers": ("tab:red", "o"), "depth": ("tab:blue", "s"),
-              "consistent": ("tab:green", "^"), "layered": ("k", "D")}
-    names = list(doc["datasets"])
-    fig, axes = plt.subplots(2, len(names), figsize=(3.0 * len(names), 5.2), dpi=110,
-                             squeeze=False)
-    for j, name in enumerate(names):
-        d = doc["datasets"][name]["layers"]
-        Ls = sorted(int(L) for L in d)
-        for row, key in enumerate(("mean", "max")):
-            ax = axes[row][j]
-            for m, (color, marker) in styles.items():
-                xs = [L for L in Ls if m in d[str(L)]["methods"]]
-                ys = [d[str(L)]["methods"][m]["worst"][key] for L in xs]
-                if xs:
-                    ax.plot(xs, ys, color=color, marker=marker, ms=3, lw=1, label=m)
-            target = TARGET_MEAN if key == "mean" else TARGET_MAX
-            ax.axhline(target, color="gray", ls="--", lw=0.8)
-            ax.set_xscale("log", base=2)
-            ax.set_yscale("log")
-            ax.set_xticks(Ls)
-            ax.set_xticklabels([str(L) for L in Ls])
-            ax.set_xlabel("depth layers L", fontsize=8)
-            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-            if row == 0:
-                ax.set_title(name, fontsize=8)
-    axes[0][0].legend(fontsize=7)
-    fig.suptitle("Error against ground truth over the opacity-change cases, by depth layers "
-                 "(dashed: issue 14 target at L = 4)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
-def plot_vs_bytes(path, doc):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(doc["datasets"])
-    fig, axes = plt.subplots(2, len(names), figsize=(3.0 * len(names), 5.2), dpi=110,
-                             squeeze=False)
-    colors = plt.get_cmap("tab10")
-    for j, name in enumerate(names):
-        encs = doc["datasets"][name]["encodings"]
-        for row, key in enumerate(("mean", "max")):
-            ax = axes[row][j]
-            for i, (enc, rows) in enumerate(encs.items()):
-                xs = [r["bytes_per_pixel"] for r in rows]
-                ys = [max(r["worst"][key], 1e-3) for r in rows]
-                ax.plot(xs, ys, color=colors(i), marker="o", ms=3, lw=1, label=enc)
-                for r in rows:
-                    ax.annotate(str(r["L"]), (r["bytes_per_pixel"], max(r["worst"][key], 1e-3)),
-                                fontsize=5, xytext=(2, 2), textcoords="offset points")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel("bytes per pixel (entry + layers)", fontsize=8)
-            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-            if row == 0:
-                ax.set_title(name, fontsize=8)
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle("Error against bytes per pixel, each encoding at L = 1, 2, 4, 8 (labels), "
-                 "method auto", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+def plot_figures(directory, doc):
+    """figure_layers_vs_L.png (every method's worst case by L) and figure_layers_vs_bytes.png
+    (each encoding, method auto)."""
+    series = {}
+    for name, d in doc["datasets"].items():
+        by = {}
+        for L, x in d["layers"].items():
+            for m, v in x["methods"].items():
+                by.setdefault(m, {})[int(L)] = v["worst"]
+        series[name] = by
+    plot_vs_layers(os.path.join(directory, "figure_layers_vs_L.png"), series,
+                   "Error against ground truth over the opacity-change cases, by depth layers "
+                   "(dashed: issue 14 target at L = 4)")
+    plot_vs_bytes(os.path.join(directory, "figure_layers_vs_bytes.png"),
+                  {name: d["encodings"] for name, d in doc["datasets"].items()},
+                  "Error against bytes per pixel, each encoding at L = 1, 2, 4, 8 (labels), "
+                  "method auto")
 
 
 def report(doc):
@@ -360,13 +277,9 @@ def main():
                          "mean_met": w["mean"] <= TARGET_MEAN, "max_met": w["max"] <= TARGET_MAX,
                          "worst_dataset": worst_ds}
     doc["seconds"] = time.perf_counter() - start
-    plot_vs_layers(os.path.join(a.output, "figure_layers_vs_L.png"), doc)
-    plot_vs_bytes(os.path.join(a.output, "figure_layers_vs_bytes.png"), doc)
-    for fname, text in (("layers.json", json.dumps(doc, indent=1)), ("layers.md", report(doc))):
-        tmpname = os.path.join(a.output, fname + ".partial")
-        with open(tmpname, "w") as fh:
-            fh.write(text)
-        os.replace(tmpname, os.path.join(a.output, fname))
+    plot_figures(a.output, doc)
+    write_results(a.output, {"layers.json": json.dumps(doc, indent=1),
+                             "layers.md": report(doc)})
     print("layers: done in %.1f s; wrote %s" % (doc["seconds"], a.output), flush=True)
 
 

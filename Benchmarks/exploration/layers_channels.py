@@ -1,6 +1,7 @@
 """Which per-interval quantity makes opacity modulation near-exact: a per-sample replay.
 
-    /usr/bin/python3 Benchmarks/exploration/layers_channels.py [--size 128]
+    /usr/bin/python3 Benchmarks/exploration/layers_channels.py [--size 128] [--layers 1,2,4,8]
+                                                             [--encodings a,b,...]
                                                              [--datasets a,b,...] [-o DIR]
 
 ``layers.py`` measures what the renderer's stores give. This script asks what they would give
@@ -8,13 +9,15 @@ with other data, without changing the renderer: it replays the renderer's rays i
 contract's sampler: the volumes' default views, trilinear interpolation, opacity correction,
 16 bins), so it knows every sample of every ray, and builds from the samples
 
-- the intervals of conventions item 16 (K = 8 L fine view-depth slabs, closed at 1 / L of the
-  pixel's accumulated *opacity* ``1 - exp(-C)``, C the optical depth from the front), and the
-  same slabs closed at 1 / L of ``log(1 + C)`` instead (the optical depth, compressed: opaque
-  stretches no longer end up in one interval);
+- the intervals of conventions item 16 (K = 8 L fine view-depth slabs) closed at 1 / L of the
+  pixel's accumulated *opacity* ``1 - exp(-C)``, C the optical depth from the front (the rule
+  before the moments channel), and closed at 1 / L of ``log(1 + C)`` (the rule now, decided by
+  :func:`raf.depthlayers.assign_intervals` from the fixed-point slab depths as the renderer
+  does: opaque stretches no longer end up in one interval);
 - per interval the RAF (F, T, D, Tau) and the per-bin moments of the position of the optical
-  depth, ``M1 = sum tau_i w_i`` and ``M2 = sum tau_i w_i^2`` (w the sample's distance along the
-  ray), which are sums like Tau and so would compose exactly over intervals and processes;
+  depth, ``M1 = sum tau_i w_i`` and ``M2 = sum tau_i w_i^2`` (w the sample's view depth minus
+  the box's nearest view depth, the store's ``moment_origin``), sums like Tau that compose
+  exactly over intervals and processes;
 
 and reconstructs the five opacity changes of ``layers.py`` plus s = 1 with ``consistent`` on
 each interval (what the stores give today; its L = 1 and L = 4 opacity-rule numbers must equal
@@ -22,15 +25,23 @@ each interval (what the stores give today; its L = 1 and L = 4 opacity-rule numb
 Ground truth is the DVR of the same samples with the modulated opacities. Errors as in
 ``layers.md``: 8-bit, mean over pixels and channels, and max; worst over the cases.
 
-Writes ``layers_channels.json`` and ``layers_channels.md`` in the output folder (default
-``results/``). Plain numpy; the real volumes are used when the test-data folder is present.
+Then the stores: the log-rule intervals with every channel (D, Tau, M1, M2) are written with
+:func:`raf.write_store` in every encoding (``--encodings``) at every L, read back and
+reconstructed with :func:`raf.reconstruct`, method ``auto`` (``layered`` with the spread model
+from L = 2), which gives error against bytes per pixel (all arrays of the entry and its layers).
+
+Writes ``layers_channels.json``, ``layers_channels.md``, ``figure_channels_vs_L.png`` and
+``figure_channels_vs_bytes.png`` in the output folder (default ``results/``). Plain numpy (and
+matplotlib for the figures); the real volumes are used when the test-data folder is present.
 """
 
 import argparse
 import json
 import math
 import os
+import shutil
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -39,13 +50,16 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
 
 import numpy as np  # noqa: E402
 
-from raf import consistent, spread  # noqa: E402
+import raf  # noqa: E402
+from raf import consistent, depthlayers, spread  # noqa: E402
 from raf.tf import bin_centers, color_function  # noqa: E402
 from datasets import DATASETS  # noqa: E402
-from layers import BINS, TARGET_MAX, TARGET_MEAN, cases, fine_slab_count  # noqa: E402
+from layerbench import (BINS, TARGET_MAX, TARGET_MEAN, cases, error, plot_vs_bytes,  # noqa: E402
+                        plot_vs_layers, rgb8, target_met, worst, write_results)
 
-RULES = {"opacity": lambda c: -np.expm1(-c), "log optical depth": np.log1p}
+RULES = ("opacity", "log optical depth")
 METHODS = ("consistent", "spread")
+ENCODINGS = ("float32", "png16", "png16-log", "png8", "png-depth", "gmm", "kde")
 
 
 def _rotate(v, axis, degrees):
@@ -129,15 +143,25 @@ def replay(ds, size):
 
 def intervals(rays, L, rule):
     """Interval of every sample: conventions item 16's fine slabs, each given to the interval
-    holding its middle value of ``rule(C)`` over the pixel's ``rule(C_total)``."""
-    K = fine_slab_count(L)
+    holding its middle value of ``rule(C)`` over the pixel's ``rule(C_total)``: the log rule by
+    :func:`raf.depthlayers.assign_intervals` on the fixed-point slab depths (what the renderer
+    does), the opacity rule (the previous one) on float sums."""
+    K = depthlayers.fine_slab_count(L)
     z0, z1 = rays["z_range"]
     slab = np.clip(np.floor((rays["z"] - z0) / (z1 - z0) * K), 0, K - 1).astype(np.int64)
-    tau = -np.log1p(-rays["alpha"])
-    Q = np.zeros((tau.shape[0], K))
-    np.add.at(Q, (np.repeat(np.arange(tau.shape[0]), tau.shape[1]), slab.ravel()), tau.ravel())
+    P = slab.shape[0]
+    rows = np.repeat(np.arange(P), slab.shape[1])
+    with np.errstate(divide="ignore"):
+        tau = -np.log1p(-rays["alpha"])
+    if rule == "log optical depth":
+        Q = np.zeros((P, K), np.uint64)
+        np.add.at(Q, (rows, slab.ravel()), depthlayers.fixed_optical_depth(tau).ravel())
+        of_slab = depthlayers.assign_intervals(Q, L)
+        return np.take_along_axis(of_slab, slab, axis=1)
+    Q = np.zeros((P, K))
+    np.add.at(Q, (rows, slab.ravel()), tau.ravel())
     C = np.cumsum(Q, axis=1)
-    g = RULES[rule]
+    g = lambda c: -np.expm1(-c)  # noqa: E731
     with np.errstate(invalid="ignore", divide="ignore"):
         of_slab = np.floor(L * (g(C - Q) + g(C)) / (2 * g(C[:, -1:])))
     of_slab = np.clip(np.nan_to_num(of_slab), 0, L - 1).astype(np.int64)
@@ -145,16 +169,22 @@ def intervals(rays, L, rule):
 
 
 def interval_data(rays, keep):
-    """F, T, D, Tau, M1, M2 (float64) of the samples where ``keep``, T_i from the first."""
+    """F, T, D, Tau, M1, M2 (float64) of the samples where ``keep``, T_i from the first; D, M1
+    and M2 with the view depth measured from the box's nearest (the store's moment origin)."""
     a = np.where(keep, rays["alpha"], 0.0)
     P = a.shape[0]
     Ti = np.cumprod(np.concatenate([np.ones((P, 1)), 1 - a[:, :-1]], axis=1), axis=1)
-    light, tau, t = a * Ti, -np.log1p(-a), rays["t"]
+    with np.errstate(divide="ignore"):
+        tau = -np.log1p(-a)
+    light, w = a * Ti, rays["z"] - rays["z_range"][0]
     rows = (np.repeat(np.arange(P), a.shape[1]), rays["bin"].ravel())
     out = []
-    for w in (light, light * t, tau, tau * t, tau * t * t):
+    with np.errstate(invalid="ignore"):
+        weights = (light, light * w, tau, np.where(tau > 0, tau * w, 0.0),
+                   np.where(tau > 0, tau * w * w, 0.0))
+    for x in weights:
         acc = np.zeros((P, BINS))
-        np.add.at(acc, rows, w.ravel())
+        np.add.at(acc, rows, x.ravel())
         out.append(acc)
     F, D, Tau, M1, M2 = out
     return F, np.prod(1 - a, axis=1), D, Tau, M1, M2
@@ -181,15 +211,37 @@ def ground_truth(rays, s):
     return np.einsum("pm,pmc->pc", a * Ti, rays["colors"][rays["bin"]])
 
 
-def rgb8(c):
-    return np.round(np.clip(c, 0.0, 1.0) * 255.0)
+def store_errors(rays, blocks, size, L, encoding, factors, truth, tmp):
+    """Write the intervals (log rule, every channel) as a store in ``encoding``, read it back,
+    reconstruct every case with method auto: worst error, bytes per pixel, the method."""
+    def img(a):
+        return np.asarray(a, np.float32).reshape((size, size) + np.shape(a)[1:])
+    layers = [dict(zip(depthlayers.ARRAYS, (img(x) for x in b))) for b in blocks]
+    composed = depthlayers.compose(layers)
+    entry = dict(time_step=0, time=0.0, view=0, encoding=encoding,
+                 meta={"range": [0.0, 1.0], "moment_origin": float(rays["z_range"][0])},
+                 **{n: composed[n].astype(np.float32) for n in depthlayers.ARRAYS})
+    if L > 1:
+        entry.update(layers=layers, layer_boundaries=depthlayers.interval_fractions(L))
+    path = os.path.join(tmp, "s.raf")
+    e = raf.write_store(path, entry).single()
+    colors = rays["colors"]
+    errs = {name: error(raf.reconstruct(e, colors, opacity_scale=s),
+                        truth[name].reshape(size, size, 3))
+            for name, s in factors.items()}
+    nbytes = sum(e.payload_bytes().values()) + sum(sum(l.payload_bytes().values())
+                                                  for l in e.layers)
+    method = raf.modulation.check_method("auto", raf.modulation.channels_of(e))
+    shutil.rmtree(path)
+    return {"L": L, "bytes_per_pixel": nbytes / (size * size), "method": method,
+            "cases": errs, "worst": worst(v for k, v in errs.items() if k != "s = 1")}
 
 
-def measure(ds, size, counts):
+def measure(ds, size, counts, encodings, tmp):
     rays = replay(ds, size)
     factors = {"s = 1": np.ones(BINS), **cases(BINS)}
-    truth = {name: rgb8(ground_truth(rays, s)) for name, s in factors.items()}
-    out = {}
+    truth = {name: ground_truth(rays, s) for name, s in factors.items()}
+    out = {"layers": {}, "encodings": {e: [] for e in encodings}}
     for L in counts:
         for rule in RULES:
             iv = intervals(rays, L, rule)
@@ -197,16 +249,26 @@ def measure(ds, size, counts):
             for method in METHODS:
                 errs = {}
                 for name, s in factors.items():
-                    e = np.abs(rgb8(reconstruct(blocks, method, s) @ rays["colors"])
-                               - truth[name])
-                    errs[name] = {"mean": float(e.mean()), "max": int(e.max())}
-                worst = {"mean": max(e["mean"] for n, e in errs.items() if n != "s = 1"),
-                         "max": max(e["max"] for n, e in errs.items() if n != "s = 1")}
-                out.setdefault(str(L), {}).setdefault(rule, {})[method] = {
-                    "cases": errs, "worst": worst}
+                    errs[name] = error(reconstruct(blocks, method, s) @ rays["colors"],
+                                       truth[name])
+                w = worst(e for n, e in errs.items() if n != "s = 1")
+                out["layers"].setdefault(str(L), {}).setdefault(rule, {})[method] = {
+                    "cases": errs, "worst": w}
                 print("layers_channels: %s L=%d %s %s worst %.3f / %d (s = 1: %.3f / %d)" % (
-                    ds.name, L, rule, method, worst["mean"], worst["max"],
+                    ds.name, L, rule, method, w["mean"], w["max"],
                     errs["s = 1"]["mean"], errs["s = 1"]["max"]), flush=True)
+            if rule != "log optical depth":
+                continue
+            for enc in encodings:
+                t0 = time.perf_counter()
+                row = store_errors(rays, blocks, size, L, enc, factors, truth, tmp)
+                out["encodings"][enc].append(row)
+                print("layers_channels: %s L=%d store %s (%s) %.0f B/px worst %.3f / %d "
+                      "(s = 1: %.3f / %d) %.1f s" % (
+                          ds.name, L, enc, row["method"], row["bytes_per_pixel"],
+                          row["worst"]["mean"], row["worst"]["max"],
+                          row["cases"]["s = 1"]["mean"], row["cases"]["s = 1"]["max"],
+                          time.perf_counter() - t0), flush=True)
     return out
 
 
@@ -218,9 +280,9 @@ def report(doc):
                                                doc["size"], doc["size"], BINS),
              "Worst case (mean / max, 8-bit) over the cases of `layers.md`; in brackets the "
              "error at s = 1 (no modulation). `consistent` uses F, T, D, Tau per interval (what "
-             "a store holds today); `spread` (`raf.spread`) uses F, T, Tau and the per-bin "
-             "moments M1, M2 of the position of the optical depth.", ""]
-    counts = sorted({int(L) for d in doc["datasets"].values() for L in d})
+             "a store held before the moments); `spread` (`raf.spread`) uses F, T, Tau and the "
+             "per-bin moments M1, M2 of the position of the optical depth.", ""]
+    counts = sorted({int(L) for d in doc["datasets"].values() for L in d["layers"]})
     cols = [(rule, m) for rule in RULES for m in METHODS]
     for name, d in doc["datasets"].items():
         lines += ["**%s**" % name, "", "| L | " + " | ".join(
@@ -229,7 +291,7 @@ def report(doc):
         for L in counts:
             cells = []
             for rule, m in cols:
-                x = d[str(L)][rule][m]
+                x = d["layers"][str(L)][rule][m]
                 cells.append("%.3f / %d (%.3f / %d)" % (
                     x["worst"]["mean"], x["worst"]["max"], x["cases"]["s = 1"]["mean"],
                     x["cases"]["s = 1"]["max"]))
@@ -237,13 +299,42 @@ def report(doc):
         lines.append("")
     lines += ["## At L = 4, worst over every dataset", ""]
     for rule, m in cols:
-        ws = [d["4"][rule][m]["worst"] for d in doc["datasets"].values() if "4" in d]
+        ws = [d["layers"]["4"][rule][m]["worst"] for d in doc["datasets"].values()
+              if "4" in d["layers"]]
         if ws:
-            mean, mx = max(w["mean"] for w in ws), max(w["max"] for w in ws)
+            w = worst(ws)
             lines.append("- %s, intervals by %s: mean %.3f / max %d: target (mean <= %.1f, "
-                         "max <= %d) %s" % (m, rule, mean, mx, TARGET_MEAN, TARGET_MAX,
-                                            "met" if mean <= TARGET_MEAN and mx <= TARGET_MAX
-                                            else "not met"))
+                         "max <= %d) %s" % (m, rule, w["mean"], w["max"], TARGET_MEAN,
+                                            TARGET_MAX, target_met(w)))
+    lines += ["", "## The stores: error against bytes per pixel", "",
+              "The log-rule intervals with D, Tau, M1 and M2 written by `raf.write_store` in "
+              "each encoding, read back, `raf.reconstruct` with method auto (`layered` with "
+              "the spread model from L = 2; `consistent` at L = 1, where the entry has no "
+              "layers). Worst case mean / max; in brackets s = 1; then bytes per pixel of the "
+              "entry and its layers.", ""]
+    for name, d in doc["datasets"].items():
+        if not any(d["encodings"].values()):
+            continue
+        lines += ["**%s**" % name, "", "| encoding | " + " | ".join(
+            "L = %d" % L for L in counts) + " |", "|---" * (len(counts) + 1) + "|"]
+        for enc, rows in d["encodings"].items():
+            by = {r["L"]: r for r in rows}
+            lines.append("| %s | %s |" % (enc, " | ".join(
+                "%.3f / %d (%.3f / %d); %.0f B" % (
+                    by[L]["worst"]["mean"], by[L]["worst"]["max"],
+                    by[L]["cases"]["s = 1"]["mean"], by[L]["cases"]["s = 1"]["max"],
+                    by[L]["bytes_per_pixel"]) if L in by else "—" for L in counts)))
+        lines.append("")
+    encs = list(dict.fromkeys(e for d in doc["datasets"].values() for e in d["encodings"]))
+    if encs:
+        lines += ["## Target at L = 4 from the stores, worst over every dataset", ""]
+        for enc in encs:
+            ws = [r["worst"] for d in doc["datasets"].values()
+                  for r in d["encodings"].get(enc, []) if r["L"] == 4]
+            if ws:
+                w = worst(ws)
+                lines.append("- %s: mean %.3f / max %d: %s" % (enc, w["mean"], w["max"],
+                                                                target_met(w)))
     return "\n".join(lines) + "\n"
 
 
@@ -251,25 +342,36 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--size", type=int, default=128)
     p.add_argument("--datasets", default="marschner_lobb,neghip,hcci_oh,csafe_heptane")
-    p.add_argument("--layers", default="1,4,8")
+    p.add_argument("--layers", default="1,2,4,8")
+    p.add_argument("--encodings", default=",".join(ENCODINGS),
+                   help="encodings of the store sweep (empty: none)")
     p.add_argument("-o", "--output", default=os.path.join(HERE, "results"))
     a = p.parse_args()
     doc = {"command": "/usr/bin/python3 Benchmarks/exploration/layers_channels.py " + " ".join(
         sys.argv[1:]), "size": a.size, "datasets": {}, "skipped": []}
-    for name in a.datasets.split(","):
-        ds = DATASETS[name]
-        if not ds.analytic and not ds.path.is_file():
-            print("layers_channels: skipping %s: test data missing (%s)" % (name, ds.path))
-            doc["skipped"].append(name)
-            continue
-        doc["datasets"][name] = measure(ds, a.size, [int(x) for x in a.layers.split(",")])
-    os.makedirs(a.output, exist_ok=True)
-    for fname, text in (("layers_channels.json", json.dumps(doc, indent=1)),
-                        ("layers_channels.md", report(doc))):
-        tmp = os.path.join(a.output, fname + ".partial")
-        with open(tmp, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, os.path.join(a.output, fname))
+    counts = [int(x) for x in a.layers.split(",")]
+    encodings = [x for x in a.encodings.split(",") if x]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in a.datasets.split(","):
+            ds = DATASETS[name]
+            if not ds.analytic and not ds.path.is_file():
+                print("layers_channels: skipping %s: test data missing (%s)" % (name, ds.path))
+                doc["skipped"].append(name)
+                continue
+            doc["datasets"][name] = measure(ds, a.size, counts, encodings, tmp)
+    write_results(a.output, {"layers_channels.json": json.dumps(doc, indent=1),
+                             "layers_channels.md": report(doc)})
+    series = {name: {"%s, %s rule" % (m, rule.split()[0]): {
+        int(L): x[rule][m]["worst"] for L, x in d["layers"].items()}
+        for rule in RULES for m in METHODS} for name, d in doc["datasets"].items()}
+    plot_vs_layers(os.path.join(a.output, "figure_channels_vs_L.png"), series,
+                   "Per-sample replay: worst case over the opacity changes by depth layers L "
+                   "(dashed: issue 14 targets at L = 4)")
+    if encodings:
+        plot_vs_bytes(os.path.join(a.output, "figure_channels_vs_bytes.png"),
+                      {name: d["encodings"] for name, d in doc["datasets"].items()},
+                      "Stores with the moments (log rule), each encoding at L = 1, 2, 4, 8 "
+                      "(labels), method auto")
 
 
 if __name__ == "__main__":

@@ -29,13 +29,13 @@ import numpy as np  # noqa: E402
 import raf  # noqa: E402
 from raf.tf import bin_centers, color_function  # noqa: E402
 from datasets import DATASETS  # noqa: E402
-from figures import rgb8  # noqa: E402
-from layers import BINS, TARGET_MAX, LayeredRaf, cases  # noqa: E402
+from layerbench import BINS, TARGET_MAX, cases, rgb8, write_results  # noqa: E402
+from layers import LayeredRaf  # noqa: E402
 
 
 def pixel_error(img, gt):
     """Per-pixel max over RGB of the 8-bit difference."""
-    return np.abs(rgb8(img).astype(np.int32) - rgb8(gt).astype(np.int32)).max(axis=-1)
+    return np.abs(rgb8(img) - rgb8(gt)).max(axis=-1).astype(np.int32)
 
 
 def measure(ds, size, counts):
@@ -129,12 +129,8 @@ def main():
             doc["skipped"].append(name)
             continue
         doc["datasets"][name] = measure(ds, a.size, counts)
-    for fname, text in (("layers_worst.json", json.dumps(doc, indent=1)),
-                        ("layers_worst.md", report(doc))):
-        tmp = os.path.join(a.output, fname + ".partial")
-        with open(tmp, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, os.path.join(a.output, fname))
+    write_results(a.output, {"layers_worst.json": json.dumps(doc, indent=1),
+                             "layers_worst.md": report(doc)})
     print("worst: wrote %s" % a.output, flush=True)
 
 
