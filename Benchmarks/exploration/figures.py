@@ -36,7 +36,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
 import numpy as np  # noqa: E402
 
 import raf  # noqa: E402
-from raf import modulation  # noqa: E402
+from raf import layout, modulation  # noqa: E402
 from raf.tf import bin_centers, color_function, colormap  # noqa: E402
 from datasets import DATASETS  # noqa: E402
 
@@ -50,12 +50,11 @@ class ArrayRaf:
     def __init__(self, result, opacity):
         self.attenuation = result["attenuation"]
         self.transmittance = result["transmittance"]
-        self.depth_moment = result.get("depth_moment")
-        self.optical_depth = result.get("optical_depth")
+        for name in layout.CHANNELS:
+            setattr(self, name, result.get(name))
         self.bins = self.attenuation.shape[-1]
         self.range = tuple(result["meta"]["range"])
-        self.channels = tuple(c for c in ("depth_moment", "optical_depth")
-                              if result.get(c) is not None)
+        self.channels = tuple(c for c in layout.CHANNELS if result.get(c) is not None)
         self.meta = {"opacity": [list(p) for p in opacity]}
 
 

@@ -47,6 +47,11 @@ class Scene:
             array="values", bins=bins or ds.bins, size=tuple(size), opacity_nodes=ds.opacity,
             channels=("depth_moment", "optical_depth"), **ds.view)
         self._raf = pvsupport.new_filter(self.producer)
+        #: The plugin computes the optical-depth moments (filter property
+        #: ComputeOpticalDepthMoments); the RAFs then carry them.
+        self.has_moments = "ComputeOpticalDepthMoments" in self._raf.ListProperties()
+        if self.has_moments:
+            self.settings.channels += ("optical_depth_moments",)
         self._dvr = pvsupport.new_filter(self.producer)
         self._dvr.OutputMode = 1
         self.rendered = 0
