@@ -47,12 +47,19 @@ PAYLOAD_FILES = {
     "optical_depth_moment2": "optical_depth_moment2.f32",
 }
 REQUIRED_PAYLOADS = ("attenuation", "transmittance")
-#: The optional arrays an entry's ``channels`` list may name, in the order of PAYLOAD_FILES.
-#: The optical-depth moments M1, M2 (``docs/format.md``; the generator's channel
-#: ``optical_depth_moments``) come both or neither, and only with ``optical_depth``.
-CHANNELS = ("depth_moment", "optical_depth", "optical_depth_moment1", "optical_depth_moment2")
-OPTIONAL_PAYLOADS = CHANNELS
-MOMENTS = ("optical_depth_moment1", "optical_depth_moment2")
+#: The optional channels an entry's ``channels`` list may name, and the arrays each one adds.
+#: ``optical_depth_moments`` (the per-bin moments M1, M2 of the position of the optical depth,
+#: ``docs/format.md``) comes only with ``optical_depth``.
+CHANNEL_ARRAYS = {
+    "depth_moment": ("depth_moment",),
+    "optical_depth": ("optical_depth",),
+    "optical_depth_moments": ("optical_depth_moment1", "optical_depth_moment2"),
+}
+CHANNELS = tuple(CHANNEL_ARRAYS)
+#: The optional arrays, in the order of PAYLOAD_FILES.
+OPTIONAL_PAYLOADS = tuple(n for c in CHANNELS for n in CHANNEL_ARRAYS[c])
+#: The channel of each optional array.
+CHANNEL_OF = {n: c for c, names in CHANNEL_ARRAYS.items() for n in names}
 #: Arrays that may hold +inf (where a sample is opaque, alpha = 1: Tau and its moments).
 POSINF_PAYLOADS = ("optical_depth", "optical_depth_moment1", "optical_depth_moment2")
 #: The meta.json key of the view depth the moments' positions are measured from.
@@ -62,13 +69,8 @@ MOMENT_ORIGIN = "moment_origin"
 def payload_names(channels):
     """The arrays of an entry (or layer) with optional ``channels``, in the order of
     PAYLOAD_FILES."""
-    wanted = set(REQUIRED_PAYLOADS) | set(channels)
+    wanted = set(REQUIRED_PAYLOADS) | {n for c in channels for n in CHANNEL_ARRAYS[c]}
     return tuple(n for n in PAYLOAD_FILES if n in wanted)
-
-
-def has_moments(channels):
-    """True when ``channels`` hold both optical-depth moments."""
-    return all(m in channels for m in MOMENTS)
 
 GROUND_TRUTH_FILES = {
     "rgb": "ground_truth_rgb.f32",
@@ -220,10 +222,9 @@ def check_channels(channels, where):
             or len(set(channels)) != len(channels)):
         raise RafError("%s: 'channels' must be a list of distinct names among %s, got %r"
                        % (where, ", ".join(CHANNELS), channels))
-    moments = [m in channels for m in MOMENTS]
-    if any(moments) and not (all(moments) and "optical_depth" in channels):
-        raise RafError("%s: 'channels': optical_depth_moment1 and optical_depth_moment2 go "
-                       "together and with optical_depth, got %r" % (where, channels))
+    if "optical_depth_moments" in channels and "optical_depth" not in channels:
+        raise RafError("%s: 'channels' lists optical_depth_moments without optical_depth (the "
+                       "moments are of the optical depth), got %r" % (where, channels))
     return tuple(channels)
 
 

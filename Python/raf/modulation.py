@@ -49,7 +49,7 @@ METHODS = {
     # Needs an entry with depth layers (the pseudo-channel of channels_of); modulates each
     # depth interval with the spread model of raf.spread when the layers carry Tau and the
     # optical-depth moments, else with the best of the methods above, and composes them exactly.
-    "layered": (None, (LAYERS,), ("optical_depth",) + layout.MOMENTS,
+    "layered": (None, (LAYERS,), ("optical_depth", "optical_depth_moments"),
                 "each depth layer modulated with the spread model (with the optical-depth "
                 "moments) or the best single-layer method, layers composed exactly (needs "
                 "raf_generate.py --depth-layers L, L > 1)"),
@@ -60,7 +60,7 @@ SINGLE = ("layers", "depth", "consistent")
 
 #: Channel name -> the raf_generate.py option value that produces it.
 _CHANNEL_OPTION = {"depth_moment": "depth", "optical_depth": "tau",
-                   "optical_depth_moment1": "moments", "optical_depth_moment2": "moments"}
+                   "optical_depth_moments": "moments"}
 _OPTION = {"depth_moment": "--channels depth", "optical_depth": "--channels tau",
            LAYERS: "--depth-layers L (L > 1)"}
 
@@ -133,7 +133,8 @@ def channels_of(r):
     if channels is not None:
         channels = tuple(channels)
     else:
-        channels = tuple(c for c in layout.CHANNELS if getattr(r, c, None) is not None)
+        channels = tuple(c for c, names in layout.CHANNEL_ARRAYS.items()
+                         if all(getattr(r, n, None) is not None for n in names))
     if len(getattr(r, "layers", None) or ()) > 1:
         channels += (LAYERS,)
     return channels
@@ -317,7 +318,7 @@ def modulate(r, s, method="auto"):
 def uses_spread(channels):
     """True when ``layered`` modulates each interval with :func:`raf.spread.modulate`: the
     layers carry Tau and the optical-depth moments M1, M2."""
-    return "optical_depth" in channels and layout.has_moments(channels)
+    return "optical_depth" in channels and "optical_depth_moments" in channels
 
 
 def _spread_interval(F, T, D, Tau, M1, M2, s):
@@ -337,7 +338,7 @@ def _modulate_layered(r, s, channels):
         want = set(needs) | {c for c in uses if c in channels}
         inner = lambda F, T, D, Tau, M1, M2, s: fn(F, T, D, Tau, s)  # noqa: E731
         names = [n for n in depthlayers.ARRAYS
-                 if n in layout.REQUIRED_PAYLOADS or n in want]
+                 if n in layout.REQUIRED_PAYLOADS or layout.CHANNEL_OF[n] in want]
     flat = []
     for layer in r.layers:
         arrays = []

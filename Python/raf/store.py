@@ -269,7 +269,7 @@ class Entry(_ChannelArrays):
             raise RafError("%s: 'arrays' must be an object, got %r" % (where, arrays))
         self.channels = layout.check_channels(meta.get("channels", []), where)
         self.moment_origin = None
-        if layout.has_moments(self.channels):
+        if "optical_depth_moments" in self.channels:
             origin = meta.get(layout.MOMENT_ORIGIN)
             if not layout.is_number(origin):
                 raise RafError("%s: %r must be a finite number (the view depth the moments' "

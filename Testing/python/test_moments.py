@@ -268,8 +268,7 @@ def test_store_round_trip_of_the_moments(tmp_path, encoding):
     fields = store_fields(np.random.default_rng(2))
     raf.write_store(tmp_path / "s.raf", [fields], encoding=encoding)
     e = raf.open(tmp_path / "s.raf").single()
-    assert e.channels == ("depth_moment", "optical_depth", "optical_depth_moment1",
-                          "optical_depth_moment2")
+    assert e.channels == ("depth_moment", "optical_depth", "optical_depth_moments")
     assert e.moment_origin == fields["meta"]["moment_origin"]
     # Stored the way the encoding stores depth_moment (docs/format.md), in a quantising
     # encoding as the mean position and spread of each bin's optical depth.

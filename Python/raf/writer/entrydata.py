@@ -108,11 +108,13 @@ class EntryData:
                 self.arrays[name] = payload(given[name], name, where, (height, width, bins))
         for name, a in self.arrays.items():
             check_values(a, name, where, allow_posinf=name in layout.POSINF_PAYLOADS)
-        self.channels = [c for c in layout.CHANNELS if c in self.arrays]
-        for a, b in (layout.MOMENTS, layout.MOMENTS[::-1]):
-            if a in self.arrays and b not in self.arrays:
-                raise RafError("%s: %s needs %s too (the moments go together)" % (where, a, b))
-        if layout.has_moments(self.channels) and "optical_depth" not in self.channels:
+        self.channels = [c for c in layout.CHANNELS
+                         if any(n in self.arrays for n in layout.CHANNEL_ARRAYS[c])]
+        for c in self.channels:
+            missing = [n for n in layout.CHANNEL_ARRAYS[c] if n not in self.arrays]
+            if missing:
+                raise RafError("%s: channel %s needs %s too" % (where, c, " and ".join(missing)))
+        if "optical_depth_moments" in self.channels and "optical_depth" not in self.channels:
             raise RafError("%s: the optical-depth moments need optical_depth too (they are "
                            "its moments)" % where)
         self.size = (width, height)
@@ -147,7 +149,7 @@ class EntryData:
             arrays = {}
             for name in depthlayers.ARRAYS:
                 value = field(layer, name)
-                if name in layout.CHANNELS and name not in self.channels:
+                if name in layout.CHANNEL_OF and layout.CHANNEL_OF[name] not in self.channels:
                     if value is not None:
                         raise RafError("%s: holds %r, which the entry's channels (%s) do not"
                                        % (lwhere, name, ", ".join(self.channels) or "none"))

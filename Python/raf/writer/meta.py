@@ -84,7 +84,7 @@ def build_meta(data, meta):
             raise RafError("%s: %r is %r, but the writer derives %r from the arguments; "
                            "leave it out" % (where, key, user[key], derived[key]))
     layout.require_keys(user, ("range",), where)
-    if layout.has_moments(data.channels):
+    if "optical_depth_moments" in data.channels:
         layout.require_keys(user, (layout.MOMENT_ORIGIN,), where)
     check_known_meta(user, where)
     out = {k: derived[k] for k in ("format", "format_version", "time_step", "time", "view")}
