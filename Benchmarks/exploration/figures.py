@@ -50,11 +50,12 @@ class ArrayRaf:
     def __init__(self, result, opacity):
         self.attenuation = result["attenuation"]
         self.transmittance = result["transmittance"]
-        for name in layout.CHANNELS:
+        for name in layout.OPTIONAL_PAYLOADS:
             setattr(self, name, result.get(name))
         self.bins = self.attenuation.shape[-1]
         self.range = tuple(result["meta"]["range"])
-        self.channels = tuple(c for c in layout.CHANNELS if result.get(c) is not None)
+        self.channels = tuple(c for c in layout.CHANNELS
+                              if all(result.get(n) is not None for n in layout.CHANNEL_ARRAYS[c]))
         self.meta = {"opacity": [list(p) for p in opacity]}
 
 

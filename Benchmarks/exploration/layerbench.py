@@ -60,6 +60,13 @@ def _pyplot():
     return plt
 
 
+def _plain_minor_ticks(ax):
+    """No labels on the minor ticks of log axes (they overlap at these sizes)."""
+    from matplotlib.ticker import NullFormatter
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def plot_vs_layers(path, series, title):
     """Worst-case mean and max error against L, one column per dataset.
 
@@ -87,6 +94,7 @@ def plot_vs_layers(path, series, title):
             ax.set_yscale("log")
             ax.set_xticks(Ls)
             ax.set_xticklabels([str(L) for L in Ls])
+            _plain_minor_ticks(ax)
             ax.set_xlabel("depth layers L", fontsize=8)
             ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
             ax.tick_params(labelsize=7)
@@ -124,6 +132,7 @@ def plot_vs_bytes(path, series, title):
                        lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
+            _plain_minor_ticks(ax)
             ax.set_xlabel("bytes per pixel (entry + layers)", fontsize=8)
             ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
             ax.tick_params(labelsize=7)

@@ -96,7 +96,8 @@ def measure_dataset(ds, size, counts, encodings, tmp):
         render_s = time.perf_counter() - t0
         r = LayeredRaf(res, ds.opacity)
         rafs[L] = (res, r)
-        out["channels"] = list(r.channels)
+        out["channels"] = [n for n in raf.layout.OPTIONAL_PAYLOADS
+                           if getattr(r, n, None) is not None]
         colors = color_function(ds.colors)(bin_centers(r.bins, r.range))
         if not gts:
             for name, s in factors.items():
@@ -128,7 +129,7 @@ def measure_dataset(ds, size, counts, encodings, tmp):
                 meta.pop(k, None)
             entry = dict(time_step=0, time=0.0, view=0, meta=meta, encoding=enc,
                          attenuation=res["attenuation"], transmittance=res["transmittance"],
-                         **{c: res.get(c) for c in raf.layout.CHANNELS})
+                         **{c: res.get(c) for c in raf.layout.OPTIONAL_PAYLOADS})
             if L > 1:
                 entry.update(layers=res["layers"], layer_boundaries=res["meta"]["layer_boundaries"])
             path = os.path.join(tmp, "s.raf")
