@@ -3,21 +3,23 @@
 
 import { el } from "./dom";
 import { state } from "./viewerState";
-import { bestMethod, bestSingleMethod, Method, METHOD_HELP, METHOD_NEEDS } from "./modulate";
+import { bestMethod, Inner, LAYER_MOMENTS, layeredInner, Method, METHOD_HELP, METHOD_NEEDS } from "./modulate";
 import { requestRedraw } from "./drawing";
 import { applyOpacityCurve, resetOpacityCurve } from "./opacityEditor";
 
 export function loadedChannels(): string[] {
   const s = state.shown;
   if (!s) return [];
-  return [...(s.D ? ["depth_moment"] : []), ...(s.Tau ? ["optical_depth"] : []), ...(s.layers ? ["depth_layers"] : [])];
+  return [...(s.D ? ["depth_moment"] : []), ...(s.Tau ? ["optical_depth"] : []), ...(s.layers ? ["depth_layers"] : []),
+    ...(s.layers && s.layers.every((l) => l.Tau && l.M1 && l.M2) ? [LAYER_MOMENTS] : [])];
 }
 
 /** The channels the shown entry will have once loaded (the pseudo-channel depth_layers
  * for more than one depth layer, as raf.modulation.channels_of). */
 function promisedChannels(): string[] {
   const m = state.shown!.meta;
-  return [...m.channels, ...(m.layers && m.layers.count > 1 ? ["depth_layers"] : [])];
+  const layered = !!m.layers && m.layers.count > 1;
+  return [...m.channels, ...(layered ? ["depth_layers"] : []), ...(layered && m.moments ? [LAYER_MOMENTS] : [])];
 }
 
 export function updateMethodOptions(): void {
@@ -43,9 +45,10 @@ export function effectiveFactors(): Float64Array {
   return s;
 }
 
-/** The single-layer method that ``layered`` applies to each layer of the shown entry. */
-export function innerMethod(): Method {
-  return bestSingleMethod(loadedChannels());
+/** What ``layered`` applies to each layer of the shown entry: the spread model when the
+ * layers carry the optical-depth moments, else the best single-layer method. */
+export function innerMethod(): Inner {
+  return layeredInner(loadedChannels());
 }
 
 export function resolvedMethod(s: Float64Array): { name: "plain" | Method; note: string } {

@@ -5,7 +5,7 @@
 // renderer draws the returned F' and T'.
 
 import { state, gpu, Shown } from "./viewerState";
-import type { Method } from "./modulate";
+import type { Inner } from "./modulate";
 import type { Planes, WorkerReply } from "./protocol";
 import { message } from "./messages";
 import { Cancelled } from "./pool";
@@ -17,11 +17,11 @@ interface Result { key: string; F: Float32Array[]; T: Float32Array }
 let done: { shown: Shown; result: Result } | null = null;
 let running: { shown: Shown; key: string } | null = null;
 
-const keyOf = (f: Float64Array, inner: Method) => `${inner}:${Array.from(f).join(",")}`;
+const keyOf = (f: Float64Array, inner: Inner) => `${inner}:${Array.from(f).join(",")}`;
 
 /** F' and T' of the shown entry under factors ``f``, or null while they are being computed
  * (the job is started here; a redraw is requested when it ends). */
-export function layeredResult(s: Shown, f: Float64Array, inner: Method): Result | null {
+export function layeredResult(s: Shown, f: Float64Array, inner: Inner): Result | null {
   const key = keyOf(f, inner);
   if (done && done.shown === s && done.result.key === key) return done.result;
   if (running && running.shown === s && running.key === key) return null;
@@ -36,8 +36,11 @@ export function layeredResult(s: Shown, f: Float64Array, inner: Method): Result 
   const cut = (p: Planes | null, a: number, b: number): Planes | null => (p ? { ...p, planes: p.planes.map((q) => q.slice(a, b)) } : null);
   const layers = s.layers;
   Promise.all(bands.map(([a, b]) => gpu.pool!.run({
-    type: "layered", factors: Array.from(f), inner: inner as "layers" | "depth" | "consistent", pixels: b - a,
-    layers: layers.map((l) => ({ F: cut(l.F, a, b)!, T: cut(l.T, a, b)!, D: cut(l.D, a, b), Tau: cut(l.Tau, a, b) })),
+    type: "layered", factors: Array.from(f), inner, pixels: b - a,
+    layers: layers.map((l) => ({
+      F: cut(l.F, a, b)!, T: cut(l.T, a, b)!, D: inner === "spread" ? null : cut(l.D, a, b), Tau: cut(l.Tau, a, b),
+      M1: inner === "spread" ? cut(l.M1, a, b) : null, M2: inner === "spread" ? cut(l.M2, a, b) : null,
+    })),
   }, state.gen))).then((replies) => {
     const rs = replies as Extract<WorkerReply, { type: "layered"; ok: true }>[];
     const F = Array.from({ length: s.meta.bins }, (_, k) => {

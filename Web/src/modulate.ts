@@ -1,7 +1,10 @@
 // The opacity modulation methods for one pixel on the CPU, in double precision: a direct port of
-// raf.layers, raf.consistent and raf.depthlayers, used by the pixel probe and, for method
+// raf.layers, raf.consistent and raf.depthlayers (and, in each depth interval that carries the
+// optical-depth moments, raf.spread: spread.ts), used by the pixel probe and, for method
 // layered, by the workers (the other methods' images come from the same formulas in the
 // fragment shader, renderer.ts).
+
+import { spreadInto } from "./spread";
 
 export type Method = "layers" | "depth" | "consistent" | "layered";
 
@@ -177,24 +180,43 @@ export function bestSingleMethod(channels: string[]): Method {
   return "layers";
 }
 
-/** One pixel's depth layers, front first. */
-export interface PixelLayer { F: ArrayLike<number>; T: number; D: ArrayLike<number> | null; Tau: ArrayLike<number> | null }
+/** What ``layered`` applies to each depth interval: the spread model (raf.spread) when the
+ * intervals carry optical depth and its two moments, else a single-layer method. */
+export type Inner = "layers" | "depth" | "consistent" | "spread";
+
+/** The pseudo-channel of layers that carry optical_depth_moment1 and optical_depth_moment2. */
+export const LAYER_MOMENTS = "layer_moments";
+
+/** The method ``layered`` applies to each layer of an entry with ``channels`` (the pseudo-
+ * channels depth_layers and layer_moments included). */
+export function layeredInner(channels: string[]): Inner {
+  if (channels.includes(LAYER_MOMENTS) && channels.includes("optical_depth")) return "spread";
+  return bestSingleMethod(channels) as Inner; // never "layered"
+}
+
+/** One pixel's depth layers, front first (M1, M2: the optical-depth moments, when carried). */
+export interface PixelLayer {
+  F: ArrayLike<number>; T: number; D: ArrayLike<number> | null; Tau: ArrayLike<number> | null;
+  M1?: ArrayLike<number> | null; M2?: ArrayLike<number> | null;
+}
 
 /** Method ``layered`` on one pixel (raf.depthlayers.modulate_blocks): each layer modulated with
  * ``inner``, the modulated layers composed front to back, F' = F'_f + T'_f F'_b, T' = T'_f T'_b.
  * F' goes into ``out`` (and ``one`` is scratch of the same length); returns T'. */
-export function modulateLayersInto(layers: PixelLayer[], s: ArrayLike<number>, inner: Method,
+export function modulateLayersInto(layers: PixelLayer[], s: ArrayLike<number>, inner: Inner,
   out: Float64Array, one: Float64Array): number {
   let T = 1;
   layers.forEach((l, i) => {
-    const t = modulateInto(l.F, l.T, l.D, l.Tau, s, inner, i === 0 ? out : one);
+    const into = i === 0 ? out : one;
+    const t = inner === "spread" ? spreadInto(l.F, l.Tau!, l.M1!, l.M2!, s, into)
+      : modulateInto(l.F, l.T, l.D, l.Tau, s, inner, into);
     if (i > 0) for (let k = 0; k < out.length; k++) out[k] += T * one[k];
     T = i === 0 ? t : T * t;
   });
   return T;
 }
 
-export function modulateLayers(layers: PixelLayer[], s: number[], inner: Method): { F: number[]; T: number } {
+export function modulateLayers(layers: PixelLayer[], s: number[], inner: Inner): { F: number[]; T: number } {
   const n = layers[0].F.length;
   const out = new Float64Array(n);
   const T = modulateLayersInto(layers, s, inner, out, new Float64Array(n));

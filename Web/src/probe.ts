@@ -25,7 +25,7 @@ export function probeValues(s: Shown, x: number, y: number) {
 function layerValues(s: Shown, i: number): PixelLayer[] {
   const n = s.meta.bins;
   const all = (p: Planes | null) => (p ? Array.from({ length: n }, (_, k) => planeValue(p, k, i)) : null);
-  return s.layers!.map((l) => ({ F: all(l.F)!, T: planeValue(l.T, 0, i), D: all(l.D), Tau: all(l.Tau) }));
+  return s.layers!.map((l) => ({ F: all(l.F)!, T: planeValue(l.T, 0, i), D: all(l.D), Tau: all(l.Tau), M1: all(l.M1), M2: all(l.M2) }));
 }
 
 export function drawProbe(): void {

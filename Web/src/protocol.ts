@@ -39,13 +39,14 @@ export interface ModelRequest {
   depth?: { step: number; transmittance: boolean }; // png-depth: files = every bin's plane; F's planes or T
 }
 
-/** Method ``layered``: every depth layer modulated with ``inner``, the results composed. */
+/** Method ``layered``: every depth layer modulated with ``inner``, the results composed
+ * (M1, M2: the layer's optical-depth moments, which the spread model needs). */
 export interface LayeredRequest {
   type: "layered";
   id: number;
-  layers: { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null }[];
+  layers: { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null; M1: Planes | null; M2: Planes | null }[];
   factors: number[];
-  inner: "layers" | "depth" | "consistent";
+  inner: "layers" | "depth" | "consistent" | "spread";
   pixels: number;
 }
 

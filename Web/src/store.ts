@@ -65,6 +65,8 @@ export interface EntryMeta {
   opacity: [number, number][] | null;
   groundTruthPng: string | null;
   layers: DepthLayers | null;
+  /** the entry (and each depth layer) carries optical_depth_moment1 and optical_depth_moment2 */
+  moments: boolean;
 }
 
 /** The depth layers of an entry: L interval RAFs, front first, in the entry's encoding. */
@@ -88,6 +90,14 @@ export interface LoadedEntry {
 const FLOAT32_MAX = 3.4028235e38;
 const KNOWN: readonly string[] = ENCODINGS; // the project's options table
 const MODELS = ["gmm", "gmm-fixed", "kde"];
+/** The optional channels that are arrays the methods read (docs/format.md, meta.json). */
+export const DEPTH_CHANNELS = ["depth_moment", "optical_depth"];
+/** The two arrays of the optical-depth moments channel, stored like depth_moment. */
+export const MOMENT_ARRAYS = ["optical_depth_moment1", "optical_depth_moment2"];
+/** Names that a meta.json ``channels`` list may give the moments channel by. */
+const MOMENT_NAMES = ["optical_depth_moments", "moments", ...MOMENT_ARRAYS];
+/** Arrays that may hold +inf (an opaque sample): optical depth and its moments. */
+const mayBeInfinite = (name: string) => name === "optical_depth" || MOMENT_ARRAYS.includes(name);
 
 function isInt(v: unknown): v is number {
   return typeof v === "number" && Number.isInteger(v);
@@ -199,7 +209,7 @@ function checkPlaneSet(r: Record<string, unknown>, n: number, bits: number, wher
     if (Math.abs(o) > FLOAT32_MAX || Math.abs(o + s) > FLOAT32_MAX) throw new StoreError(`${where}: ${name}: offset/scale beyond float32 (plane ${i})`);
   });
   if (r.posinf !== undefined && typeof r.posinf !== "boolean") throw new StoreError(`${where}: ${name}: "posinf" must be true or false`);
-  if (r.posinf && !mayInf) throw new StoreError(`${where}: ${name}: only optical_depth may be "posinf"`);
+  if (r.posinf && !mayInf) throw new StoreError(`${where}: ${name}: only optical_depth and its moments may be "posinf"`);
 }
 
 export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<EntryMeta> {
@@ -217,10 +227,13 @@ export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<E
   if (!isInt(bins) || bins < MIN_BINS || bins > MAX_BINS) throw bad(`"bins" must be an integer in ${MIN_BINS}..${MAX_BINS}`);
   const range = raw.range as number[];
   if (!Array.isArray(range) || range.length !== 2 || !isNum(range[0]) || !isNum(range[1]) || !(range[0] < range[1])) throw bad('"range" must be [s0, s1] with s0 < s1');
-  const channels = Array.isArray(raw.channels) ? (raw.channels as string[]) : [];
+  const listed = Array.isArray(raw.channels) ? (raw.channels as string[]) : [];
   const arraysRaw = raw.arrays as Record<string, Record<string, unknown>>;
   if (!arraysRaw || typeof arraysRaw !== "object") throw bad('"arrays" is missing');
-  const names = ["attenuation", "transmittance", ...channels];
+  // channels this viewer does not know are left alone, as unknown keys are
+  const channels = DEPTH_CHANNELS.filter((c) => listed.includes(c));
+  const moments = listed.some((c) => MOMENT_NAMES.includes(c)) || MOMENT_ARRAYS.some((n) => n in arraysRaw);
+  const names = ["attenuation", "transmittance", ...channels, ...(moments ? MOMENT_ARRAYS : [])];
   const version = raw.format_version as number;
   const arrays = parseRecords(arraysRaw, names, "", width, height, bins, version, where);
   const layers = parseLayers(raw.depth_layers, names, width, height, bins, version, where);
@@ -229,7 +242,7 @@ export async function fetchMeta(store: StoreIndex, entry: IndexEntry): Promise<E
   const groundTruthPng = gt && typeof gt.png === "string" ? safeRelative(gt.png, where, "ground_truth png") : null;
   return {
     entry, where, raw, width, height, bins, range: [range[0], range[1]], channels,
-    encoding, arrays, opacity, groundTruthPng, layers,
+    encoding, arrays, opacity, groundTruthPng, layers, moments,
   };
 }
 
@@ -247,7 +260,7 @@ function checkLogRecord(r: Record<string, unknown>, n: number, where: string, na
     if (s < 0 || o > Math.log(FLOAT32_MAX)) throw new StoreError(`${where}: ${name}: plane ${i}: scale must be >= 0 and offset at most ln(float32 max)`);
   });
   if (r.posinf !== undefined && typeof r.posinf !== "boolean") throw new StoreError(`${where}: ${name}: "posinf" must be true or false`);
-  if (r.posinf && !mayInf) throw new StoreError(`${where}: ${name}: only optical_depth may be "posinf"`);
+  if (r.posinf && !mayInf) throw new StoreError(`${where}: ${name}: only optical_depth and its moments may be "posinf"`);
 }
 
 /** A linear plane set inside a model record (gmm weight / mean / sigma, kde estimates). */
@@ -285,7 +298,7 @@ function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names:
       if (r.dtype !== undefined && r.dtype !== "<f4") throw bad(`${label}: dtype ${JSON.stringify(r.dtype)} is not "<f4"`);
       arrays[name] = { encoding: "float32", shape, file: safeRelative(r.file, where, `${label} file`) };
     } else if (enc === "png16-log") {
-      checkLogRecord(r, planar ? bins : 1, where, label, name === "optical_depth");
+      checkLogRecord(r, planar ? bins : 1, where, label, mayBeInfinite(name));
       arrays[name] = {
         encoding: "png16-log", shape, bits: 16, files: r.files as string[],
         offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
@@ -333,7 +346,7 @@ function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names:
       arrays[name] = { encoding: enc, shape, model: { components: k, count, sets, sigma } };
     } else {
       const bits = enc === "png16" ? 16 : 8;
-      checkPlaneSet(r, planar ? bins : 1, bits, where, label, name === "optical_depth");
+      checkPlaneSet(r, planar ? bins : 1, bits, where, label, mayBeInfinite(name));
       arrays[name] = {
         encoding: enc as "png16" | "png8", shape, bits, files: r.files as string[],
         offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
@@ -404,7 +417,7 @@ async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: En
   if (r.encoding === "float32") {
     let reply: WorkerReply;
     try {
-      reply = await pool.run({ type: "f32", url: dir + r.file, shape: r.shape, allowPosinf: name === "optical_depth" }, gen);
+      reply = await pool.run({ type: "f32", url: dir + r.file, shape: r.shape, allowPosinf: mayBeInfinite(name) }, gen);
     } catch (e) {
       return fail(r.file!, e);
     }
@@ -482,8 +495,8 @@ function fileCount(r: PlaneRecord): number {
   return r.files!.length;
 }
 
-/** One depth layer's arrays (an interval RAF). */
-export interface LayerPlanes { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null }
+/** One depth layer's arrays (an interval RAF; M1, M2 its optical-depth moments). */
+export interface LayerPlanes { F: Planes; T: Planes; D: Planes | null; Tau: Planes | null; M1: Planes | null; M2: Planes | null }
 
 export interface Channels {
   D: Planes | null;
@@ -510,7 +523,8 @@ export function loadEntry(pool: WorkerPool, gen: number, store: StoreIndex, m: E
   const chNames = opts.channels ? m.channels : [];
   const names = ["attenuation", "transmittance", ...chNames];
   const layerRecords = opts.channels && m.layers && m.layers.count > 1 ? m.layers.arrays : [];
-  const layerNames = ["attenuation", "transmittance", ...m.channels];
+  // the layers' moments are what method layered needs; the entry's own are not read
+  const layerNames = ["attenuation", "transmittance", ...m.channels, ...(m.moments ? MOMENT_ARRAYS : [])];
   const total = names.reduce((a, n) => a + fileCount(m.arrays[n]), 0) +
     layerRecords.reduce((a, rec) => a + layerNames.reduce((b, n) => b + fileCount(rec[n]), 0), 0);
   let done = 0;
@@ -550,7 +564,10 @@ export function loadEntry(pool: WorkerPool, gen: number, store: StoreIndex, m: E
           const got = await Promise.all(lj);
           const l: Record<string, Planes> = {};
           layerNames.forEach((n, i) => (l[n] = got[i]));
-          layers.push({ F: l.attenuation, T: l.transmittance, D: l.depth_moment || null, Tau: l.optical_depth || null });
+          layers.push({
+            F: l.attenuation, T: l.transmittance, D: l.depth_moment || null, Tau: l.optical_depth || null,
+            M1: l.optical_depth_moment1 || null, M2: l.optical_depth_moment2 || null,
+          });
           bytes += got.reduce((a, p) => a + planeBytes(p), 0);
         }
       } catch (e) {

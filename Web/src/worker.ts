@@ -97,6 +97,7 @@ function modulateLayered(msg: LayeredRequest): { F: Float32Array[]; T: Float32Ar
   // one pixel's values of every layer, decoded as the Python reader decodes them
   const layers: PixelLayer[] = msg.layers.map((l) => ({
     F: new Float64Array(n), T: 0, D: l.D ? new Float64Array(n) : null, Tau: l.Tau ? new Float64Array(n) : null,
+    M1: l.M1 ? new Float64Array(n) : null, M2: l.M2 ? new Float64Array(n) : null,
   }));
   const fill = (p: Planes, i: number, into: Float64Array) => {
     for (let k = 0; k < n; k++) into[k] = planeValue(p, k, i);
@@ -111,6 +112,8 @@ function modulateLayered(msg: LayeredRequest): { F: Float32Array[]; T: Float32Ar
       v.T = planeValue(l.T, 0, i);
       if (l.D) fill(l.D, i, v.D as Float64Array);
       if (l.Tau) fill(l.Tau, i, v.Tau as Float64Array);
+      if (l.M1) fill(l.M1, i, v.M1 as Float64Array);
+      if (l.M2) fill(l.M2, i, v.M2 as Float64Array);
     });
     T[i] = modulateLayersInto(layers, s, msg.inner, out, one);
     for (let k = 0; k < n; k++) F[k][i] = out[k];
