@@ -3,7 +3,8 @@
 # Chromium (Debian's /usr/bin/chromium through playwright-core, software WebGL2) and compares
 # the canvas with raf.reconstruct; web.encodings does so for every encoding and method (depth
 # layers included), web.editor for the opacity-curve editor, the legend and the view angles;
-# web.serve tests `python -m raf serve` without a browser.
+# web.serve tests `python -m raf serve` without a browser; web.spread runs the viewer's port of
+# the spread model (Web/src/spread.ts) in node against raf.spread.
 # Screenshots and read-back images go to Testing/web/output in the build tree.
 find_program(RAF_NODE node)
 find_program(RAF_NPM npm)
@@ -31,6 +32,9 @@ add_test(NAME web.editor
 add_test(NAME web.serve
   COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_serve.py")
-set_tests_properties(web.viewer web.encodings web.editor web.serve PROPERTIES
+add_test(NAME web.spread
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_spread_port.py")
+set_tests_properties(web.viewer web.encodings web.editor web.serve web.spread PROPERTIES
   FIXTURES_REQUIRED raf_web TIMEOUT 900
   ENVIRONMENT "${RAF_TEST_ENV};RAF_NODE=${RAF_NODE};RAF_WEB_ROOT=${raf_web_dist};RAF_WEB_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/output")

@@ -16,6 +16,8 @@ import pytest
 import webstore
 from webtest import ROOT, hex_color, max_diff, output_dir, read_rgba, reference, run_scenario, serve
 
+import raf  # noqa: E402  (the package webtest puts on the path)
+
 TOLERANCE = 1  # of 255
 W, H, BINS = 48, 32, 12
 ENCODINGS = ["float32", "png16", "png8", "png16-log", "gmm", "gmm-fixed", "kde"]
@@ -121,3 +123,101 @@ def test_layered_stores_like_python(tmp_path, out, encoding, channels):
     assert max_diff(got["auto"], got["layered"]) == 0
     assert max_diff(got["layered"], got["layers"]) > 3 * TOLERANCE
     assert "layered" in state["method"], state["method"]
+
+
+#: Opacity factor sets for the spread model: all bins halved and doubled, the graded set of the
+#: other tests, the high bins faint, and four middle bins removed (what they hid shows).
+def spread_factor_sets(bins):
+    removed = np.ones(bins)
+    removed[bins // 2 - 2:bins // 2 + 2] = 0.0
+    high = np.where(np.arange(bins) >= bins // 2, 0.2, 1.0)
+    return {"half": np.full(bins, 0.5), "double": np.full(bins, 2.0), "graded": factors(bins),
+            "high_faint": high, "middle_removed": removed}
+
+
+def spread_reference(entry, s, colors="Cool to Warm", background=(0.2, 0.4, 0.6)):
+    """The layered image with the spread model in every depth interval, computed here from
+    the stored layers: raf.spread.modulate on each interval's decoded F, T, Tau and moments,
+    the modulated intervals composed front to back exactly (raf.depthlayers.modulate_blocks),
+    then sum_k C_k F'_k + T' B with the bin colours raf.reconstruct uses."""
+    from raf import spread
+    n = entry.bins
+    flat = lambda a: np.asarray(a, np.float64).reshape(-1, n)  # noqa: E731
+    blocks = [(flat(l.attenuation), np.asarray(l.transmittance, np.float64).reshape(-1),
+               flat(l.optical_depth), flat(m1), flat(m2))
+              for l, (m1, m2) in zip(entry.layers, webstore.read_moments(entry))]
+    Fp, Tp = None, None
+    for F, T, Tau, M1, M2 in blocks:
+        f, t = spread.modulate(F, T, Tau, M1, M2, s)
+        Fp, Tp = (f, t) if Fp is None else (Fp + Tp[:, None] * f, Tp * t)
+    c = raf.sample_colors(colors, n, entry.range)
+    img = Fp @ c + Tp[:, None] * np.asarray(background)
+    return raf.to_uint8(img.reshape(H, W, 3))
+
+
+@pytest.mark.parametrize("encoding", ["float32", "png16", "png-depth", "png16-log"])
+def test_layered_spread_model_like_python(tmp_path, out, encoding):
+    """Depth layers that carry optical depth and its two moments: method layered (and auto)
+    modulates every interval with the spread model (raf.spread) and composes them; the page
+    under several sets of factors against the same computed in numpy from the stored layers,
+    and against raf.reconstruct(method='layered') once the Python side dispatches to it."""
+    store = webstore.write(tmp_path / "moments.raf", width=W, height=H, bins=BINS,
+                           encoding=encoding, layers=3, channels=True, moments=True)
+    entry = store.entry(time_step=0, view=0)
+    assert entry.depth_layers == 3
+    sets = spread_factor_sets(BINS)
+    prefix = "spread_%s" % encoding.replace("-", "_")
+    steps = [{"do": "wait"},
+             {"do": "select", "sel": "#colormap", "value": "Cool to Warm"},
+             {"do": "color", "sel": "#background", "value": hex_color((0.2, 0.4, 0.6))},
+             {"do": "select", "sel": "#method", "value": "layered"}]
+    for name, s in sets.items():
+        steps += [{"do": "fill", "sel": "#factors", "value": ", ".join("%.6g" % v for v in s)},
+                  {"do": "pixels", "name": "%s_%s" % (prefix, name)}]
+    # auto picks layered on a layered store (the last factor set still applied)
+    steps += [{"do": "select", "sel": "#method", "value": "auto"},
+              {"do": "pixels", "name": "%s_auto" % prefix},
+              {"do": "probe", "x": W // 2, "y": H // 2}, {"do": "state"}]
+    with serve(store.path) as url:
+        report = run_scenario(url, steps, out / prefix)
+    assert not report["pageErrors"], report["pageErrors"]
+    state = report["steps"][-1]["state"]
+    assert not [m for m in state["messages"] if m["kind"] == "error"], state["messages"]
+    assert "spread" in state["method"], state["method"]
+    python_dispatches = False
+    apart = 0
+    for name, s in sets.items():
+        got = read_rgba(out / prefix, "%s_%s" % (prefix, name), W, H)
+        want = spread_reference(entry, s)
+        d = max_diff(got, want)
+        print("%s %s: max difference %d/255 from the spread model" % (prefix, name, d))
+        assert d <= TOLERANCE, "%s, %s: the page differs from the spread model by %d/255" \
+            % (prefix, name, d)
+        if webstore.writer_stores_moments():
+            # the Python package's own layered method on the same store
+            py = reference(entry, "Cool to Warm", (0.2, 0.4, 0.6), s, "layered")
+            d = max_diff(got, py)
+            print("%s %s: max difference %d/255 from raf.reconstruct" % (prefix, name, d))
+            assert d <= TOLERANCE, "%s, %s: the page differs from raf.reconstruct by %d/255" \
+                % (prefix, name, d)
+            python_dispatches = True
+        apart = max(apart, max_diff(got, raf.to_uint8(_layered_consistent(entry, s))))
+    # the spread model is not what the layers give without their moments (the consistent
+    # model in each interval): the comparisons tell the two apart
+    assert apart > 3 * TOLERANCE, apart
+    assert max_diff(read_rgba(out / prefix, "%s_auto" % prefix, W, H),
+                    read_rgba(out / prefix, "%s_%s" % (prefix, list(sets)[-1]), W, H)) == 0
+    print("compared with raf.reconstruct too: %s" % python_dispatches)
+
+
+def _layered_consistent(entry, s, colors="Cool to Warm", background=(0.2, 0.4, 0.6)):
+    """Method layered with the consistent model in every interval (what the layers give
+    without their moments), as an image."""
+    from raf import consistent, depthlayers
+    n = entry.bins
+    flat = lambda a: np.asarray(a, np.float64).reshape(-1, n)  # noqa: E731
+    blocks = [(flat(l.attenuation), np.asarray(l.transmittance, np.float64).reshape(-1),
+               flat(l.depth_moment), flat(l.optical_depth)) for l in entry.layers]
+    Fp, Tp = depthlayers.modulate_blocks(blocks, np.asarray(s, np.float64), consistent.modulate)
+    c = raf.sample_colors(colors, n, entry.range)
+    return (Fp @ c + Tp[:, None] * np.asarray(background)).reshape(H, W, 3)

@@ -59,7 +59,9 @@ export function resolvedMethod(s: Float64Array): { name: "plain" | Method; note:
     return { name: "layers", note: `${wanted} needs the depth channels, still loading; layers meanwhile` };
   }
   if (wanted === "layered") {
-    return { name: "layered", note: `layered (${innerMethod()} in each of ${state.shown!.layers!.length} depth layers): ${METHOD_HELP.layered}` };
+    const inner = innerMethod();
+    const what = inner === "spread" ? "the spread model of the optical-depth moments (raf.spread)" : inner;
+    return { name: "layered", note: `layered (${what} in each of ${state.shown!.layers!.length} depth layers): ${METHOD_HELP.layered}` };
   }
   if (wanted !== "layers" && state.shown?.orderState !== "ready") {
     return { name: "layers", note: `${wanted} needs the depth order, still being computed; layers meanwhile` };
