@@ -20,7 +20,8 @@ import raf  # noqa: E402  (the package webtest puts on the path)
 
 TOLERANCE = 1  # of 255
 W, H, BINS = 48, 32, 12
-ENCODINGS = ["float32", "png16", "png8", "png16-log", "gmm", "gmm-fixed", "kde"]
+ENCODINGS = ["float32", "png16", "png8", "png16-log", "gmm", "gmm-fixed", "kde", "png-light",
+             "png-depth"]  # the last two with channels: png16-log planes throughout
 
 
 @pytest.fixture(scope="module")
