@@ -4,6 +4,7 @@ import { el } from "./dom";
 import { state, gpu, Shown } from "./viewerState";
 import { toHex } from "./tf";
 import { modulateLayers, modulatePixel, PixelLayer } from "./modulate";
+import { momentsFromForms } from "./spread";
 import { planeValue } from "./order";
 import type { Planes } from "./protocol";
 import { effectiveFactors, innerMethod, resolvedMethod } from "./factors";
@@ -25,7 +26,16 @@ export function probeValues(s: Shown, x: number, y: number) {
 function layerValues(s: Shown, i: number): PixelLayer[] {
   const n = s.meta.bins;
   const all = (p: Planes | null) => (p ? Array.from({ length: n }, (_, k) => planeValue(p, k, i)) : null);
-  return s.layers!.map((l) => ({ F: all(l.F)!, T: planeValue(l.T, 0, i), D: all(l.D), Tau: all(l.Tau), M1: all(l.M1), M2: all(l.M2) }));
+  return s.layers!.map((l) => {
+    const v = { F: all(l.F)!, T: planeValue(l.T, 0, i), D: all(l.D), Tau: all(l.Tau), M1: all(l.M1), M2: all(l.M2) };
+    if (l.M1?.form && v.Tau && v.M1 && v.M2) {
+      const m1 = Float64Array.from(v.M1);
+      const m2 = Float64Array.from(v.M2);
+      momentsFromForms(v.Tau, m1, m2, n);
+      return { ...v, M1: Array.from(m1), M2: Array.from(m2) };
+    }
+    return v;
+  });
 }
 
 export function drawProbe(): void {

@@ -9,6 +9,9 @@ export interface Planes {
   qf: number; // 2^bits - 1 (or - 2 with posinf); 1 for float32
   posinf: boolean;
   sums: number[]; // sum of the decoded finite values of each plane (for the histogram)
+  /** the optical-depth moments stored in their form: the planes hold the mean (M1's) or the
+   * standard deviation (M2's) of each bin's optical depth, not the moment (spread.ts) */
+  form?: "mean" | "sd";
 }
 
 export type WorkerRequest =

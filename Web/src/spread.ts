@@ -147,3 +147,24 @@ export function spreadInto(F: ArrayLike<number>, Tau: ArrayLike<number>, M1: Arr
   for (let k = 0; k < n; k++) out[k] *= norm;
   return Tp;
 }
+
+/** The moments back from the form a quantising encoding stores them in (raf.encodings
+ * moments_from_forms; docs/format.md): ``mean`` = M1 / Tau and ``sd`` = sqrt(M2 / Tau - mu^2)
+ * of each bin, times the decoded Tau: M1 = Tau mu, M2 = Tau (sd^2 + mu^2), in double and
+ * rounded to float32 as the Python reader's arrays; 0 where Tau is 0, +inf where it is +inf.
+ * ``M1`` holds the means and ``M2`` the sds on entry, the moments on return. */
+export function momentsFromForms(Tau: ArrayLike<number>, M1: Float64Array, M2: Float64Array, n: number): void {
+  for (let k = 0; k < n; k++) {
+    const t = Tau[k];
+    if (t === Infinity) {
+      M1[k] = M2[k] = Infinity;
+    } else if (Number.isFinite(t) && t > 0) {
+      const mu = M1[k];
+      const sd = M2[k];
+      M1[k] = Math.fround(t * mu);
+      M2[k] = Math.fround(t * (sd * sd + mu * mu));
+    } else {
+      M1[k] = M2[k] = 0;
+    }
+  }
+}

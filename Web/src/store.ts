@@ -49,6 +49,9 @@ export interface PlaneRecord {
   light?: { step: number; power: number; knee: number; transmittance?: string };
   /** png-depth: the step (every bin's plane decoded together, into F or T) */
   depth?: { step: number };
+  /** an optical-depth moment stored in its form (docs/format.md): "mean" for moment 1, "sd"
+   * for moment 2, both multiplied back by the decoded optical depth */
+  form?: "mean" | "sd";
 }
 
 export interface EntryMeta {
@@ -96,6 +99,8 @@ export const DEPTH_CHANNELS = ["depth_moment", "optical_depth"];
 export const MOMENT_ARRAYS = ["optical_depth_moment1", "optical_depth_moment2"];
 /** Names that a meta.json ``channels`` list may give the moments channel by. */
 const MOMENT_NAMES = ["optical_depth_moments", "moments", ...MOMENT_ARRAYS];
+/** The form each moment is stored in by the quantising encodings (raf.encodings.MOMENT_FORMS). */
+const MOMENT_FORMS: Record<string, "mean" | "sd"> = { optical_depth_moment1: "mean", optical_depth_moment2: "sd" };
 /** Arrays that may hold +inf (an opaque sample): optical depth and its moments. */
 const mayBeInfinite = (name: string) => name === "optical_depth" || MOMENT_ARRAYS.includes(name);
 
@@ -352,6 +357,19 @@ function parseRecords(arraysRaw: Record<string, Record<string, unknown>>, names:
         offset: r.offset as number[], scale: r.scale as number[], posinf: !!r.posinf,
       };
     }
+    if (r.form !== undefined) {
+      if (!(name in MOMENT_FORMS)) throw bad(`${label}: only the optical-depth moments have a "form"`);
+      if (enc === "float32") throw bad(`${label}: "form": float32 stores the moments themselves, not a form`);
+      arrays[name].form = r.form as "mean" | "sd";
+    }
+  }
+  // the moments come in their forms together or not at all, and the forms need Tau
+  const forms = MOMENT_ARRAYS.filter((n) => n in arrays).map((n) => arrays[n].form);
+  if (forms.some((f) => f !== undefined)) {
+    MOMENT_ARRAYS.forEach((n, i) => {
+      if (forms[i] !== MOMENT_FORMS[n]) throw bad(`${dir}${n}: "form" must be ${JSON.stringify(MOMENT_FORMS[n])} (with the other moment in its form), got ${JSON.stringify(forms[i])}`);
+    });
+    if (!arrays.optical_depth) throw bad(`${dir}the moments' forms need the optical_depth array`);
   }
   return arrays;
 }
@@ -408,6 +426,13 @@ export function describeBytes(b: number): string {
 
 async function loadArray(pool: WorkerPool, gen: number, store: StoreIndex, m: EntryMeta, name: string,
   tick: () => void, records: Record<string, PlaneRecord> = m.arrays): Promise<Planes> {
+  const p = await loadPlanes(pool, gen, store, m, name, tick, records);
+  if (records[name].form) p.form = records[name].form; // a moment's form, decoded with Tau
+  return p;
+}
+
+async function loadPlanes(pool: WorkerPool, gen: number, store: StoreIndex, m: EntryMeta, name: string,
+  tick: () => void, records: Record<string, PlaneRecord>): Promise<Planes> {
   const r = records[name];
   const dir = `${store.base}${m.entry.path}/`;
   const fail = (file: string, e: unknown): never => {

@@ -5,6 +5,7 @@ import { decodeGrayPng, decodeGrayPngRows, PngError } from "./png";
 import { computeDepthOrder, planeValue } from "./order";
 import { decodeDepth, decodeLightF, decodeLightT, dequantize, dequantizeLog, evaluateGmm, evaluateKde, joinLightCodes } from "./decoders";
 import { modulateLayersInto, PixelLayer } from "./modulate";
+import { momentsFromForms } from "./spread";
 import type { CodeFile, LayeredRequest, ModelRequest, Planes, WorkerRequest, WorkerReply } from "./protocol";
 
 const aborts = new Map<number, AbortController>();
@@ -114,6 +115,7 @@ function modulateLayered(msg: LayeredRequest): { F: Float32Array[]; T: Float32Ar
       if (l.Tau) fill(l.Tau, i, v.Tau as Float64Array);
       if (l.M1) fill(l.M1, i, v.M1 as Float64Array);
       if (l.M2) fill(l.M2, i, v.M2 as Float64Array);
+      if (l.M1?.form) momentsFromForms(v.Tau!, v.M1 as Float64Array, v.M2 as Float64Array, n);
     });
     T[i] = modulateLayersInto(layers, s, msg.inner, out, one);
     for (let k = 0; k < n; k++) F[k][i] = out[k];
