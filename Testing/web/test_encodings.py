@@ -145,8 +145,8 @@ def spread_reference(entry, s, colors="Cool to Warm", background=(0.2, 0.4, 0.6)
     n = entry.bins
     flat = lambda a: np.asarray(a, np.float64).reshape(-1, n)  # noqa: E731
     blocks = [(flat(l.attenuation), np.asarray(l.transmittance, np.float64).reshape(-1),
-               flat(l.optical_depth), flat(m1), flat(m2))
-              for l, (m1, m2) in zip(entry.layers, webstore.read_moments(entry))]
+               flat(l.optical_depth), flat(l.optical_depth_moment1),
+               flat(l.optical_depth_moment2)) for l in entry.layers]
     Fp, Tp = None, None
     for F, T, Tau, M1, M2 in blocks:
         f, t = spread.modulate(F, T, Tau, M1, M2, s)
@@ -156,16 +156,26 @@ def spread_reference(entry, s, colors="Cool to Warm", background=(0.2, 0.4, 0.6)
     return raf.to_uint8(img.reshape(H, W, 3))
 
 
-@pytest.mark.parametrize("encoding", ["float32", "png16", "png-depth", "png16-log"])
+@pytest.mark.parametrize("encoding", ["float32", "png16", "png8", "png16-log", "png-depth"])
 def test_layered_spread_model_like_python(tmp_path, out, encoding):
-    """Depth layers that carry optical depth and its two moments: method layered (and auto)
-    modulates every interval with the spread model (raf.spread) and composes them; the page
-    under several sets of factors against the same computed in numpy from the stored layers,
-    and against raf.reconstruct(method='layered') once the Python side dispatches to it."""
+    """Depth layers that carry optical depth and its two moments (the Python writer's store,
+    with one opaque sample:
+    float32 moments, or their mean / sd forms in the quantising encodings): method layered (and
+    auto) modulates every interval with the spread model (raf.spread) and composes them; the
+    page under several sets of factors against raf.reconstruct(method='layered'), and against
+    the spread model composed here from the stored layers (so that a change of the Python
+    dispatch is seen as such)."""
     store = webstore.write(tmp_path / "moments.raf", width=W, height=H, bins=BINS,
-                           encoding=encoding, layers=3, channels=True, moments=True)
+                           encoding=encoding, layers=3, channels=True, moments=True,
+                           opaque=True)
     entry = store.entry(time_step=0, view=0)
     assert entry.depth_layers == 3
+    # pixel (0, 0) has an opaque sample: the model keeps that interval's light as it is
+    assert np.isposinf(entry.layers[1].optical_depth_moment2[0, 0]).any()
+    assert "optical_depth_moments" in entry.channels
+    forms = [r.get("form") for r in (entry.meta["depth_layers"]["arrays"][0][n]
+                                     for n in webstore.MOMENTS)]
+    assert forms == ([None, None] if encoding == "float32" else ["mean", "sd"]), forms
     sets = spread_factor_sets(BINS)
     prefix = "spread_%s" % encoding.replace("-", "_")
     steps = [{"do": "wait"},
@@ -185,7 +195,6 @@ def test_layered_spread_model_like_python(tmp_path, out, encoding):
     state = report["steps"][-1]["state"]
     assert not [m for m in state["messages"] if m["kind"] == "error"], state["messages"]
     assert "spread" in state["method"], state["method"]
-    python_dispatches = False
     apart = 0
     for name, s in sets.items():
         got = read_rgba(out / prefix, "%s_%s" % (prefix, name), W, H)
@@ -194,21 +203,17 @@ def test_layered_spread_model_like_python(tmp_path, out, encoding):
         print("%s %s: max difference %d/255 from the spread model" % (prefix, name, d))
         assert d <= TOLERANCE, "%s, %s: the page differs from the spread model by %d/255" \
             % (prefix, name, d)
-        if webstore.writer_stores_moments():
-            # the Python package's own layered method on the same store
-            py = reference(entry, "Cool to Warm", (0.2, 0.4, 0.6), s, "layered")
-            d = max_diff(got, py)
-            print("%s %s: max difference %d/255 from raf.reconstruct" % (prefix, name, d))
-            assert d <= TOLERANCE, "%s, %s: the page differs from raf.reconstruct by %d/255" \
-                % (prefix, name, d)
-            python_dispatches = True
+        py = reference(entry, "Cool to Warm", (0.2, 0.4, 0.6), s, "layered")
+        d = max_diff(got, py)
+        print("%s %s: max difference %d/255 from raf.reconstruct" % (prefix, name, d))
+        assert d <= TOLERANCE, "%s, %s: the page differs from raf.reconstruct by %d/255" \
+            % (prefix, name, d)
         apart = max(apart, max_diff(got, raf.to_uint8(_layered_consistent(entry, s))))
     # the spread model is not what the layers give without their moments (the consistent
     # model in each interval): the comparisons tell the two apart
     assert apart > 3 * TOLERANCE, apart
     assert max_diff(read_rgba(out / prefix, "%s_auto" % prefix, W, H),
                     read_rgba(out / prefix, "%s_%s" % (prefix, list(sets)[-1]), W, H)) == 0
-    print("compared with raf.reconstruct too: %s" % python_dispatches)
 
 
 def _layered_consistent(entry, s, colors="Cool to Warm", background=(0.2, 0.4, 0.6)):

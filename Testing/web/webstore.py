@@ -6,7 +6,6 @@ are met in every order (the depth-aware methods then differ from the baseline) a
 pixels look alike (the PNG planes compress like real ones). Vectorised over pixels.
 """
 
-import json
 import sys
 from pathlib import Path
 
@@ -15,20 +14,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "Python"))
 
 import raf  # noqa: E402
-from raf import encodings, layout  # noqa: E402
-from raf.writer.layerfiles import layer_prefix, prefixed  # noqa: E402
 
 #: The two arrays of the optical-depth moments channel (per entry and per depth layer).
 MOMENTS = ("optical_depth_moment1", "optical_depth_moment2")
 
 
-def writer_stores_moments():
-    """Whether the Python writer knows the optical-depth moments channel."""
-    return "optical_depth_moments" in layout.CHANNELS
-
-
 def synthetic_raf(width, height, bins, samples=40, phase=0.0, view=0, layers=None,
-                  moments=False):
+                  moments=False, opaque=False):
     """F, T, D, Tau (float64) of a width x height image with ``bins`` bins over [0, 1], and
     with ``moments`` the optical-depth moments M1, M2 too (sums of tau_i t_i and tau_i t_i^2:
     the depth t in [0, 1] is the view depth less a moment origin of 0).
@@ -36,18 +28,19 @@ def synthetic_raf(width, height, bins, samples=40, phase=0.0, view=0, layers=Non
     With ``layers`` = L, the list of the L interval RAFs (F, T, D, Tau[, M1, M2]) of equal slabs
     of the ray's depth t in [0, 1] instead (docs/format.md, "Depth layers": each T counted from
     its slab's first sample, depths from the ray origin); composed front to back they give the
-    RAF.
+    RAF. With ``opaque`` the middle sample of pixel (0, 0) has opacity 1 (Tau and the moments
+    +inf there).
     """
     if layers:
         out = []
         for l in range(layers):
             out.append(_rays(width, height, bins, samples, phase, view,
-                             lambda t, l=l: int(t * layers) == l, moments))
+                             lambda t, l=l: int(t * layers) == l, moments, opaque))
         return out
-    return _rays(width, height, bins, samples, phase, view, lambda t: True, moments)
+    return _rays(width, height, bins, samples, phase, view, lambda t: True, moments, opaque)
 
 
-def _rays(width, height, bins, samples, phase, view, keep, moments=False):
+def _rays(width, height, bins, samples, phase, view, keep, moments=False, opaque=False):
     """The RAF of the samples whose depth t satisfies ``keep(t)``."""
     y, x = np.mgrid[0:height, 0:width]
     x = (x + 0.5) / width
@@ -72,11 +65,14 @@ def _rays(width, height, bins, samples, phase, view, keep, moments=False):
         v = np.clip(v, 0.0, 1.0)
         a = np.clip(a0 * v ** 2 * (0.5 + 0.5 * np.sin(9 * v + phase) ** 2), 0.0, 0.98)
         alpha = 1.0 - (1.0 - a) ** (dt / 0.05)
+        if opaque and i == samples // 2:
+            alpha[0, 0] = 1.0
         k = np.clip(np.floor(v * bins).astype(int), 0, bins - 1)
         w = alpha * T
         np.add.at(F, (rows, cols, k), w)
         np.add.at(D, (rows, cols, k), w * t)
-        tau = -np.log1p(-alpha)
+        with np.errstate(divide="ignore"):
+            tau = -np.log1p(-alpha)
         np.add.at(Tau, (rows, cols, k), tau)
         if moments:
             np.add.at(M1, (rows, cols, k), tau * t)
@@ -98,15 +94,15 @@ def meta():
 
 
 def write(path, width=64, height=48, bins=16, steps=1, views=1, encoding="png16",
-          channels=True, samples=40, layers=None, cameras=None, opacity=None, moments=False):
+          channels=True, samples=40, layers=None, cameras=None, opacity=None, moments=False,
+          opaque=False):
     """Write a synthetic store at ``path``; returns the opened raf.Store. ``layers`` = L > 1
     writes depth-layered entries, with ``moments`` the optical-depth moments in every layer
-    too (needs ``channels``); ``cameras`` (one meta "camera" dict per view) replaces the
+    too (needs ``channels``), with ``opaque`` an opaque sample in pixel (0, 0); ``cameras`` (one meta "camera" dict per view) replaces the
     default camera; ``opacity`` the meta's opacity points."""
     if moments and not (layers and channels):
         raise ValueError("moments are written with layers and channels only")
     entries = []
-    later = {}  # entry directory -> its layers' moments, when the writer cannot store them
     for ts in range(steps):
         for v in range(views):
             m = meta()
@@ -116,15 +112,12 @@ def write(path, width=64, height=48, bins=16, steps=1, views=1, encoding="png16"
                 m["camera"] = cameras[v]
             if layers:
                 parts = synthetic_raf(width, height, bins, samples, phase=0.7 * ts, view=v,
-                                      layers=layers, moments=moments)
+                                      layers=layers, moments=moments, opaque=opaque)
                 names = ("attenuation", "transmittance") + (
                     ("depth_moment", "optical_depth") if channels else ())
                 if moments:
                     m["moment_origin"] = 0.0
-                    if writer_stores_moments():
-                        names += MOMENTS
-                    else:
-                        later[layout.entry_dirname(ts, v)] = [p[4:] for p in parts]
+                    names += MOMENTS
                 e = dict(time_step=ts, time=0.5 * ts, view=v, meta=m,
                          layers=[dict(zip(names, p)) for p in parts],
                          layer_boundaries=[l / layers for l in range(layers + 1)])
@@ -136,65 +129,7 @@ def write(path, width=64, height=48, bins=16, steps=1, views=1, encoding="png16"
             if channels:
                 e.update(depth_moment=D, optical_depth=Tau)
             entries.append(e)
-    store = raf.write_store(path, entries, encoding=encoding)
-    for dirname, layer_moments in later.items():
-        add_moment_records(Path(path) / dirname, layer_moments)
-    return store
-
-
-def add_moment_records(entry_dir, layer_moments):
-    """Add the optical-depth moments of every depth layer (and their sums, the entry's) to a
-    written entry, stored as the entry's encoding stores depth_moment (docs/format.md; the
-    contract of the moments channel), for a Python writer that does not write them yet. The
-    Python reader of such a writer does not read them back: open a raf.Store of the entry
-    before calling this, and decode the moments with :func:`read_moments`."""
-    entry_dir = Path(entry_dir)
-    meta_path = entry_dir / layout.META_FILE
-    meta = json.loads(meta_path.read_text())
-    encoding = meta["encoding"]
-    params = encodings.check_params(encoding, meta.get("encoding_params"), meta["bins"],
-                                    str(meta_path))
-    kind = encodings.array_encoding(encoding, "depth_moment", ("depth_moment",))
-    if encoding in (encodings.LIGHT, encodings.DEPTH):
-        params = dict(params, step=encodings.DEFAULT_STEP)  # as the channels' planes
-
-    def encode(a, name, prefix):
-        a = np.ascontiguousarray(a, dtype=np.float32)
-        rec, files = encodings._encode_one("depth_moment", a, kind, params, str(meta_path))
-        rec = json.loads(json.dumps(rec).replace("depth_moment", name))
-        if prefix:
-            rec = prefixed(rec, prefix)
-        for fname, data in files.items():
-            out = entry_dir / (prefix + fname.replace("depth_moment", name))
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.write_bytes(bytes(data))
-        return rec
-
-    sums = [sum(np.asarray(l[j], np.float64) for l in layer_moments) for j in range(2)]
-    for j, name in enumerate(MOMENTS):
-        meta["arrays"][name] = encode(sums[j], name, "")
-        for l, lm in enumerate(layer_moments):
-            meta["depth_layers"]["arrays"][l][name] = encode(lm[j], name, layer_prefix(l))
-    meta_path.write_text(json.dumps(meta, indent=1))
-
-
-def read_moments(entry):
-    """The decoded optical-depth moments (M1, M2) of every depth layer of ``entry`` (a
-    raf.Entry), front first: the reader's when it knows them, else decoded from the records
-    :func:`add_moment_records` wrote."""
-    if writer_stores_moments():
-        return [(layer.optical_depth_moment1, layer.optical_depth_moment2)
-                for layer in entry.layers]
-    meta = json.loads((Path(entry.path) / layout.META_FILE).read_text())
-    width, height = entry.size
-    shape = (height, width, entry.bins)
-    out = []
-    for l, records in enumerate(meta["depth_layers"]["arrays"]):
-        out.append(tuple(encodings.open_array(entry.path, records[n], shape, "optical_depth",
-                                              "layer %d %s" % (l, n),
-                                              meta["format_version"]).load()
-                         for n in MOMENTS))
-    return out
+    return raf.write_store(path, entries, encoding=encoding)
 
 
 if __name__ == "__main__":
