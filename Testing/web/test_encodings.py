@@ -172,7 +172,7 @@ def test_layered_spread_model_like_python(tmp_path, out, encoding):
     assert entry.depth_layers == 3
     # pixel (0, 0) has an opaque sample: the model keeps that interval's light as it is
     assert np.isposinf(entry.layers[1].optical_depth_moment2[0, 0]).any()
-    assert "optical_depth_moments" in entry.channels
+    assert all(getattr(entry.layers[0], n) is not None for n in webstore.MOMENTS)
     forms = [r.get("form") for r in (entry.meta["depth_layers"]["arrays"][0][n]
                                      for n in webstore.MOMENTS)]
     assert forms == ([None, None] if encoding == "float32" else ["mean", "sd"]), forms
