@@ -4,7 +4,7 @@ Each test writes a store, serves it with ``python -m raf serve``, drives the pag
 controls (selects, text fields, sliders, keys, the mouse, the download button) with
 ``run_viewer.mjs`` (playwright-core and Debian's chromium, software WebGL2), reads the canvas
 back and compares it with the Python reconstruction of the same entry and settings: at most
-2/255 apart. Screenshots go to RAF_WEB_OUTPUT (CTest: Testing/web/output in the build tree).
+1/255 apart (issue 14 item 4). Screenshots go to RAF_WEB_OUTPUT (CTest: Testing/web/output in the build tree).
 """
 
 import json
@@ -18,7 +18,7 @@ from webtest import (WEB_ROOT, ROOT, colors_of_points, editable_points, factor_o
                      hex_color, max_diff, output_dir, raf, read_rgba, reference, run_scenario,
                      serve, y_of_factor)
 
-TOLERANCE = 2  # of 255
+TOLERANCE = 1  # of 255
 
 
 @pytest.fixture(scope="module")
