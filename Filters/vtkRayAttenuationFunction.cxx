@@ -36,7 +36,6 @@
 
 #include "rafCamera.h"
 #include "rafDistributedRaf.h"
-#include "rafMpiErrors.h"
 #include "rafRenderer.h"
 #include "rafResultFields.h"
 #include "rafScalarField.h"
@@ -718,14 +717,9 @@ int vtkRayAttenuationFunction::Execute(
   {
     throw std::invalid_argument(localError);
   }
-  if (comm != MPI_COMM_NULL)
-  {
-    const std::string all = raf::agreeOnErrors(comm, localError);
-    if (!all.empty())
-    {
-      throw std::runtime_error(all);
-    }
-  }
+  // A local problem goes with the blocks into the computation, whose first round agrees on it
+  // (every process throws the same message naming the processes): no round of its own here.
+  blocks.front().error = localError;
   // Threads through vtkSMPTools (STDThread: this VTK's default backend, Sequential, ignores
   // thread counts). One parallel region per image: the workers take rows one at a time from a
   // shared counter (rows differ in cost with their rays' lengths in the volume, so a thread that
@@ -1066,7 +1060,9 @@ void vtkRayAttenuationFunction::DescribePiece(
   block.finiteMin = field.finiteMin;
   block.finiteMax = field.finiteMax;
   input->GetExtent(block.grid.extent);
-  // Ghost layers (vtkGhostType) belong to the neighbours: the piece stands for its own points.
+  // Ghost layers (vtkGhostType) belong to the neighbours: the piece stands for its own points,
+  // and so does its range (ghosts beyond the whole extent, a simulation's boundary values, are
+  // no point of the volume; the others are a neighbour's, counted there).
   raf::Extent own;
   if (nonGhostExtent(input, own))
   {
@@ -1074,6 +1070,25 @@ void vtkRayAttenuationFunction::DescribePiece(
     if (own[0] > own[1])
     {
       block.empty = true; // nothing but ghosts
+      return;
+    }
+    const int* e = block.grid.extent;
+    if (own != raf::Extent{ { e[0], e[1], e[2], e[3], e[4], e[5] } })
+    {
+      const std::int64_t nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1;
+      const std::size_t B = static_cast<std::size_t>(raf::scalarSize(block.type));
+      const auto* base = static_cast<const unsigned char*>(block.values);
+      block.finiteMin = std::numeric_limits<double>::infinity();
+      block.finiteMax = -block.finiteMin;
+      for (int k = own[4]; k <= own[5]; ++k)
+      {
+        for (int j = own[2]; j <= own[3]; ++j)
+        {
+          const std::int64_t row = (own[0] - e[0]) + nx * ((j - e[2]) + ny * static_cast<std::int64_t>(k - e[4]));
+          raf::widenFiniteRange(block.type, base + static_cast<std::size_t>(row) * B,
+            own[1] - own[0] + 1, block.finiteMin, block.finiteMax);
+        }
+      }
     }
   }
 }
@@ -1082,6 +1097,26 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
   std::vector<vtkSmartPointer<vtkImageData>>& pieces, int whole[6])
 {
   const MPI_Comm comm = mpiComm(this->Controller);
+  if (this->LayoutAgreed)
+  {
+    // The adaptor agreed the layout over the processes before the step: this process's image
+    // piece as it is, the pipeline's whole extent, and no collective here (a problem is this
+    // process's, agreed by the computation's first round).
+    std::fill(this->LastSamplingDimensions, this->LastSamplingDimensions + 3, 0);
+    auto* image = vtkImageData::SafeDownCast(input);
+    if (!image)
+    {
+      throw std::invalid_argument(std::string("LayoutAgreed is set, but the input is a ") +
+        input->GetClassName() + ", not image data");
+    }
+    if (!inInfo || !inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+    {
+      throw std::invalid_argument("LayoutAgreed is set, but the input announces no whole extent");
+    }
+    inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    pieces.emplace_back(image);
+    return;
+  }
   // What this process holds. Nothing may throw before the collective steps below, so a
   // problem is kept and raised after them.
   std::string problem;
@@ -1383,6 +1418,7 @@ void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundaryExchange: " << this->BoundaryExchange << "\n";
   os << indent << "SynchronousSends: " << this->SynchronousSends << "\n";
   os << indent << "PiecesAsGiven: " << this->PiecesAsGiven << "\n";
+  os << indent << "LayoutAgreed: " << this->LayoutAgreed << "\n";
   os << indent << "SamplingDimensions: " << this->SamplingDimensions[0] << " "
      << this->SamplingDimensions[1] << " " << this->SamplingDimensions[2] << "\n";
   os << indent << "BinOpacityScales:";

@@ -250,6 +250,18 @@ public:
   ///@}
 
   ///@{
+  /// The layout is agreed already (off by default; not a GUI property): set by the in-situ
+  /// adaptor, which has gathered and checked every rank's block before the step. Every
+  /// process's input is then one image piece (or an empty image) of the pipeline's whole
+  /// extent, and the filter skips its own collective checks of what the inputs are (whether to
+  /// resample, the whole extent of all pieces); the pieces' geometry is still agreed by the
+  /// computation itself, in its first round. An input that is not image data is an error then.
+  vtkSetMacro(LayoutAgreed, bool);
+  vtkGetMacro(LayoutAgreed, bool);
+  vtkBooleanMacro(LayoutAgreed, bool);
+  ///@}
+
+  ///@{
   /// Inputs that are not image data (unstructured, rectilinear and structured grids, polydata,
   /// AMR, multiblock data with such leaves) are resampled to image data first
   /// (vtkPResampleToImage over the input's bounds). Points per axis of that image; 0 (default)
@@ -332,6 +344,7 @@ protected:
   int BoundaryExchange = 0;
   bool SynchronousSends = false;
   bool PiecesAsGiven = false;
+  bool LayoutAgreed = false;
   int SamplingDimensions[3] = { 0, 0, 0 };
   int LastSamplingDimensions[3] = { 0, 0, 0 };
 

@@ -309,6 +309,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>Take the image pieces as the producer holds them (Catalyst: a simulation's blocks) instead of asking for piece rank of size: nothing is cropped, any decomposition is used as given.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="LayoutAgreed" command="SetLayoutAgreed"
+                         number_of_elements="1" default_values="0" panel_visibility="never">
+        <BooleanDomain name="bool"/>
+        <Documentation>Set by the in-situ adaptor only, which has checked every process's block before the step: each process's input is one image piece of the pipeline's whole extent, and the filter skips its own collective checks of the inputs.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="SamplingDimensions" command="SetSamplingDimensions"
                          number_of_elements="3" default_values="0 0 0" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0 0 0"/>

@@ -4,8 +4,9 @@
 //
 // Legacy Catalyst: a vtkCPProcessor on the adaptor's communicator, running the v2 script
 // Python/catalyst/raf_pipeline.py through vtkCPPythonScriptV2Pipeline. Each triggered step
-// hands the script a vtkImageData channel of this rank's block (zero-copy when the block has no
-// ghost layers) with the whole extent; the script updates the RayAttenuation filter once per
+// hands the script a vtkImageData channel of this rank's block with the whole extent (zero copy
+// when the block has no ghost layers, or when its ghosts are current: then the memory box with
+// its ghost cells marked in vtkGhostType, so that the filter exchanges nothing); the script updates the RayAttenuation filter once per
 // view and hands each view's output to this module through a sink it was given at initialize
 // (a shallow copy is kept: no pixel copied); after CoProcess the rows go to rank 0 by the
 // adaptor's own gather, and rank 0's writer thread appends the entries (rafInsituDelivery.h).
@@ -18,6 +19,8 @@
 #include "vtkAOSDataArrayTemplate.h"
 #include "vtkAlgorithm.h"
 #include "vtkCPDataDescription.h"
+#include "vtkCellData.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkCPInputDataDescription.h"
 #include "vtkCPProcessor.h"
 #include "vtkCPPythonScriptV2Pipeline.h"
@@ -34,6 +37,7 @@
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkType.h"
+#include "vtkUnsignedCharArray.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -82,9 +86,47 @@ std::string directoryOf(const std::string& p)
   return i == std::string::npos ? std::string(".") : p.substr(0, i);
 }
 
+/// vtkGhostType of the cells of memory box `box` (a cell at its lower corner): DUPLICATECELL
+/// for every cell outside `own`'s cells, the points the block stands for with its current
+/// ghosts (its extent and the shared layer beyond each upper face with a neighbour). The
+/// filter's owner box is then `own`, as the native path's (rafInsituNative.cxx): the blocks
+/// share boundary points, and nothing is exchanged.
+vtkSmartPointer<vtkUnsignedCharArray> ghostCells(const Extent& box, const Extent& own)
+{
+  auto ghosts = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  std::int64_t cells[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    cells[a] = std::max<std::int64_t>(1, box[2 * a + 1] - box[2 * a]);
+  }
+  ghosts->SetNumberOfTuples(cells[0] * cells[1] * cells[2]);
+  unsigned char* g = ghosts->GetPointer(0);
+  auto inside = [&](int a, std::int64_t i)
+  {
+    const std::int64_t c = box[2 * a] + i; // the cell's lower corner
+    return c >= own[2 * a] && c < own[2 * a + 1];
+  };
+  for (std::int64_t k = 0; k < cells[2]; ++k)
+  {
+    const bool kz = inside(2, k);
+    for (std::int64_t j = 0; j < cells[1]; ++j)
+    {
+      const bool jy = kz && inside(1, j);
+      for (std::int64_t i = 0; i < cells[0]; ++i)
+      {
+        *g++ = jy && inside(0, i) ? 0 : vtkDataSetAttributes::DUPLICATECELL;
+      }
+    }
+  }
+  return ghosts;
+}
+
 /// The channel: this rank's block as a vtkImageData holding the selected array (all its
-/// components, as the simulation stores them; the filter picks the component).
-vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p)
+/// components, as the simulation stores them; the filter picks the component). With current
+/// ghosts (`p.readGhosts`) the simulation's memory box itself, ghost cells marked
+/// (`ghosts`, kept by the caller while the box stays the same), zero copy.
+vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p, vtkUnsignedCharArray* ghosts)
 {
   auto img = vtkSmartPointer<vtkImageData>::New();
   img->SetOrigin(p.origin);
@@ -100,8 +142,18 @@ vtkSmartPointer<vtkImageData> channelImage(const PreparedBlock& p)
     img->GetPointData()->AddArray(array);
     return img;
   }
-  img->SetExtent(const_cast<int*>(p.extent.data()));
   const raf_insitu_array& a = p.block->arrays[p.arrayIndex];
+  if (p.readGhosts)
+  {
+    Extent box = memoryBox(p);
+    img->SetExtent(box.data());
+    array->SetVoidArray(const_cast<void*>(p.arrayData), img->GetNumberOfPoints() * a.components, 1);
+    img->GetPointData()->AddArray(array);
+    img->GetPointData()->SetActiveScalars(p.arrayName.c_str());
+    img->GetCellData()->AddArray(ghosts);
+    return img;
+  }
+  img->SetExtent(const_cast<int*>(p.extent.data()));
   const vtkIdType points = img->GetNumberOfPoints();
   if (p.contiguous)
   {
@@ -204,7 +256,17 @@ public:
     idd->SetWholeExtent(const_cast<int*>(p.whole.data()));
     vtkNew<vtkFieldData> user;
     dd->SetUserData(user);
-    idd->SetGrid(channelImage(p));
+    if (p.readGhosts)
+    {
+      const Extent box = memoryBox(p), own = extentWithUpperGhosts(p);
+      if (!this->Ghosts || box != this->GhostsBox || own != this->GhostsOwn)
+      {
+        this->Ghosts = ghostCells(box, own);
+        this->GhostsBox = box;
+        this->GhostsOwn = own;
+      }
+    }
+    idd->SetGrid(channelImage(p, this->Ghosts));
     this->Taken.clear();
     const Clock::time_point t0 = Clock::now();
     const int ok = this->Processor->CoProcess(dd);
@@ -221,7 +283,10 @@ public:
     }
     if (localError.empty() && this->Taken.size() != c.views.size())
     {
-      localError = "the Catalyst pipeline did not run (see its messages above)";
+      localError = "the Catalyst script " + c.script + " handed " +
+        std::to_string(this->Taken.size()) + " of " + std::to_string(c.views.size()) +
+        " view(s) to the adaptor (raf_catalyst_support's sink); is it this version's "
+        "raf_pipeline.py? (see its messages above)";
       localCode = RAF_INSITU_ERROR_CATALYST;
     }
     if (!ok && localError.empty())
@@ -519,6 +584,10 @@ private:
   vtkSmartPointer<vtkCPProcessor> Processor;
   vtkSmartPointer<vtkCPPythonScriptV2Pipeline> Pipeline;
   std::vector<vtkSmartPointer<vtkImageData>> Taken; ///< this step's views (take)
+  /// The ghost cells of the last channel read with its ghosts, for its memory box and owned
+  /// points (the same every step unless the decomposition changes).
+  vtkSmartPointer<vtkUnsignedCharArray> Ghosts;
+  Extent GhostsBox{ { 0, -1, 0, -1, 0, -1 } }, GhostsOwn{ { 0, -1, 0, -1, 0, -1 } };
 };
 
 PyObject* takeView(PyObject* self, PyObject* args)

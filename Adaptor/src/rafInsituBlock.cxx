@@ -298,10 +298,12 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
     view.offset[k] = g[2 * k];
     view.dims[k] = e[2 * k + 1] - e[2 * k] + 1;
   }
-  // Current ghosts on every face with a neighbour: the native path may read the memory box in
-  // place; the copy without ghosts is made only if some rank cannot (ownValues).
-  bool usable = c.mode == "native" && block->ghosts_current == 1 &&
-    block->memory_layout == RAF_INSITU_X_FASTEST && a.components == 1;
+  // Current ghosts on every face with a neighbour: the memory box may be read in place (the
+  // native path's core reads one component; the Catalyst channel holds all of them and the
+  // filter picks one); the copy without ghosts is made only if some rank cannot (ownValues).
+  p.coreValues = c.mode == "native";
+  bool usable = block->ghosts_current == 1 && block->memory_layout == RAF_INSITU_X_FASTEST &&
+    (a.components == 1 || !p.coreValues);
   for (int k = 0; k < 3 && usable; ++k)
   {
     usable = e[2 * k + 1] == w[2 * k + 1] || g[2 * k + 1] >= 1;
@@ -317,7 +319,7 @@ void prepareBlock(const Config& c, const raf_insitu_block* block, PreparedBlock&
 
 void ownValues(PreparedBlock& p)
 {
-  if (p.values || p.empty)
+  if (p.values || p.empty || !p.coreValues)
   {
     return;
   }
@@ -325,30 +327,5 @@ void ownValues(PreparedBlock& p)
   p.scalarType = field.type;
   p.values = field.values;
 }
-
-Extent memoryBox(const PreparedBlock& p)
-{
-  Extent m = p.extent;
-  for (int i = 0; i < 6; ++i)
-  {
-    m[static_cast<std::size_t>(i)] += (i % 2 ? 1 : -1) * p.ghosts[i];
-  }
-  return m;
-}
-
-Extent extentWithUpperGhosts(const PreparedBlock& p)
-{
-  Extent x = p.extent;
-  for (int k = 0; k < 3; ++k)
-  {
-    const std::size_t hi = static_cast<std::size_t>(2 * k + 1);
-    if (x[hi] < p.whole[hi])
-    {
-      x[hi] += 1;
-    }
-  }
-  return x;
-}
-
 }
 }

@@ -45,13 +45,17 @@ struct PreparedBlock
   ScalarType scalarType = ScalarType::Float32;
   const void* values = nullptr;
   std::vector<unsigned char> copy; ///< storage when `values` is not the simulation's memory
-  /// The block says its ghosts are current (ghosts_current), is x fastest with one component,
-  /// and has a ghost layer on every face that has a neighbour: the native path can read the
-  /// memory box in place (`arrayData`, ghosts included) and needs no boundary exchange, when
-  /// every rank's block can (rafInsituLayout.h decides).
+  /// The block says its ghosts are current (ghosts_current), is x fastest (with one component,
+  /// for the native path), and has a ghost layer on every face that has a neighbour: the path
+  /// can read the memory box in place (`arrayData`, ghosts included) and needs no boundary
+  /// exchange, when every rank's block can (rafInsituLayout.h decides).
   bool ghostsUsable = false;
-  /// Decided for the step: read the memory box with its ghosts (native path).
+  /// Decided for the step: read the memory box with its ghosts (the native path in place; the
+  /// Catalyst path hands it over with its ghost cells marked in vtkGhostType).
   bool readGhosts = false;
+  /// The path reads `values` (native): ownValues() makes them. The Catalyst path reads
+  /// `arrayData` and never needs the copy.
+  bool coreValues = false;
   ArrayView view;         ///< the selected array as given, for ownValues()
   int scalarComponent = 0; ///< the configuration's component (-1: magnitude)
 };
@@ -63,9 +67,30 @@ void ownValues(PreparedBlock& p);
 /// The memory box of `p` (its extent grown by its ghost layers, which may reach beyond the whole
 /// extent) and the extent it stands for when its ghosts are read: its own extent grown by one
 /// layer on every upper face that has a neighbour, so that neighbouring blocks share a layer of
-/// points (no exchange needed).
-Extent memoryBox(const PreparedBlock& p);
-Extent extentWithUpperGhosts(const PreparedBlock& p);
+/// points (no exchange needed). Inline: the Catalyst module (dlopen'ed) uses them too.
+inline Extent memoryBox(const PreparedBlock& p)
+{
+  Extent m = p.extent;
+  for (int i = 0; i < 6; ++i)
+  {
+    m[static_cast<std::size_t>(i)] += (i % 2 ? 1 : -1) * p.ghosts[i];
+  }
+  return m;
+}
+
+inline Extent extentWithUpperGhosts(const PreparedBlock& p)
+{
+  Extent x = p.extent;
+  for (int k = 0; k < 3; ++k)
+  {
+    const std::size_t hi = static_cast<std::size_t>(2 * k + 1);
+    if (x[hi] < p.whole[hi])
+    {
+      x[hi] += 1;
+    }
+  }
+  return x;
+}
 
 /// raf_insitu_type (RAF_INSITU_INT8 .. RAF_INSITU_FLOAT64) -> the core's scalar type.
 ScalarType coreType(int insituType);

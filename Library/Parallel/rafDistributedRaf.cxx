@@ -418,6 +418,13 @@ RafResult computeDistributedRaf(MPI_Comm comm, const std::vector<LocalBlock>& bl
   const std::string localError = attempt(
     [&]()
     {
+      for (const LocalBlock& b : blocks)
+      {
+        if (!b.error.empty())
+        {
+          throw std::invalid_argument(b.error);
+        }
+      }
       if (req.bins < 1 || req.bins > MaxBins)
       {
         std::ostringstream msg;

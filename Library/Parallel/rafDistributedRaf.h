@@ -96,6 +96,9 @@ struct LocalBlock
   }
   /// Finite range of `values` (conventions item 1); computed when lo > hi.
   double finiteMin = 1.0, finiteMax = 0.0;
+  /// A problem the caller found with this rank's input (non-empty: the call fails on every
+  /// rank, agreed in its first round with its own checks, instead of a round of the caller's).
+  std::string error;
 };
 
 struct RafTimings

@@ -240,6 +240,13 @@ def adopted():
 #: The C adaptor's sink (:func:`set_adaptor_sink`), or None.
 _SINK = None
 
+#: What a pipeline script that does not hand its views to the C adaptor's sink is told.
+OLD_SCRIPT_MESSAGE = (
+    "the Catalyst script is not this version's raf_pipeline.py (an older or customised copy): "
+    "under the C adaptor each view's filter must go to the adaptor's sink "
+    "(raf_catalyst_support.Pipeline.execute_for_adaptor, called from catalyst_execute when "
+    "adaptor_sink() is set); start from Python/catalyst/raf_pipeline.py of this version")
+
 
 def set_adaptor_sink(sink):
     """The C adaptor's Catalyst module hands over, at initialize, the callable that takes each
@@ -738,7 +745,10 @@ class Pipeline:
             if self._adaptor_array() is None:
                 raise _error("channel %r has no point arrays" % self.config.channel)
             # Once for the run: the views' settings (one view: set once, then never pushed
-            # again), the VTK filter object, its error observers.
+            # again), the VTK filter object, its error observers. The adaptor gathered and
+            # checked every rank's block before the step (its layout), so the filter skips its
+            # own collective checks of the inputs (LayoutAgreed: a property no panel shows).
+            self.filter.LayoutAgreed = 1
             self._adaptor = (self.config.view_settings(self.array),
                              self.filter.GetClientSideObject(), pvsupport.VtkErrors(self.filter),
                              _ExecutiveErrors(self.filter))
@@ -753,10 +763,15 @@ class Pipeline:
             errors.check("RayAttenuation filter")
             sink(view, algorithm)
 
-    def execute(self, step, time_value):
+    def execute(self, step, time_value, hand_over=None):
         """Compute and write the entries of one step (no C adaptor: ParaView's miniapps, other
         Catalyst adaptors). Returns per-process figures (seconds): exchange, sampling,
-        compositing, gather, write, total, entry bytes, views."""
+        compositing, gather, write, total, entry bytes, views. Under the C adaptor (its sink
+        set) this is a pipeline script older than the adaptor, or a custom copy of one: refused
+        with a message saying so (``hand_over``: what such copies passed), instead of a store
+        written twice or an adaptor waiting for images that never come."""
+        if hand_over is not None or _SINK is not None:
+            raise _error(OLD_SCRIPT_MESSAGE)
         import raf
         from raf import outputfields, pvsupport
         c = self.config

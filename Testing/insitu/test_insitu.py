@@ -171,11 +171,17 @@ def test_insitu_store_equals_offline_store(offline, tmp_path, np_, ghosts):
 
 # ---------------------------------------------------------------- native and Catalyst agree
 
-@pytest.mark.parametrize("case", ["ghosts-float64-cameras", "contiguous-float32-png16",
-                                  "one-rank-float64"])
+@pytest.mark.parametrize("case", ["ghosts-float64-cameras", "stale-ghosts-float64",
+                                  "contiguous-float32-png16", "one-rank-float64"])
 def test_catalyst_and_native_paths_write_the_same_store(tmp_path, case):
+    """Both paths write the same store. With current ghosts both read the simulation's memory
+    box as it is (the Catalyst channel with its ghost cells marked in vtkGhostType) and exchange
+    nothing; with stale ghosts or none, both exchange the boundary layers."""
     base = dict(array="v", bins=10, size=[40, 32], overwrite=True, report=False)
-    if case.startswith("one-rank"):
+    if case.startswith("stale"):
+        np_, extra = 4, ["--stale-ghosts"]
+        base.update(channels=["optical_depth"], azimuth=65.0, elevation=-30.0)
+    elif case.startswith("one-rank"):
         # one process: the rows are reversed to the store's order without a gather
         np_, extra = 1, []
         base.update(channels=["optical_depth"], azimuth=-25.0)
@@ -202,6 +208,9 @@ def test_catalyst_and_native_paths_write_the_same_store(tmp_path, case):
         assert a[key].meta["insitu"]["path"] == "native"
         assert b[key].meta["insitu"]["path"] == "catalyst"
         assert a[key].meta["source"] == b[key].meta["source"]
+        exchanged = np_ > 1 and not case.startswith("ghosts")
+        assert a[key].meta["compositing"]["boundary_exchange"] == exchanged, (case, key)
+        assert b[key].meta["compositing"]["boundary_exchange"] == exchanged, (case, key)
     # the index and the Cinema table are the same too
     assert (stores["native"] / "raf.json").read_text() == (stores["catalyst"] / "raf.json").read_text()
     assert (stores["native"] / "data.csv").read_text() == (stores["catalyst"] / "data.csv").read_text()
