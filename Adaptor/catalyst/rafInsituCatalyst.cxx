@@ -309,17 +309,10 @@ public:
       }
     }
     f.gather = std::max(0.0, coprocess - filter);
-    // The delivery is collective: every rank takes part or none (the failing ranks' errors
-    // are agreed after the step).
-    int ready = localError.empty() ? 1 : 0, all = ready;
-    if (this->Ctx.size > 1)
-    {
-      MPI_Allreduce(&ready, &all, 1, MPI_INT, MPI_MIN, this->Ctx.comm);
-    }
-    if (all)
-    {
-      this->deliverViews(step, time, p, f, localError, localCode);
-    }
+    // The delivery is collective: every rank takes part, a failed one with no rows, which rank
+    // 0 learns in the delivery's own gather of the row spans (then nothing is written; the
+    // errors are agreed after the step): no round of agreement of its own here.
+    this->deliverViews(step, time, p, f, localError, localCode);
     this->Taken.clear(); // the images' arrays go with them
     return f;
   }
@@ -394,15 +387,24 @@ private:
         }
         return 0.0;
       };
-      image.width = static_cast<int>(value("raf_image_size", 0));
-      image.height = static_cast<int>(value("raf_image_size", 1));
-      image.bins = static_cast<int>(value("raf_bins", 0));
+      // The configuration's size on every rank (the gathers' counts must agree); an image of
+      // another size is this rank's error.
+      image.width = c.width;
+      image.height = c.height;
+      image.bins = c.bins;
       image.rows[0] = static_cast<int>(value("raf_rows", 0));
       image.rows[1] = static_cast<int>(value("raf_rows", 1));
-      if (image.width <= 0 || image.height <= 0 || image.bins <= 0)
+      if (static_cast<int>(value("raf_image_size", 0)) != c.width ||
+        static_cast<int>(value("raf_image_size", 1)) != c.height ||
+        static_cast<int>(value("raf_bins", 0)) != c.bins || image.rows[0] < 0 ||
+        image.rows[1] > c.height)
       {
-        localError = "the Catalyst pipeline left no image for view " + std::to_string(v);
-        localCode = RAF_INSITU_ERROR_CATALYST;
+        if (localError.empty())
+        {
+          localError = "the Catalyst pipeline left no image of the configuration's size for view " +
+            std::to_string(v);
+          localCode = RAF_INSITU_ERROR_CATALYST;
+        }
         image.rows[0] = image.rows[1] = 0; // still take part in the gathers
       }
       // Set 0 is the RAF, set 1 + l depth layer l (layer_NN_<name>; every rank has

@@ -78,7 +78,7 @@ void gatherChannel(MPI_Comm comm, int size, int rank, const int rows[2], const f
     {
       const int b = spans[static_cast<std::size_t>(2 * r)], e = spans[static_cast<std::size_t>(2 * r + 1)];
       countsAndDispls[static_cast<std::size_t>(r)] = e > b ? (e - b) * width * comps : 0;
-      countsAndDispls[static_cast<std::size_t>(size + r)] = b * width * comps;
+      countsAndDispls[static_cast<std::size_t>(size + r)] = e > b ? b * width * comps : 0;
       end = std::max(end, e);
     }
     out.assign(static_cast<std::size_t>(end) * width * comps, 0.0f);
@@ -143,7 +143,11 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
   const Config& c = *this->Ctx.config;
   const Clock::time_point t1 = Clock::now();
   EntryData e;
-  int spans[2] = { image.rows[0], image.rows[1] };
+  // A rank without a good image sends no rows and the span (-1, -1): rank 0 learns it here,
+  // in the gather it makes anyway, and writes nothing (the error is agreed after the step).
+  const bool failed = !localError.empty();
+  const int rows[2] = { failed ? 0 : image.rows[0], failed ? 0 : image.rows[1] };
+  int spans[2] = { failed ? -1 : rows[0], failed ? -1 : rows[1] };
   std::vector<int> all(static_cast<std::size_t>(2 * this->Ctx.size));
   if (this->Ctx.size > 1)
   {
@@ -153,6 +157,13 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
   {
     all = { spans[0], spans[1] };
   }
+  for (int r = 0; r < this->Ctx.size && this->Ctx.rank == 0; ++r)
+  {
+    if (all[static_cast<std::size_t>(2 * r)] < 0)
+    {
+      writing = false; // some rank failed: no entry of this step
+    }
+  }
   const int W = image.width, N = image.bins;
   std::vector<MPI_Request> pending;
   std::deque<std::vector<int>> keep; // counts and displacements of the posted gathers
@@ -160,18 +171,18 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
   // F, T and the channels asked for of one set of channels (the RAF's or a layer's).
   auto gatherAll = [&](const ViewImage::Channels& from, EntryArrays& to)
   {
-    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.attenuation,
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows, from.attenuation,
       W, N, image.bottomUp, all, to.attenuation, pending, keep, reversed);
-    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.transmittance,
+    gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows, from.transmittance,
       W, 1, image.bottomUp, all, to.transmittance, pending, keep, reversed);
     if (c.depthMoment)
     {
-      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows, from.depthMoment,
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows, from.depthMoment,
         W, N, image.bottomUp, all, to.depthMoment, pending, keep, reversed);
     }
     if (c.opticalDepth)
     {
-      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, image.rows,
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows,
         from.opticalDepth, W, N, image.bottomUp, all, to.opticalDepth, pending, keep, reversed);
     }
     to.width = W;

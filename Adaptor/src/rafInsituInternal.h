@@ -165,7 +165,10 @@ public:
   virtual ~Delivery() = default;
   /// `path` names the path in the entry ("native", "catalyst"); `generateSeconds` is what the
   /// view cost before; gather and write times are added to `f`. A write failure of rank 0
-  /// comes back in `localError` and clears `writing` (no further entry of this step).
+  /// comes back in `localError` and clears `writing` (no further entry of this step). A rank
+  /// that comes with `localError` set (its image is missing or bad) still takes part, with no
+  /// rows, and says so in the gather of the row spans: rank 0 then writes no entry (clears
+  /// `writing`), so the ranks need no agreement of their own before the delivery.
   virtual void deliver(std::int64_t step, double time, int view, const PreparedBlock& p,
     const ViewImage& image, const char* path, double generateSeconds, Figures& f,
     bool& writing, std::string& localError, int& localCode) = 0;

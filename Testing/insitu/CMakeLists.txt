@@ -23,6 +23,7 @@ foreach (pair IN ITEMS
     "z_fastest_layout|test_z_fastest_block_writes_the_store_of_the_x_fastest_one"
     "paraview_miniapps|wavelet_miniapp or filedriver_miniapp or refuses_a_bad"
     "catalyst_initialize_checks|test_catalyst_path_fails_at_initialize"
+    "catalyst_step_failures|test_catalyst_step_failures_are_agreed"
     "steering_kill|test_store_is_readable_while_running"
     "find_package|test_find_package"
     "pkg_config_makefile|test_pkg_config_makefile_consumer"

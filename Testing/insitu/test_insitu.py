@@ -344,6 +344,47 @@ def test_catalyst_path_fails_at_initialize_not_at_the_first_step(tmp_path):
         assert not (tmp_path / ("x%d.raf" % i)).exists()
 
 
+def _script_variant(tmp_path, name, old, new):
+    """A copy of raf_pipeline.py (with its support module beside it) with one line changed."""
+    d = tmp_path / name
+    d.mkdir()
+    text = SCRIPT.read_text()
+    assert old in text
+    (d / "raf_pipeline.py").write_text(text.replace(old, new, 1))
+    shutil.copy(SCRIPT.parent / "raf_catalyst_support.py", d)
+    return d / "raf_pipeline.py"
+
+
+@pytest.mark.parametrize("variant", ["old-copy", "one-rank-hands-nothing"])
+def test_catalyst_step_failures_are_agreed_and_write_nothing(tmp_path, variant):
+    """A pipeline script that does not hand its views to the adaptor (an older or customised
+    copy of raf_pipeline.py, which writes its own entries) is told so on every step; a rank
+    that hands over no image still takes part in the delivery, so nothing hangs, rank 0
+    writes no entry, and the one error line names that rank."""
+    if variant == "old-copy":
+        script = _script_variant(tmp_path, variant, "sink = _support.adaptor_sink()", "sink = None")
+        message = "is not this version's raf_pipeline.py"
+    else:
+        script = _script_variant(
+            tmp_path, variant, "_pipeline.execute_for_adaptor(time_value, sink)",
+            "_pipeline.execute_for_adaptor(time_value, sink if _pipeline.rank != 1 else "
+            "(lambda view, algorithm: None))")
+        message = "rank 1 (extent"
+    out = tmp_path / "x.raf"
+    cfg = tmp_path / "config.json"
+    cfg.write_text(json.dumps(dict(mode="catalyst", script=str(script), output=str(out),
+                                   size=[16, 16], bins=4, array="v")))
+    p = run([MPIEXEC, "-np", 3, "--oversubscribe", GRAY_SCOTT, "--size", 12, "--steps", 4,
+             "--every", 2, "--config", cfg], check=False, timeout=240)
+    assert p.returncode != 0, p.stdout + p.stderr
+    assert "RAF_INSITU_ERROR_CATALYST" in p.stderr and message in p.stderr, p.stderr
+    failed = [line for line in p.stderr.splitlines() if "raf_insitu_execute: step 2" in line]
+    assert len(failed) == 1, p.stderr  # once, from rank 0
+    if variant != "old-copy":
+        assert "handed 0 of 1 view(s)" in failed[0] and "rank 0" not in failed[0], failed[0]
+    assert not out.exists() or not list(raf.open(out)), "an entry was written"
+
+
 # ---------------------------------------------------------------- steering: valid after every step
 
 def test_store_is_readable_while_running_and_after_a_kill(tmp_path):
