@@ -633,7 +633,9 @@ Json checkEncodingParams(
     const Json v = given(key);
     if (key == "level")
     {
-      const int fallback = encoding == LogEncoding ? LogDefaultLevel : DefaultLevel;
+      const int fallback = encoding == LogEncoding ? LogDefaultLevel
+        : encoding == pngdepth::Encoding           ? pngdepth::DefaultLevel
+                                                   : DefaultLevel;
       out[key] = v.is_null() ? fallback : intParam(v, "level", where, 0, 9);
     }
     else if (key == "step" && (encoding == light::Encoding || encoding == pngdepth::Encoding))

@@ -168,7 +168,7 @@ std::pair<Json, Json> encode(const float* attenuation, const float* transmittanc
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   const auto nb = static_cast<std::size_t>(bins);
   const double step = params.contains("step") ? params["step"].get<double>() : DefaultStep;
-  const int level = params.contains("level") ? params["level"].get<int>() : 9;
+  const int level = params.contains("level") ? params["level"].get<int>() : DefaultLevel;
   const std::vector<std::uint16_t> codes = quantize(attenuation, transmittance, pixels, nb, step);
   std::vector<std::vector<std::uint8_t>> pngs(nb);
   forEachIndex(nb,

@@ -28,6 +28,9 @@ namespace pngdepth
 {
 inline constexpr const char* Encoding = "png-depth";
 inline constexpr double DefaultStep = 0.006;
+/// Default zlib level: planes 1.8-3.3 % larger than at level 9 on the real volumes, written
+/// 1.5-3x faster (docs/format.md, "png-depth").
+inline constexpr int DefaultLevel = 6;
 inline constexpr double MinStep = 1e-4;
 inline constexpr double MaxStep = 0.1;
 /// How far T + sum F may be from 1 for the coding to apply; further, F and T go to png-light.

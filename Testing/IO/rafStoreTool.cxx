@@ -12,11 +12,14 @@
 //   rafStoreTool encode SOURCE DEST ENCODING [PARAMS_JSON] [--overwrite | --append]
 //       reads SOURCE with the C++ reader and writes its entries with the C++ writer in ENCODING,
 //       as a new store (writeStore) or one appendEntry per entry
-//   rafStoreTool time-write SOURCE SCRATCH ENCODING [REPEATS]
+//   rafStoreTool time-write SOURCE SCRATCH ENCODING [REPEATS [PARAMS_JSON ...]]
 //       reads SOURCE's entries once, then writes them REPEATS times (default 3) as a float32
 //       store and as an ENCODING store under SCRATCH, alternating, in this one process; prints
-//       the best wall time of each and their ratio as JSON (the write-time benchmark of
-//       docs/format.md: a ratio measured in one process is fair on a loaded machine)
+//       the best wall time of each, their ratio and their payload bytes (without JSON, Cinema
+//       index and previews) as JSON (the
+//       write-time benchmark of docs/format.md: a ratio measured in one process is fair on a
+//       loaded machine). With PARAMS_JSON objects (e.g. '{"level": 6}' '{"level": 9}') each is
+//       a candidate of its own, written in turn within every repeat, one JSON line each
 //
 // Errors print one line to stderr and exit with status 2.
 #include "rafEncodings.h"
@@ -148,8 +151,24 @@ void encode(const std::string& source, const std::string& dest, const raf::Encod
   raf::writeStore(dest, entries, encoding, overwrite);
 }
 
-void timeWrite(const std::string& source, const std::string& scratch,
-  const raf::Encoding& encoding, int repeats)
+// Bytes of a store's payload files: everything but its JSON, its Cinema index and the previews.
+std::uintmax_t payloadBytes(const std::string& path)
+{
+  std::uintmax_t total = 0;
+  for (const auto& f : std::filesystem::recursive_directory_iterator(path))
+  {
+    const std::string name = f.path().filename().string();
+    if (f.is_regular_file() && f.path().extension() != ".json" && name != "data.csv" &&
+      name != "preview.png")
+    {
+      total += f.file_size();
+    }
+  }
+  return total;
+}
+
+void timeWrite(const std::string& source, const std::string& scratch, const std::string& encoding,
+  const std::vector<raf::Json>& candidates, int repeats)
 {
   const raf::StoreReader r(source);
   std::vector<raf::EntryData> entries;
@@ -158,7 +177,8 @@ void timeWrite(const std::string& source, const std::string& scratch,
     entries.push_back(entryData(e));
   }
   std::filesystem::create_directories(scratch);
-  auto best = [&](const raf::Encoding& enc, const std::string& name, double& seconds)
+  auto best = [&](const raf::Encoding& enc, const std::string& name, double& seconds,
+                std::uintmax_t& bytes)
   {
     const std::string dest = (std::filesystem::path(scratch) / name).string();
     const auto t0 = std::chrono::steady_clock::now();
@@ -166,21 +186,34 @@ void timeWrite(const std::string& source, const std::string& scratch,
     const double s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     seconds = seconds < 0 ? s : std::min(seconds, s);
+    bytes = payloadBytes(dest);
     std::filesystem::remove_all(dest);
   };
-  double f32 = -1, other = -1;
+  double f32 = -1;
+  std::uintmax_t f32Bytes = 0;
+  std::vector<double> other(candidates.size(), -1.0);
+  std::vector<std::uintmax_t> bytes(candidates.size(), 0);
   for (int i = 0; i < repeats; ++i)
   {
-    best({ "float32", raf::Json() }, "float32.raf", f32);
-    best(encoding, "encoded.raf", other);
+    best({ "float32", raf::Json() }, "float32.raf", f32, f32Bytes);
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+    {
+      best({ encoding, candidates[c] }, "encoded.raf", other[c], bytes[c]);
+    }
   }
-  raf::Json out = raf::Json::object();
-  out["float32_s"] = f32;
-  out["encoding"] = encoding.name;
-  out["encoding_s"] = other;
-  out["ratio"] = other / f32;
-  out["repeats"] = repeats;
-  std::cout << out.dump() << "\n";
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+  {
+    raf::Json out = raf::Json::object();
+    out["float32_s"] = f32;
+    out["float32_payload_bytes"] = f32Bytes;
+    out["encoding"] = encoding;
+    out["params"] = candidates[c];
+    out["encoding_s"] = other[c];
+    out["encoding_payload_bytes"] = bytes[c];
+    out["ratio"] = other[c] / f32;
+    out["repeats"] = repeats;
+    std::cout << out.dump() << "\n";
+  }
 }
 }
 
@@ -221,15 +254,24 @@ int main(int argc, char** argv)
       encode(args[1], args[2], encoding, overwrite, append);
       return 0;
     }
-    if ((args.size() == 4 || args.size() == 5) && args[0] == "time-write")
+    if (args.size() >= 4 && args[0] == "time-write")
     {
-      const int repeats = args.size() == 5 ? std::stoi(args[4]) : 3;
-      timeWrite(args[1], args[2], { args[3], raf::Json() }, std::max(repeats, 1));
+      const int repeats = args.size() >= 5 ? std::stoi(args[4]) : 3;
+      std::vector<raf::Json> candidates;
+      for (std::size_t i = 5; i < args.size(); ++i)
+      {
+        candidates.push_back(raf::Json::parse(args[i]));
+      }
+      if (candidates.empty())
+      {
+        candidates.push_back(raf::Json());
+      }
+      timeWrite(args[1], args[2], args[3], candidates, std::max(repeats, 1));
       return 0;
     }
     std::cerr << "usage: rafStoreTool check STORE | dump STORE OUTDIR | encode SOURCE DEST ENCODING "
                  "[PARAMS_JSON] [--overwrite|--append] | time-write SOURCE SCRATCH ENCODING "
-                 "[REPEATS]\n";
+                 "[REPEATS [PARAMS_JSON ...]]\n";
     return 2;
   }
   catch (const std::exception& e)

@@ -70,7 +70,7 @@ PARAMS = {
     LIGHT: {"level": (DEFAULT_LEVEL, "zlib level 0..9"),
             "step": (_light.DEFAULT_STEP, "quantisation step of the light curve, %g..%g"
                      % _light.STEP_RANGE)},
-    DEPTH: {"level": (DEFAULT_LEVEL, "zlib level 0..9"),
+    DEPTH: {"level": (_depth.DEFAULT_LEVEL, "zlib level 0..9"),
             "step": (_depth.DEFAULT_STEP, "largest move of a modulated colour per code, %g..%g"
                      % _depth.STEP_RANGE)},
     "gmm": {"components": (4, "most Gaussians per pixel, 1..%d" % MAX_COMPONENTS),

@@ -33,12 +33,15 @@ from .. import layout, storefiles
 from ..errors import RafError
 from ..png import decode_png
 from .light import joined_codes, plane_png
-from .planes import DEFAULT_LEVEL, pool_map
+from .planes import pool_map
 
 ENCODING = "png-depth"
 #: Default step (largest move of a modulated colour per code) and its allowed range.
 DEFAULT_STEP = 0.006
 STEP_RANGE = (1e-4, 0.1)
+#: Default zlib level: planes 1.8-3.3 % larger than at level 9 on the real volumes, and the C++
+#: writer 1.5-3x faster (docs/format.md, "png-depth").
+DEFAULT_LEVEL = 6
 #: L^POWER: the most light a bin can receive when every bin in front is scaled by 0.2.
 POWER = 0.2
 #: How far ``T + sum F`` may be from 1 for the coding to apply (float32 renderers: ~1e-6).
@@ -219,5 +222,5 @@ class DepthPayload:
         return out.astype(np.float32)
 
 
-__all__ = ["ENCODING", "DEFAULT_STEP", "STEP_RANGE", "applies", "quantize", "decode", "encode",
+__all__ = ["ENCODING", "DEFAULT_STEP", "DEFAULT_LEVEL", "STEP_RANGE", "applies", "quantize", "decode", "encode",
            "decoded", "DepthPayload"]
