@@ -147,7 +147,7 @@ class Float32Payload : public ArrayPayload
 public:
   Float32Payload(const std::filesystem::path& directory, const Json& record,
     const std::vector<std::int64_t>& shape, const std::string& name, const std::string& where)
-    : AllowPosinf(name == "optical_depth")
+    : AllowPosinf(layout::allowsPosinf(name))
   {
     const std::string key = "arrays." + name;
     layout::requireKeys(record, { "file", "dtype", "shape" }, where + ": " + key);
@@ -231,7 +231,7 @@ public:
     const int planes = shape.size() == 2 ? 1 : static_cast<int>(shape[2]);
     const bool log = encoding == LogEncoding;
     this->Planes = PlaneSet(directory, record, planes, static_cast<int>(shape[1]),
-      static_cast<int>(shape[0]), where, "arrays." + name, name == "optical_depth",
+      static_cast<int>(shape[0]), where, "arrays." + name, layout::allowsPosinf(name),
       log ? 16 : bitsOf(encoding), log);
     if (log && !this->Planes.log())
     {
@@ -860,7 +860,7 @@ Json encodeArray(const std::string& name, const float* values, const std::vector
   {
     const double step = params.contains("step") ? params["step"].get<double>() : LogDefaultStep;
     bool posinf = false;
-    if (name == "optical_depth")
+    if (layout::allowsPosinf(name))
     {
       for (std::size_t i = 0; i < count && !posinf; ++i)
       {
@@ -898,7 +898,7 @@ Json encodeArray(const std::string& name, const float* values, const std::vector
     const std::size_t planes = shape.size() == 2 ? 1 : static_cast<std::size_t>(shape[2]);
     const std::size_t pixels = count / planes;
     bool posinf = false;
-    if (name == "optical_depth")
+    if (layout::allowsPosinf(name))
     {
       for (std::size_t i = 0; i < count && !posinf; ++i)
       {
@@ -934,6 +934,155 @@ Json encodeArray(const std::string& name, const float* values, const std::vector
     return encodeKde(name, values, shape, params, files);
   }
   return encodeGmm(name, values, shape, encoding, params, files);
+}
+
+std::string momentFormName(const std::string& name)
+{
+  return name == "optical_depth_moment1" ? "mean" : "sd";
+}
+
+std::vector<float> momentForm(const std::string& name, const float* tau, const float* m1,
+  const float* m2, std::size_t count)
+{
+  const bool mean = momentFormName(name) == "mean";
+  std::vector<float> out(count);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    const double t = tau[i];
+    if (std::isinf(t) && t > 0)
+    {
+      out[i] = INFINITY;
+      continue;
+    }
+    if (!(std::isfinite(t) && t > 0))
+    {
+      out[i] = 0.0f;
+      continue;
+    }
+    const double mu = static_cast<double>(m1[i]) / t;
+    if (mean)
+    {
+      out[i] = static_cast<float>(mu);
+      continue;
+    }
+    const double var = static_cast<double>(m2[i]) / t - mu * mu;
+    out[i] = static_cast<float>(std::sqrt(std::max(var, 0.0)));
+  }
+  return out;
+}
+
+namespace
+{
+/// A moment stored in its form: decodes Tau, the mean (and for M2 the sd) and multiplies back.
+class MomentPayload : public ArrayPayload
+{
+public:
+  MomentPayload(const std::string& name, std::shared_ptr<const ArrayPayload> form,
+    std::shared_ptr<const ArrayPayload> tau, std::shared_ptr<const ArrayPayload> mean,
+    const std::string& where)
+    : Name(name)
+    , Form(std::move(form))
+    , Tau(std::move(tau))
+    , Mean(std::move(mean))
+  {
+    this->Paths = this->Form->paths();
+    this->Shape = this->Form->shape();
+    this->Encoding = this->Form->encoding();
+    this->Where = where;
+  }
+
+  std::vector<float> load() const override
+  {
+    const std::vector<float> tau = this->Tau->load(), mean = this->Mean->load();
+    const bool second = this->Name == "optical_depth_moment2";
+    const std::vector<float> sd = second ? this->Form->load() : std::vector<float>();
+    std::vector<float> out(tau.size());
+    for (std::size_t i = 0; i < out.size(); ++i)
+    {
+      const double t = tau[i];
+      if (std::isinf(t) && t > 0)
+      {
+        out[i] = INFINITY;
+        continue;
+      }
+      if (!(std::isfinite(t) && t > 0))
+      {
+        out[i] = 0.0f;
+        continue;
+      }
+      const double mu = mean[i];
+      if (second)
+      {
+        const double s = sd[i];
+        out[i] = static_cast<float>(t * (s * s + mu * mu));
+      }
+      else
+      {
+        out[i] = static_cast<float>(t * mu);
+      }
+    }
+    const std::string at = firstPixel(this->Shape, out.size(),
+      [&](std::size_t i) { return std::isnan(out[i]) || (std::isinf(out[i]) && out[i] < 0); });
+    if (!at.empty())
+    {
+      storeFail(this->Where + ": " + this->Name +
+        " decodes to NaN or -inf from its form (first at pixel " + at + ")");
+    }
+    return out;
+  }
+
+private:
+  std::string Name;
+  std::shared_ptr<const ArrayPayload> Form, Tau, Mean;
+};
+}
+
+void openMoments(std::map<std::string, std::shared_ptr<const ArrayPayload>>& files,
+  const Json& records, const std::string& where)
+{
+  const char* names[2] = { "optical_depth_moment1", "optical_depth_moment2" };
+  bool any = false;
+  for (const char* n : names)
+  {
+    any = any || (files.count(n) && records.contains(n) && records[n].is_object() &&
+      records[n].contains("form"));
+  }
+  if (!any)
+  {
+    return;
+  }
+  for (const char* n : names)
+  {
+    if (!files.count(n))
+    {
+      continue;
+    }
+    const Json& r = records[n];
+    const std::string want = momentFormName(n);
+    if (!r.contains("form") || !r["form"].is_string() || r["form"].get<std::string>() != want)
+    {
+      storeFail(where + ": arrays." + n + ".form must be \"" + want +
+        "\" (with the other moment in its form), got " +
+        (r.contains("form") ? shortJson(r["form"]) : std::string("none")));
+    }
+  }
+  if (!files.count("optical_depth"))
+  {
+    storeFail(where + ": the moments' forms need arrays.optical_depth");
+  }
+  const auto tau = files["optical_depth"];
+  const auto mean = files.count(names[0]) ? files[names[0]] : nullptr;
+  if (!mean)
+  {
+    storeFail(where + ": the moments' forms need arrays.optical_depth_moment1");
+  }
+  for (const char* n : names)
+  {
+    if (files.count(n))
+    {
+      files[n] = std::make_shared<MomentPayload>(n, files[n], tau, mean, where);
+    }
+  }
 }
 
 std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, const Json& record,
@@ -986,6 +1135,10 @@ std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, 
   }
   if (encoding == "float32")
   {
+    if (record.contains("form"))
+    {
+      storeFail(where + ": " + key + ".form: float32 stores the moments themselves, not a form");
+    }
     return std::make_unique<Float32Payload>(directory, record, shape, name, where);
   }
   if (encoding == "png16" || encoding == "png8" || encoding == LogEncoding)

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -86,6 +87,24 @@ protected:
 std::unique_ptr<ArrayPayload> openArray(const std::filesystem::path& directory, const Json& record,
   const std::vector<std::int64_t>& shape, const std::string& name, const std::string& where,
   int version);
+
+/// The optical-depth moments in the quantising encodings (docs/format.md, "Optical-depth
+/// moments"): optical_depth_moment1 is stored in the form "mean", mu = M1 / Tau, and
+/// optical_depth_moment2 in the form "sd", sqrt(max(M2 / Tau - mu^2, 0)), computed in double
+/// from the float32 Tau, M1, M2 (0 where Tau is 0 or not finite, +inf where Tau is +inf);
+/// quantising M1 and M2 themselves would lose the variance, a difference of nearly equal
+/// numbers. Python: raf.encodings.MOMENT_FORMS, moment_forms, moments_from_forms.
+std::string momentFormName(const std::string& name);
+std::vector<float> momentForm(const std::string& name, const float* tau, const float* m1,
+  const float* m2, std::size_t count);
+
+/// `files` (array name -> payload of an entry or layer, opened from `records`) with the moments
+/// stored in their forms replaced by payloads that decode the form, Tau and the mean and give
+/// back M1 = Tau mu and M2 = Tau (sd^2 + mu^2) (in double, then float32). Refuses (StoreError
+/// naming `where`) a moment with another form or without its companion's form, and forms
+/// without optical_depth. Moments without `form` (float32) are left as they are.
+void openMoments(std::map<std::string, std::shared_ptr<const ArrayPayload>>& files,
+  const Json& records, const std::string& where);
 
 /// The bytes of float32 values in little-endian order (the float32 payload format).
 std::vector<std::uint8_t> float32Bytes(const float* values, std::size_t count);

@@ -12,6 +12,7 @@ constexpr const char* Camera = "raf_camera";
 constexpr const char* Sampling = "raf_sampling";
 constexpr const char* Opacity = "raf_opacity";
 constexpr const char* LayerBoundaries = "raf_layer_boundaries";
+constexpr const char* MomentOrigin = "raf_moment_origin";
 constexpr const char* Timings = "raf_timings";
 constexpr const char* Samples = "raf_samples";
 constexpr const char* Threads = "raf_threads";
@@ -40,6 +41,10 @@ std::vector<FieldArray> packOutputFields(const OutputFields& f)
   if (!f.layerBoundaries.empty())
   {
     out.push_back({ LayerBoundaries, 1, f.layerBoundaries });
+  }
+  if (f.momentOrigin)
+  {
+    out.push_back({ MomentOrigin, 1, { *f.momentOrigin } });
   }
   if (f.timings)
   {
@@ -118,6 +123,11 @@ OutputFields unpackOutputFields(
     f.sampling = OutputFields::Sampling{ sampling[0], sampling[1] };
   }
   f.layerBoundaries = get(LayerBoundaries);
+  const auto origin = get(MomentOrigin);
+  if (origin.size() == 1)
+  {
+    f.momentOrigin = origin[0];
+  }
   const auto opacity = get(Opacity);
   for (std::size_t i = 0; i + 1 < opacity.size(); i += 2)
   {
@@ -161,6 +171,10 @@ EntryMeta entryMetaOf(const OutputFields& f, EntryMeta m)
   {
     m.sampleDistance = f.sampling->sampleDistance;
     m.unitDistance = f.sampling->unitDistance;
+  }
+  if (f.momentOrigin)
+  {
+    m.momentOrigin = *f.momentOrigin;
   }
   if (!f.opacity.empty())
   {

@@ -38,6 +38,10 @@ struct OutputFields
   /// layers' images are the point arrays
   /// layer_NN_attenuation etc. Empty: no layers.
   std::vector<double> layerBoundaries;
+  /// raf_moment_origin [1]: with the optical-depth moments (point arrays
+  /// optical_depth_moment1/2), the view depth they are measured from (docs/conventions.md
+  /// item 18; the store's moment_origin).
+  std::optional<double> momentOrigin;
   /// raf_opacity [n x 2]: the opacity points (v, a) the image was computed with.
   std::vector<std::array<double, 2>> opacity;
   /// raf_timings [4]: total, sampling, exchange, compositing (seconds, this process);

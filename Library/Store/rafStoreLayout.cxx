@@ -39,14 +39,44 @@ bool isNumberArray(const Json& value, std::size_t length)
 const std::vector<std::string>& payloadNames()
 {
   static const std::vector<std::string> names = { "attenuation", "transmittance", "depth_moment",
-    "optical_depth" };
+    "optical_depth", "optical_depth_moment1", "optical_depth_moment2" };
   return names;
 }
 
 const std::vector<std::string>& channelNames()
 {
-  static const std::vector<std::string> names = { "depth_moment", "optical_depth" };
+  static const std::vector<std::string> names = { "depth_moment", "optical_depth",
+    "optical_depth_moments" };
   return names;
+}
+
+std::string channelOf(const std::string& payload)
+{
+  if (payload == "optical_depth_moment1" || payload == "optical_depth_moment2")
+  {
+    return "optical_depth_moments";
+  }
+  return payload == "depth_moment" || payload == "optical_depth" ? payload : std::string();
+}
+
+std::vector<std::string> payloadsOf(const std::vector<std::string>& channels)
+{
+  std::vector<std::string> out;
+  for (const auto& name : payloadNames())
+  {
+    const std::string c = channelOf(name);
+    if (c.empty() || std::find(channels.begin(), channels.end(), c) != channels.end())
+    {
+      out.push_back(name);
+    }
+  }
+  return out;
+}
+
+bool allowsPosinf(const std::string& name)
+{
+  return name == "optical_depth" || name == "optical_depth_moment1" ||
+    name == "optical_depth_moment2";
 }
 
 std::string float32File(const std::string& name)
@@ -314,14 +344,21 @@ std::vector<std::string> checkChannels(const Json& value, const std::string& whe
     if (ok)
     {
       const auto name = value[i].get<std::string>();
-      ok = (name == "depth_moment" || name == "optical_depth") && seen.insert(name).second;
+      const auto& known = channelNames();
+      ok = std::find(known.begin(), known.end(), name) != known.end() && seen.insert(name).second;
       out.push_back(name);
     }
   }
   if (!ok)
   {
     storeFail(where + ": 'channels' must be a list of distinct names among depth_moment, "
-                      "optical_depth, got " +
+                      "optical_depth, optical_depth_moments, got " +
+      shortJson(value));
+  }
+  if (seen.count("optical_depth_moments") && !seen.count("optical_depth"))
+  {
+    storeFail(where + ": 'channels' lists optical_depth_moments without optical_depth (the "
+                      "moments are of the optical depth), got " +
       shortJson(value));
   }
   return out;

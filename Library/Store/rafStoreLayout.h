@@ -50,10 +50,18 @@ inline constexpr std::uint64_t MaxJsonBytes = options::MaxJsonBytes;
 inline constexpr int MaxJsonDepth = options::MaxJsonDepth;
 
 /// Payload names in the order meta.json lists them: attenuation, transmittance, depth_moment,
-/// optical_depth.
+/// optical_depth, optical_depth_moment1, optical_depth_moment2.
 const std::vector<std::string>& payloadNames();
-/// The optional channels: depth_moment, optical_depth.
+/// The optional channels meta.json's `channels` may list: depth_moment, optical_depth,
+/// optical_depth_moments (only with optical_depth; its arrays are optical_depth_moment1 and
+/// optical_depth_moment2).
 const std::vector<std::string>& channelNames();
+/// The channel an optional payload belongs to ("" for attenuation and transmittance).
+std::string channelOf(const std::string& payload);
+/// The payloads of an entry with `channels`, in payloadNames() order (F and T first).
+std::vector<std::string> payloadsOf(const std::vector<std::string>& channels);
+/// Whether payload `name` may hold +inf (an opaque sample): optical_depth and its moments.
+bool allowsPosinf(const std::string& name);
 /// File of payload `name` in encoding float32 ("attenuation.f32", ...).
 std::string float32File(const std::string& name);
 /// File of ground-truth array `name` ("rgb" or "transmittance").

@@ -129,20 +129,26 @@ StoreEntry::StoreEntry(const std::string& directory)
   }
   this->Channels =
     layout::checkChannels(meta.contains("channels") ? meta["channels"] : Json::array(), where);
-  for (const auto& name : layout::payloadNames())
+  for (const auto& name : layout::payloadsOf(this->Channels))
   {
-    const bool required = name == "attenuation" || name == "transmittance";
-    if (!required &&
-      std::find(this->Channels.begin(), this->Channels.end(), name) == this->Channels.end())
-    {
-      continue;
-    }
     if (!arrays.contains(name))
     {
       storeFail(where + ": 'arrays' has no record of '" + name + "'");
     }
     this->Payloads[name] = openArray(dir, arrays[name],
       layout::payloadShape(name, this->Width, this->Height, this->Bins), name, where, this->Version);
+  }
+  openMoments(this->Payloads, arrays, where);
+  if (this->hasArray("optical_depth_moment1"))
+  {
+    // the view depth the moments are measured from (docs/format.md, "meta.json")
+    if (!meta.contains("moment_origin") || !isJsonNumber(meta["moment_origin"]))
+    {
+      storeFail(where + ": 'moment_origin' must be a finite number (the view depth the moments' "
+                        "positions are measured from), got " +
+        (meta.contains("moment_origin") ? shortJson(meta["moment_origin"]) : std::string("none")));
+    }
+    this->MomentOrigin = meta["moment_origin"].get<double>();
   }
   if (meta.contains("ground_truth") && !meta["ground_truth"].is_null())
   {
@@ -221,8 +227,7 @@ void StoreEntry::openLayers(const Json& spec)
     storeFail(lwhere + ": 'arrays' must be a list of " + std::to_string(count) +
       " objects (one per layer), got " + shortJson(records));
   }
-  std::vector<std::string> names = { "attenuation", "transmittance" };
-  names.insert(names.end(), this->Channels.begin(), this->Channels.end());
+  const std::vector<std::string> names = layout::payloadsOf(this->Channels);
   const fs::path dir(this->Directory);
   std::vector<std::map<std::string, std::shared_ptr<const ArrayPayload>>> layers;
   for (std::size_t l = 0; l < count; ++l)
@@ -262,6 +267,7 @@ void StoreEntry::openLayers(const Json& spec)
         layout::payloadShape(name, this->Width, this->Height, this->Bins), name, awhere,
         this->Version);
     }
+    openMoments(payloads, arrays, awhere);
     layers.push_back(std::move(payloads));
   }
   this->LayerPayloads = std::move(layers);
@@ -347,6 +353,10 @@ EntryMeta describeEntryMeta(const Json& m)
       *target = m[key].get<double>();
     }
   }
+  if (m.contains("moment_origin") && isJsonNumber(m["moment_origin"]))
+  {
+    d.momentOrigin = m["moment_origin"].get<double>();
+  }
   if (m.contains("timings") && m["timings"].is_object())
   {
     d.timings = m["timings"];
@@ -358,7 +368,8 @@ EntryMeta describeEntryMeta(const Json& m)
   static const std::set<std::string> described = { "format", "format_version", "time_step", "time",
     "view", "size", "bins", "channels", "row_order", "encoding", "encoding_params", "arrays",
     "ground_truth", "range", "range_mode", "array", "component", "camera", "opacity",
-    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers" };
+    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers",
+    "moment_origin" };
   for (auto it = m.begin(); it != m.end(); ++it)
   {
     if (!described.count(it.key()))
@@ -382,7 +393,8 @@ std::vector<std::string> StoreEntry::arrayNames() const
 {
   std::vector<std::string> names;
   for (const auto& name : { "attenuation", "transmittance", "depth_moment", "optical_depth",
-         "ground_truth_rgb", "ground_truth_transmittance" })
+         "optical_depth_moment1", "optical_depth_moment2", "ground_truth_rgb",
+         "ground_truth_transmittance" })
   {
     if (this->hasArray(name))
     {
@@ -449,15 +461,12 @@ EntryArrays StoreEntry::readArrays() const
   a.width = this->Width;
   a.height = this->Height;
   a.bins = this->Bins;
-  a.attenuation = this->readArray("attenuation");
-  a.transmittance = this->readArray("transmittance");
-  if (this->hasArray("depth_moment"))
+  for (const auto& name : layout::payloadNames())
   {
-    a.depthMoment = this->readArray("depth_moment");
-  }
-  if (this->hasArray("optical_depth"))
-  {
-    a.opticalDepth = this->readArray("optical_depth");
+    if (this->hasArray(name))
+    {
+      a.payload(name) = this->readArray(name);
+    }
   }
   return a;
 }
@@ -502,15 +511,12 @@ EntryArrays StoreEntry::readLayer(int layer) const
   a.width = this->Width;
   a.height = this->Height;
   a.bins = this->Bins;
-  a.attenuation = this->readLayerArray(layer, "attenuation");
-  a.transmittance = this->readLayerArray(layer, "transmittance");
-  if (this->hasArray("depth_moment"))
+  for (const auto& name : layout::payloadNames())
   {
-    a.depthMoment = this->readLayerArray(layer, "depth_moment");
-  }
-  if (this->hasArray("optical_depth"))
-  {
-    a.opticalDepth = this->readLayerArray(layer, "optical_depth");
+    if (this->hasArray(name))
+    {
+      a.payload(name) = this->readLayerArray(layer, name);
+    }
   }
   return a;
 }

@@ -53,8 +53,11 @@ public:
   int height() const { return this->Height; }
   int bins() const { return this->Bins; }
   std::array<double, 2> range() const { return this->Range; }
-  /// The optional channels present, of depth_moment and optical_depth.
+  /// The optional channels present, of depth_moment, optical_depth, optical_depth_moment1 and
+  /// optical_depth_moment2.
   const std::vector<std::string>& channels() const { return this->Channels; }
+  /// meta.json `moment_origin` (0 when the entry has no optical-depth moments).
+  double momentOrigin() const { return this->MomentOrigin; }
   /// "float32", "png16", "png8", "gmm", "gmm-fixed" or "kde".
   const std::string& encoding() const { return this->Encoding; }
   /// The encoder's parameters as stored (informative; empty for float32).
@@ -118,6 +121,7 @@ private:
   int Bins = 0;
   std::array<double, 2> Range{ { 0.0, 1.0 } };
   std::vector<std::string> Channels;
+  double MomentOrigin = 0.0;
   std::string Encoding;
   Json EncodingParams;
   bool HasGroundTruth = false;

@@ -30,6 +30,25 @@ struct EntryArrays
   std::vector<float> transmittance; ///< T, H * W values, required
   std::vector<float> depthMoment;   ///< D, H * W * N values, or empty (channel absent)
   std::vector<float> opticalDepth;  ///< Tau, H * W * N values (may hold +inf), or empty
+  /// The optical-depth moments M1 = sum tau w and M2 = sum tau w^2 (docs/conventions.md item
+  /// 18), H * W * N values each (may hold +inf), both or neither, only with opticalDepth.
+  std::vector<float> opticalDepthMoment1;
+  std::vector<float> opticalDepthMoment2;
+
+  /// Payload `name` (layout::payloadNames()).
+  const std::vector<float>& payload(const std::string& name) const
+  {
+    return name == "attenuation"  ? this->attenuation
+      : name == "transmittance"   ? this->transmittance
+      : name == "depth_moment"    ? this->depthMoment
+      : name == "optical_depth"   ? this->opticalDepth
+      : name == "optical_depth_moment1" ? this->opticalDepthMoment1
+                                        : this->opticalDepthMoment2;
+  }
+  std::vector<float>& payload(const std::string& name)
+  {
+    return const_cast<std::vector<float>&>(static_cast<const EntryArrays*>(this)->payload(name));
+  }
 };
 
 /// The VTK camera fields of the contract (section 2).
@@ -56,6 +75,9 @@ struct EntryMeta
   std::vector<std::array<double, 2>> opacity;  ///< [v, a] control points, sorted; empty = none
   std::optional<double> sampleDistance;        ///< dt, world units, > 0
   std::optional<double> unitDistance;          ///< u, > 0
+  /// moment_origin: the view depth the optical-depth moments are measured from
+  /// (raf::momentOriginOf); required, finite, when the arrays have the moments.
+  std::optional<double> momentOrigin;
   Json timings;  ///< object (total_s, sampling_s, samples, threads, ...) or null
   Json source;   ///< object (input, dims, origin, spacing) or null
   std::optional<std::string> generator; ///< default "raf-cxx <version>"

@@ -85,7 +85,8 @@ const std::set<std::string>& reservedKeys()
   static const std::set<std::string> keys = { "format", "format_version", "time_step", "time",
     "view", "size", "bins", "channels", "row_order", "encoding", "encoding_params", "arrays",
     "ground_truth", "range", "range_mode", "array", "component", "camera", "opacity",
-    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers" };
+    "sample_distance", "unit_distance", "timings", "source", "generator", "depth_layers",
+    "moment_origin" };
   return keys;
 }
 
@@ -148,6 +149,15 @@ Json descriptiveJson(const EntryMeta& m, const std::string& where)
       callerCheck([&]() { layout::checkPositive(out[key], key, where); });
     }
   }
+  if (m.momentOrigin)
+  {
+    if (!std::isfinite(*m.momentOrigin))
+    {
+      bad(where + ": 'moment_origin' must be a finite number (the view depth the optical-depth "
+                  "moments are measured from)");
+    }
+    out["moment_origin"] = *m.momentOrigin;
+  }
   for (const auto& [key, value] :
     { std::pair<const char*, const Json*>{ "timings", &m.timings },
       std::pair<const char*, const Json*>{ "source", &m.source } })
@@ -198,10 +208,23 @@ void checkArrays(const EntryArrays& a, const std::string& where)
   {
     checkSize(a.opticalDepth, cube, "optical_depth", "H * W * N", where);
   }
+  if (a.opticalDepthMoment1.empty() != a.opticalDepthMoment2.empty() ||
+    (!a.opticalDepthMoment1.empty() && a.opticalDepth.empty()))
+  {
+    bad(where + ": 'optical_depth_moment1' and 'optical_depth_moment2' go together and with "
+                "'optical_depth'");
+  }
+  if (!a.opticalDepthMoment1.empty())
+  {
+    checkSize(a.opticalDepthMoment1, cube, "optical_depth_moment1", "H * W * N", where);
+    checkSize(a.opticalDepthMoment2, cube, "optical_depth_moment2", "H * W * N", where);
+  }
   checkValues(a.attenuation, rowBins, "attenuation", where, false);
   checkValues(a.transmittance, static_cast<std::size_t>(a.width), "transmittance", where, false);
   checkValues(a.depthMoment, rowBins, "depth_moment", where, false);
   checkValues(a.opticalDepth, rowBins, "optical_depth", where, true);
+  checkValues(a.opticalDepthMoment1, rowBins, "optical_depth_moment1", where, true);
+  checkValues(a.opticalDepthMoment2, rowBins, "optical_depth_moment2", where, true);
 }
 
 void checkGroundTruth(const GroundTruth& gt, int width, int height, const std::string& where)
@@ -281,7 +304,9 @@ void checkLayers(const EntryData& e, const std::string& where)
     const std::string lw = where + ": depth layer " + std::to_string(l);
     if (a.width != e.arrays.width || a.height != e.arrays.height || a.bins != e.arrays.bins ||
       a.depthMoment.empty() != e.arrays.depthMoment.empty() ||
-      a.opticalDepth.empty() != e.arrays.opticalDepth.empty())
+      a.opticalDepth.empty() != e.arrays.opticalDepth.empty() ||
+      a.opticalDepthMoment1.empty() != e.arrays.opticalDepthMoment1.empty() ||
+      a.opticalDepthMoment2.empty() != e.arrays.opticalDepthMoment2.empty())
     {
       bad(lw + ": size, bins and channels must be the entry's");
     }
@@ -371,21 +396,33 @@ Json encodeArrays(const EntryArrays& a, const Encoding& encoding, const Json& pa
   }
   for (const auto& name : layout::payloadNames())
   {
-    const std::vector<float>& values = name == "attenuation" ? a.attenuation
-      : name == "transmittance"                              ? a.transmittance
-      : name == "depth_moment"                               ? a.depthMoment
-                                                             : a.opticalDepth;
+    const std::vector<float>& values = a.payload(name);
     if (values.empty())
     {
       continue;
     }
-    if (channels && (name == "depth_moment" || name == "optical_depth"))
+    const std::string channel = layout::channelOf(name);
+    if (channels && !channel.empty() &&
+      std::find(channels->begin(), channels->end(), channel) == channels->end())
     {
-      channels->push_back(name);
+      channels->push_back(channel);
     }
-    const Json r = encodeArray(name, values.data(), layout::payloadShape(name, a.width, a.height, a.bins),
-      arrayEncoding(encoding.name, name, hasChannels), arrayParams, where, own,
-      name == "depth_moment" ? a.attenuation.data() : nullptr);
+    const std::string arrayEnc = arrayEncoding(encoding.name, name, hasChannels);
+    const auto shape = layout::payloadShape(name, a.width, a.height, a.bins);
+    Json r;
+    if (channel == "optical_depth_moments" && arrayEnc != "float32")
+    {
+      // quantised as each bin's mean position and spread (docs/format.md)
+      const std::vector<float> form = momentForm(name, a.opticalDepth.data(),
+        a.opticalDepthMoment1.data(), a.opticalDepthMoment2.data(), values.size());
+      r = encodeArray(name, form.data(), shape, arrayEnc, arrayParams, where, own);
+      r["form"] = momentFormName(name);
+    }
+    else
+    {
+      r = encodeArray(name, values.data(), shape, arrayEnc, arrayParams, where, own,
+        name == "depth_moment" ? a.attenuation.data() : nullptr);
+    }
     records[name] = prefix.empty() ? r : prefixed(r, prefix);
   }
   for (auto& f : own)
@@ -419,6 +456,11 @@ Json validate(const EntryData& e, const Encoding& encoding)
       std::to_string(layout::MaxBins) + " are allowed");
   }
   checkArrays(a, where);
+  if (!a.opticalDepthMoment1.empty() && !e.meta.momentOrigin)
+  {
+    bad(where + ": the optical-depth moments need meta 'moment_origin' (the view depth they are "
+                "measured from)");
+  }
   const Json params = checkEncodingParams(encoding.name, encoding.params, a.bins, where);
   // Formatting refuses NaN, infinities and invalid UTF-8 in free-form metadata.
   formatJson(descriptiveJson(e.meta, where + ": meta"), where + ": meta");

@@ -8,6 +8,7 @@
 add_executable(rafIoTests
   rafIoErrorTests.cxx
   rafIoFuzzTests.cxx
+  rafIoMomentTests.cxx
   rafIoRoundTripTests.cxx)
 target_link_libraries(rafIoTests PRIVATE raf_io PNG::PNG GTest::gtest_main)
 gtest_discover_tests(rafIoTests TEST_PREFIX "io." DISCOVERY_TIMEOUT 60)

@@ -85,7 +85,9 @@ void dump(const std::string& store, const std::string& out)
       { "encoding", e.encoding() }, { "size", { e.width(), e.height() } }, { "bins", e.bins() },
       { "channels", e.channels() }, { "arrays", arrays }, { "describe", described },
       { "depth_layers", e.depthLayers() }, { "layer_boundaries", e.layerBoundaries() },
-      { "layers", layers } });
+      { "layers", layers },
+      { "moment_origin",
+        e.hasArray("optical_depth_moment1") ? raf::Json(e.momentOrigin()) : raf::Json() } });
   }
   std::ofstream(std::filesystem::path(out) / "summary.json")
     << raf::formatJson({ { "is_store", r.isStore() }, { "entries", entries } }, "summary");

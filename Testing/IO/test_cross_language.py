@@ -498,3 +498,135 @@ def test_png_depth_of_what_is_not_an_attenuation_function_is_light_codes(tmp_pat
         assert {r["encoding"] for r in e.meta["arrays"].values()} == {"png-light"}
         assert np.abs(e.attenuation - fields["attenuation"]).max() < 0.01
     assert_same(plain_arrays(cpp), plain_arrays(py), "png-depth", 0.002)
+
+
+# --- the optical-depth moments (docs/format.md, "Optical-depth moments")
+MOMENT_PAYLOADS = PAYLOADS + ("optical_depth_moment1", "optical_depth_moment2")
+
+
+def moment_entry(time_step, view, height=5, width=7, bins=6, seed=0, ground_truth=True):
+    """A layered entry (as layered_entry) that also carries the moments: per layer and bin
+    M1 = sum tau w and M2 = sum tau w^2 of its samples, w = 0.5 i + 0.25 their depth from the
+    moment origin; +inf where Tau is (the opaque sample of pixel (0, 0)). moment_origin sits
+    after unit_distance, where the C++ writer puts it."""
+    rng = np.random.default_rng(seed)
+    base = entry(time_step, view, height, width, bins, seed, opaque=False,
+                 ground_truth=ground_truth)
+    layers = []
+    for l in range(LAYERS):
+        F = np.zeros((height, width, bins))
+        D, Tau, M1, M2 = (np.zeros_like(F) for _ in range(4))
+        T = np.ones((height, width))
+        for y in range(height):
+            for x in range(width):
+                t = 1.0
+                for i in range(3 * l, 3 * l + 3):
+                    a = 1.0 if (y == x == 0 and i == 8) else rng.uniform(0.0, 0.35)
+                    k = rng.integers(bins)
+                    tau = np.inf if a >= 1.0 else -np.log1p(-a)
+                    w = 0.5 * i + 0.25
+                    F[y, x, k] += a * t
+                    D[y, x, k] += a * t * 0.5 * i
+                    Tau[y, x, k] += tau
+                    M1[y, x, k] += tau * w
+                    M2[y, x, k] += tau * w * w
+                    t *= 1.0 - a
+                T[y, x] = t
+        layers.append({"attenuation": F, "transmittance": T, "depth_moment": D,
+                       "optical_depth": Tau, "optical_depth_moment1": M1,
+                       "optical_depth_moment2": M2})
+    for name in PAYLOADS:
+        del base[name]
+    meta = {}
+    for key, value in base["meta"].items():
+        meta[key] = value
+        if key == "unit_distance":
+            meta["moment_origin"] = 3.25
+    base["meta"] = meta
+    base["layers"] = layers
+    base["layer_boundaries"] = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]
+    return base
+
+
+def moment_entries():
+    return [moment_entry(0, 0, seed=21), moment_entry(1, 0, seed=22, ground_truth=False)]
+
+
+def moment_arrays(store):
+    """{(time_step, view, layer or None): {name: array}} of the moments and Tau by raf.open."""
+    out = {}
+    for e in raf.open(store):
+        assert e.moment_origin == 3.25
+        out[(e.time_step, e.view, None)] = {n: getattr(e, n) for n in MOMENT_PAYLOADS}
+        for l, layer in enumerate(e.layers):
+            out[(e.time_step, e.view, l)] = {n: getattr(layer, n) for n in MOMENT_PAYLOADS}
+    return out
+
+
+def cpp_moment_arrays(store, out):
+    summary, plain = cpp_arrays(store, out)
+    _, layers = cpp_layers(store, out)
+    result = {}
+    for e in summary["entries"]:
+        assert e["moment_origin"] == 3.25
+        assert e["channels"] == ["depth_moment", "optical_depth", "optical_depth_moments"]
+        key = (e["time_step"], e["view"])
+        result[key + (None,)] = {n: plain[key][n] for n in MOMENT_PAYLOADS}
+        for l, arrays in enumerate(layers[key]):
+            result[key + (l,)] = arrays
+    return result
+
+
+@pytest.mark.parametrize("encoding", ("float32", "png16", "png8"))
+def test_cpp_writes_the_moment_files_python_writes(tmp_path, encoding):
+    """Entries and layers with the moments: the same files, meta.json text (moment_origin, the
+    records' forms) and payloads from both writers."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, moment_entries())
+    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
+    tool("encode", source, cpp, encoding)
+    raf.encode(source, py, encoding)
+    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
+    assert any("optical_depth_moment2" in str(f) for f in files)
+    assert_same_files(cpp, py, files)
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_cpp_reads_python_moment_stores(tmp_path, encoding):
+    """The C++ reader decodes the moments (entry and layers, forms multiplied back by Tau) as
+    raf.open does, in every encoding."""
+    store = tmp_path / "py.raf"
+    raf.write_store(store, moment_entries(), encoding=encoding)
+    got, want = cpp_moment_arrays(store, tmp_path / "dump"), moment_arrays(store)
+    assert got.keys() == want.keys()
+    for key in want:
+        for n in MOMENT_PAYLOADS:
+            a, b = got[key][n], want[key][n]
+            assert a.dtype == b.dtype == np.float32, (key, n)
+            np.testing.assert_array_equal(a, b, err_msg="%s %s %s" % (encoding, key, n))
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_python_reads_cpp_moment_stores(tmp_path, encoding):
+    """raf.open reads the moments the C++ writer wrote in every encoding as those the Python
+    writer wrote (exactly where the encoding is elementwise; png16-log and the encodings that
+    use it for channels within its step: the two writers' log offsets may differ in the last
+    bit, as for the other arrays)."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, moment_entries())
+    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
+    tool("encode", source, cpp, encoding)
+    raf.encode(source, py, encoding)
+    got, want = moment_arrays(cpp), moment_arrays(py)
+    exact = encoding in ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
+    assert got.keys() == want.keys()
+    for key in want:
+        for n in MOMENT_PAYLOADS:
+            if n == "attenuation" and encoding in ("gmm", "gmm-fixed", "kde"):
+                np.testing.assert_allclose(got[key][n], want[key][n], atol=1e-4)
+            elif exact:
+                np.testing.assert_array_equal(got[key][n], want[key][n],
+                                              err_msg="%s %s %s" % (encoding, key, n))
+            else:
+                np.testing.assert_allclose(got[key][n], want[key][n], rtol=0.005, atol=1e-6,
+                                           err_msg="%s %s %s" % (encoding, key, n))
