@@ -68,16 +68,16 @@ export function momentsToExtent(Tau: ArrayLike<number>, M1: ArrayLike<number>, M
   for (let k = 0; k < n; k++) half[k] = Math.max(half[k], least);
 }
 
-/** Per-bin light M_k(s) of the spread model (raf.spread.model_attenuation) into ``out``: a
- * sweep over the 2N sorted ends of the bins' extents. */
-function modelAttenuation(Tau: ArrayLike<number>, f: ArrayLike<number>, sc: Scratch, n: number, out: Float64Array): void {
-  const { mu, half, dens, ends, order, rank, cumG } = sc;
+/** The 2N ends of the bins' extents, ``mu - half`` then ``mu + half``, into ``ends``, their
+ * stable argsort (numpy's kind="stable") into ``order`` and each end's place in it into
+ * ``rank``. They do not depend on the factors, so both sweeps of a pixel share them. */
+function sortEnds(sc: Scratch, n: number): void {
+  const { mu, half, ends, order, rank } = sc;
   for (let k = 0; k < n; k++) {
-    dens[k] = Tau[k] > 0 ? (f[k] * Tau[k]) / (2 * half[k]) : 0;
     ends[k] = mu[k] - half[k];
     ends[n + k] = mu[k] + half[k];
   }
-  // stable argsort of the ends (insertion sort: only strictly greater ends move)
+  // insertion sort: only strictly greater ends move, so equal ends keep their index order
   const m = 2 * n;
   for (let j = 0; j < m; j++) {
     const v = ends[j];
@@ -89,7 +89,15 @@ function modelAttenuation(Tau: ArrayLike<number>, f: ArrayLike<number>, sc: Scra
     order[i + 1] = j;
   }
   for (let r = 0; r < m; r++) rank[order[r]] = r;
+}
+
+/** Per-bin light M_k(s) of the spread model (raf.spread.model_attenuation) into ``out``: a
+ * sweep over the 2N sorted ends of the bins' extents (``sortEnds`` first). */
+function modelAttenuation(Tau: ArrayLike<number>, f: ArrayLike<number>, sc: Scratch, n: number, out: Float64Array): void {
+  const { half, dens, ends, order, rank, cumG } = sc;
+  for (let k = 0; k < n; k++) dens[k] = Tau[k] > 0 ? (f[k] * Tau[k]) / (2 * half[k]) : 0;
   // segment r lies between sorted ends r and r + 1
+  const m = 2 * n;
   let e = 0;
   let live = 0;
   let front = 0;
@@ -131,6 +139,7 @@ export function spreadInto(F: ArrayLike<number>, Tau: ArrayLike<number>, M1: Arr
   if (finite) {
     const sc = scratchFor(n);
     momentsToExtent(Tau, M1, M2, n, sc.mu, sc.half);
+    sortEnds(sc, n);
     modelAttenuation(Tau, f, sc, n, sc.Ms);
     modelAttenuation(Tau, sc.ones, sc, n, sc.M1);
     for (let k = 0; k < n; k++) {
