@@ -195,6 +195,7 @@ def test_layered_spread_model_like_python(tmp_path, out, encoding):
     state = report["steps"][-1]["state"]
     assert not [m for m in state["messages"] if m["kind"] == "error"], state["messages"]
     assert "spread" in state["method"], state["method"]
+    assert "3 depth layers with optical-depth moments" in state["status"], state["status"]
     apart = 0
     for name, s in sets.items():
         got = read_rgba(out / prefix, "%s_%s" % (prefix, name), W, H)

@@ -34,6 +34,7 @@ export function statusOfShown(): string {
   const m = s.meta;
   const order = s.channelsPending ? " · loading channels…" : s.orderState === "pending" ? " · computing depth order…" : "";
   return `Time step ${m.entry.time_step}, view ${m.entry.view}: ${m.width} × ${m.height}, ${m.bins} bins, ${m.encoding}` +
-    (s.D || s.Tau ? `, channels ${[s.D ? "depth_moment" : "", s.Tau ? "optical_depth" : ""].filter(Boolean).join(", ")}` : "") + order;
+    (s.D || s.Tau ? `, channels ${[s.D ? "depth_moment" : "", s.Tau ? "optical_depth" : ""].filter(Boolean).join(", ")}` : "") +
+    (s.layers ? `, ${s.layers.length} depth layers${s.layers.every((l) => l.M1 && l.M2) ? " with optical-depth moments" : ""}` : "") + order;
 }
 
