@@ -292,7 +292,7 @@ int vtkRAFStoreReader::RequestData(
     if (nx > 0 && ny > 0)
     {
       std::vector<std::string> names = { "attenuation", "transmittance", "depth_moment",
-        "optical_depth" };
+        "optical_depth", "optical_depth_moment1", "optical_depth_moment2" };
       if (this->ReadGroundTruth)
       {
         names.emplace_back("ground_truth_rgb");
@@ -335,7 +335,8 @@ int vtkRAFStoreReader::RequestData(
       {
         char tag[16];
         std::snprintf(tag, sizeof(tag), "layer_%02d_", l);
-        for (const char* name : { "attenuation", "transmittance", "depth_moment", "optical_depth" })
+        for (const char* name : { "attenuation", "transmittance", "depth_moment", "optical_depth",
+               "optical_depth_moment1", "optical_depth_moment2" })
         {
           if (entry->hasArray(name))
           {
@@ -359,6 +360,10 @@ int vtkRAFStoreReader::RequestData(
     }
     fields.opacity = meta.opacity;
     fields.layerBoundaries = entry->layerBoundaries();
+    if (entry->hasArray("optical_depth_moment1"))
+    {
+      fields.momentOrigin = entry->momentOrigin();
+    }
     vtkRAFOutputFields::Write(fd, fields);
     // The entry's identity and its stored metadata, which only a store gives.
     addField(fd, "raf_time_step", { static_cast<double>(entry->timeStep()) });

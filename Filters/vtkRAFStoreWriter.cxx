@@ -103,6 +103,11 @@ void readLayers(vtkImageData* image, vtkFieldData* fd, raf::EntryData& e)
     {
       a.opticalDepth = storeRows(image, (p + "optical_depth").c_str(), a.bins, true);
     }
+    if (!e.arrays.opticalDepthMoment1.empty())
+    {
+      a.opticalDepthMoment1 = storeRows(image, (p + "optical_depth_moment1").c_str(), a.bins, true);
+      a.opticalDepthMoment2 = storeRows(image, (p + "optical_depth_moment2").c_str(), a.bins, true);
+    }
     e.layers.push_back(std::move(a));
   }
   if (e.layers.empty())
@@ -300,6 +305,8 @@ int vtkRAFStoreWriter::WriteImage(vtkImageData* input, vtkInformation* inInfo)
       e.arrays.transmittance = storeRows(image, "transmittance", 1, true);
       e.arrays.depthMoment = storeRows(image, "depth_moment", e.arrays.bins, false);
       e.arrays.opticalDepth = storeRows(image, "optical_depth", e.arrays.bins, false);
+      e.arrays.opticalDepthMoment1 = storeRows(image, "optical_depth_moment1", e.arrays.bins, false);
+      e.arrays.opticalDepthMoment2 = storeRows(image, "optical_depth_moment2", e.arrays.bins, false);
       e.meta = entryMeta(fd, this->ArrayName);
       readLayers(image, fd, e);
 

@@ -938,9 +938,14 @@ int vtkRayAttenuationFunction::Execute(
     {
       flipInto("depth_moment", img.depthMoment, request.bins);
     }
-    if (request.opticalDepth)
+    if (request.opticalDepth || request.opticalDepthMoments)
     {
       flipInto("optical_depth", img.opticalDepth, request.bins);
+    }
+    if (request.opticalDepthMoments)
+    {
+      flipInto("optical_depth_moment1", img.moment1, request.bins);
+      flipInto("optical_depth_moment2", img.moment2, request.bins);
     }
   }
   flipInto("transmittance", img.transmittance, 1);
@@ -955,9 +960,14 @@ int vtkRayAttenuationFunction::Execute(
     {
       flipInto((prefix + std::string("depth_moment")).c_str(), li.depthMoment, request.bins);
     }
-    if (request.opticalDepth)
+    if (request.opticalDepth || request.opticalDepthMoments)
     {
       flipInto((prefix + std::string("optical_depth")).c_str(), li.opticalDepth, request.bins);
+    }
+    if (request.opticalDepthMoments)
+    {
+      flipInto((prefix + std::string("optical_depth_moment1")).c_str(), li.moment1, request.bins);
+      flipInto((prefix + std::string("optical_depth_moment2")).c_str(), li.moment2, request.bins);
     }
   }
   // Both modes show their transmittance first: a view coloured by it keeps its array when the
@@ -1369,7 +1379,8 @@ void vtkRayAttenuationFunction::DescribeRequest(raf::RafRequest& r)
   }
   r.binOpacityScale = this->BinOpacityScales;
   r.depthMoment = this->ComputeDepthMoment;
-  r.opticalDepth = this->ComputeOpticalDepth;
+  r.opticalDepth = this->ComputeOpticalDepth || this->ComputeOpticalDepthMoments;
+  r.opticalDepthMoments = this->ComputeOpticalDepthMoments;
   r.depthLayers = this->DepthLayers;
   if (r.dvr && this->ColorFunction)
   {
@@ -1410,6 +1421,7 @@ void vtkRayAttenuationFunction::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ComputeDepthMoment: " << this->ComputeDepthMoment << "\n";
   os << indent << "PerBinColors: " << this->PerBinColors << "\n";
   os << indent << "ComputeOpticalDepth: " << this->ComputeOpticalDepth << "\n";
+  os << indent << "ComputeOpticalDepthMoments: " << this->ComputeOpticalDepthMoments << "\n";
   os << indent << "DepthLayers: " << this->DepthLayers << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "MaximumOutputBytes: " << this->MaximumOutputBytes << "\n";

@@ -158,14 +158,22 @@ public:
   vtkSetMacro(ComputeOpticalDepth, bool);
   vtkGetMacro(ComputeOpticalDepth, bool);
   vtkBooleanMacro(ComputeOpticalDepth, bool);
+  /// The optical-depth moments (docs/conventions.md item 18): point arrays
+  /// optical_depth_moment1 = sum tau w and optical_depth_moment2 = sum tau w^2 per bin (w the
+  /// sample's view depth minus field data raf_moment_origin), also per depth layer; implies
+  /// optical_depth. Off by default.
+  vtkSetMacro(ComputeOpticalDepthMoments, bool);
+  vtkGetMacro(ComputeOpticalDepthMoments, bool);
+  vtkBooleanMacro(ComputeOpticalDepthMoments, bool);
   ///@}
 
   ///@{
   /// Depth layers L (1..64, default 1 = none; RAF mode only): with L > 1 the output also holds
   /// the interval RAF of each of L depth intervals of every pixel's ray, closed where the
-  /// accumulated opacity reaches l / L of the pixel's total (docs/conventions.md item 16), as
-  /// point arrays layer_NN_attenuation, layer_NN_transmittance (and layer_NN_depth_moment,
-  /// layer_NN_optical_depth with those channels), NN = 00 front, and the L + 1 fractions
+  /// log(1 + accumulated optical depth) reaches l / L of the pixel's total (docs/conventions.md
+  /// item 16), as point arrays layer_NN_attenuation, layer_NN_transmittance (and
+  /// layer_NN_depth_moment, layer_NN_optical_depth, layer_NN_optical_depth_moment1/2 with
+  /// those channels), NN = 00 front, and the L + 1 fractions
   /// 0, 1/L, ..., 1 as field data raf_layer_boundaries. The plain arrays
   /// stay the RAF of the whole ray, which the layers compose to.
   vtkSetClampMacro(DepthLayers, int, 1, 64);
@@ -325,6 +333,7 @@ protected:
   bool ComputeDepthMoment = false;
   int DepthLayers = 1;
   bool ComputeOpticalDepth = false;
+  bool ComputeOpticalDepthMoments = false;
   int NumberOfThreads = 0;
   double MaximumOutputBytes = 8.0 * 1024.0 * 1024.0 * 1024.0;
   double MaximumSamplesPerRay = 1.0e6;

@@ -261,12 +261,17 @@
         <BooleanDomain name="bool"/>
         <Documentation>Also output optical_depth Tau(k) = sum -ln(1 - alpha) per bin.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="ComputeOpticalDepthMoments" command="SetComputeOpticalDepthMoments"
+                         number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Also output the optical-depth moments optical_depth_moment1 = sum tau w and optical_depth_moment2 = sum tau w^2 per bin (tau = -ln(1 - alpha), w the sample's view depth minus the field data raf_moment_origin, the nearest view depth of the volume's box), for the whole ray and every depth layer; implies optical_depth. With depth layers they let method "layered" model where each bin's opacity lies in each interval.</Documentation>
+      </IntVectorProperty>
 
       <IntVectorProperty name="DepthLayers" command="SetDepthLayers"
                          label="Depth Layers"
                          number_of_elements="1" default_values="1">
         <IntRangeDomain name="range" min="1" max="64"/>
-        <Documentation>RAF mode: also output the interval RAF of each of L depth intervals of every pixel's ray, each holding about 1/L of its accumulated opacity (arrays layer_NN_attenuation, layer_NN_transmittance and the chosen channels, NN = 00 at the front; the fractions 0, 1/L, ..., 1 in the field data raf_layer_boundaries). Composed front to back they give the plain RAF; opacity changes are reconstructed far more exactly from them (method "layered"). 1 = no layers.</Documentation>
+        <Documentation>RAF mode: also output the interval RAF of each of L depth intervals of every pixel's ray, closed at equal steps of log(1 + its accumulated optical depth) (arrays layer_NN_attenuation, layer_NN_transmittance and the chosen channels, NN = 00 at the front; the fractions 0, 1/L, ..., 1 in the field data raf_layer_boundaries). Composed front to back they give the plain RAF; opacity changes are reconstructed far more exactly from them (method "layered"). 1 = no layers.</Documentation>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="BinOpacityScales"

@@ -411,10 +411,12 @@ private:
       // depth_layers of them).
       const int n = std::max(0, image.rows[1] - image.rows[0]);
       const std::size_t sets = 1 + static_cast<std::size_t>(c.depthLayers > 1 ? c.depthLayers : 0);
-      std::vector<std::array<const float*, 4>> channels(sets, { { nullptr, nullptr, nullptr, nullptr } });
+      std::vector<std::array<const float*, 6>> channels(
+        sets, { { nullptr, nullptr, nullptr, nullptr, nullptr, nullptr } });
       std::vector<std::vector<float>> standIns; // zeros for a missing channel (see below)
-      const char* names[4] = { "attenuation", "transmittance", "depth_moment", "optical_depth" };
-      const int comps[4] = { image.bins, 1, image.bins, image.bins };
+      const char* names[6] = { "attenuation", "transmittance", "depth_moment", "optical_depth",
+        "optical_depth_moment1", "optical_depth_moment2" };
+      const int comps[6] = { image.bins, 1, image.bins, image.bins, image.bins, image.bins };
       for (std::size_t set = 0; set < sets; ++set)
       {
         char tag[24] = ""; // room for any int, so the compiler can prove no truncation
@@ -422,9 +424,11 @@ private:
         {
           std::snprintf(tag, sizeof(tag), "layer_%02d_", static_cast<int>(set - 1));
         }
-        for (int k = 0; k < 4; ++k)
+        for (int k = 0; k < 6; ++k)
         {
-          const bool needed = n > 0 && (k < 2 || (k == 2 && c.depthMoment) || (k == 3 && c.opticalDepth));
+          const bool needed = n > 0 &&
+            (k < 2 || (k == 2 && c.depthMoment) || (k == 3 && c.opticalDepth) ||
+              (k >= 4 && c.opticalDepthMoments));
           if (!needed)
           {
             continue;
@@ -447,13 +451,15 @@ private:
           }
         }
       }
-      auto channelsOf = [&](const std::array<const float*, 4>& set)
+      auto channelsOf = [&](const std::array<const float*, 6>& set)
       {
         ViewImage::Channels ch;
         ch.attenuation = set[0];
         ch.transmittance = set[1];
         ch.depthMoment = c.depthMoment ? set[2] : nullptr;
         ch.opticalDepth = c.opticalDepth ? set[3] : nullptr;
+        ch.moment1 = c.opticalDepthMoments ? set[4] : nullptr;
+        ch.moment2 = c.opticalDepthMoments ? set[5] : nullptr;
         return ch;
       };
       const ViewImage::Channels whole = channelsOf(channels[0]);
@@ -461,6 +467,8 @@ private:
       image.transmittance = whole.transmittance;
       image.depthMoment = whole.depthMoment;
       image.opticalDepth = whole.opticalDepth;
+      image.moment1 = whole.moment1;
+      image.moment2 = whole.moment2;
       for (std::size_t set = 1; set < sets; ++set)
       {
         image.layers.push_back(channelsOf(channels[set]));

@@ -452,6 +452,11 @@ Config readConfig(const std::string& specIn)
   c.height = v["size"][1].get<int>();
   for (const auto& name : v["channels"])
   {
+    if (name == "optical_depth_moments")
+    {
+      c.opticalDepthMoments = c.opticalDepth = true; // the moments are of the optical depth
+      continue;
+    }
     (name == "depth_moment" ? c.depthMoment : c.opticalDepth) = true;
   }
   c.customRange = !v["range"].is_null();
@@ -488,7 +493,8 @@ Config readConfig(const std::string& specIn)
   {
     // the whole ray's RAF, and with depth layers one interval RAF per layer besides
     const double perPixel =
-      4.0 * (c.bins * (1 + (c.depthMoment ? 1 : 0) + (c.opticalDepth ? 1 : 0)) + 1) *
+      4.0 * (c.bins * (1 + (c.depthMoment ? 1 : 0) + (c.opticalDepth ? 1 : 0) +
+                 (c.opticalDepthMoments ? 2 : 0)) + 1) *
       (c.depthLayers > 1 ? 1 + c.depthLayers : 1);
     const double need = perPixel * c.width * c.height;
     if (need > options::MaxOutputBytes)

@@ -185,11 +185,19 @@ void EntryDelivery::deliver(std::int64_t step, double time, int view, const Prep
       gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows,
         from.opticalDepth, W, N, image.bottomUp, all, to.opticalDepth, pending, keep, reversed);
     }
+    if (c.opticalDepthMoments)
+    {
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows, from.moment1, W, N,
+        image.bottomUp, all, to.opticalDepthMoment1, pending, keep, reversed);
+      gatherChannel(this->Ctx.comm, this->Ctx.size, this->Ctx.rank, rows, from.moment2, W, N,
+        image.bottomUp, all, to.opticalDepthMoment2, pending, keep, reversed);
+    }
     to.width = W;
     to.height = image.height;
     to.bins = N;
   };
-  gatherAll({ image.attenuation, image.transmittance, image.depthMoment, image.opticalDepth },
+  gatherAll({ image.attenuation, image.transmittance, image.depthMoment, image.opticalDepth,
+              image.moment1, image.moment2 },
     e.arrays);
   // Every rank has the same layer count (the configuration's depth_layers).
   e.layers.resize(image.layers.size());

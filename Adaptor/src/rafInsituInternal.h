@@ -91,6 +91,8 @@ struct Config
   bool opacityNeedsResampling = false; ///< a node with midpoint != 0.5 or sharpness != 0
   double sampleDistance = 0.0, unitDistance = 1.0;
   bool depthMoment = false, opticalDepth = false;
+  /// channels optical_depth_moments: M1, M2 per bin (implies opticalDepth; conventions item 18)
+  bool opticalDepthMoments = false;
   int depthLayers = 1; ///< interval RAFs of L per-pixel depth intervals besides the RAF (docs/format.md)
   std::string encoding = "float32";
   Json encodingParams; ///< null or an object
@@ -146,11 +148,15 @@ struct ViewImage
     const float* transmittance = nullptr;
     const float* depthMoment = nullptr;
     const float* opticalDepth = nullptr;
+    const float* moment1 = nullptr;
+    const float* moment2 = nullptr;
   };
   const float* attenuation = nullptr;
   const float* transmittance = nullptr;
   const float* depthMoment = nullptr;
   const float* opticalDepth = nullptr;
+  const float* moment1 = nullptr;
+  const float* moment2 = nullptr;
   /// With depth_layers L > 1: the same rows of each layer's interval RAF, front first (their
   /// boundaries are the field raf_layer_boundaries); empty otherwise.
   std::vector<Channels> layers;

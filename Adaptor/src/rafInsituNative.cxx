@@ -41,6 +41,7 @@ RafRequest requestFor(const Config& c, const View& v)
   }
   r.depthMoment = c.depthMoment;
   r.opticalDepth = c.opticalDepth;
+  r.opticalDepthMoments = c.opticalDepthMoments;
   r.depthLayers = c.depthLayers;
   r.strategy = c.strategy;
   r.exchange = c.exchange;
@@ -152,6 +153,8 @@ public:
       image.transmittance = img.transmittance.data();
       image.depthMoment = c.depthMoment ? img.depthMoment.data() : nullptr;
       image.opticalDepth = c.opticalDepth ? img.opticalDepth.data() : nullptr;
+      image.moment1 = c.opticalDepthMoments ? img.moment1.data() : nullptr;
+      image.moment2 = c.opticalDepthMoments ? img.moment2.data() : nullptr;
       for (const RafPiece& layer : res.layers) // the rows of res.piece, one interval RAF each
       {
         ViewImage::Channels ch;
@@ -159,6 +162,8 @@ public:
         ch.transmittance = layer.image.transmittance.data();
         ch.depthMoment = c.depthMoment ? layer.image.depthMoment.data() : nullptr;
         ch.opticalDepth = c.opticalDepth ? layer.image.opticalDepth.data() : nullptr;
+        ch.moment1 = c.opticalDepthMoments ? layer.image.moment1.data() : nullptr;
+        ch.moment2 = c.opticalDepthMoments ? layer.image.moment2.data() : nullptr;
         image.layers.push_back(ch);
       }
       image.fields = packOutputFields(describeResult(res, req, res.timings.total));

@@ -17,6 +17,10 @@ OutputFields describeResult(const RafResult& res, const RafRequest& request, dou
   f.camera = c;
   f.sampling = OutputFields::Sampling{ res.sampling.sampleDistance, res.sampling.unitDistance };
   f.layerBoundaries = res.layerBoundaries;
+  if (!request.dvr && request.opticalDepthMoments)
+  {
+    f.momentOrigin = res.momentOrigin;
+  }
   f.opacity = res.opacity;
   f.timings = OutputFields::Timings{ totalSeconds, res.timings.sampling, res.timings.exchange,
     res.timings.compositing, static_cast<double>(res.totalSamples), res.threads };

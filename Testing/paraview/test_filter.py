@@ -260,3 +260,38 @@ def test_nan_values_follow_the_conventions():
     assert np.abs(total - 1).max() < 1e-5
     finite = values[np.isfinite(values)]
     assert out["meta"]["range"] == pytest.approx([finite.min(), finite.max()])
+
+
+def test_optical_depth_moments_of_a_constant_volume():
+    """ComputeOpticalDepthMoments (channel optical_depth_moments): a constant volume in
+    [-1, 1]^3 seen down z in parallel from z = 10, dt = 1/8, opacity 0.3 everywhere: every ray
+    takes the samples t = m / 8, m = 72..88, each of optical depth -(dt/u) ln(0.7); the moments
+    are measured from the box's front view depth 9 (field data raf_moment_origin), so
+    M1 = tau sum (t - 9) and M2 = tau sum (t - 9)^2 in the one bin; the four depth layers carry
+    the moments of their samples, which add up to the ray's."""
+    values = np.ones((9, 9, 9), np.float32)
+    src = trivial_producer(values, (-1.0, -1.0, -1.0), (0.25, 0.25, 0.25))
+    f = NS["RayAttenuationFunction"](Input=src)
+    camera = {"position": [0.0, 0.0, 10.0], "focal_point": [0.0, 0.0, 0.0],
+              "view_up": [0.0, 1.0, 0.0], "view_angle": 10.0, "parallel_projection": True,
+              "parallel_scale": 0.5}
+    s = pvsupport.FilterSettings(array="f", bins=2, size=(5, 4), scalar_range=(0.0, 2.0),
+                                 camera=camera, sample_distance=0.125, unit_distance=0.5,
+                                 opacity_nodes=[[0.0, 0.3], [2.0, 0.3]],
+                                 channels=("optical_depth_moments",), depth_layers=4)
+    out = run(f, s)
+    assert f.ComputeOpticalDepthMoments == 1 and f.ComputeOpticalDepth == 1
+    t = np.arange(72, 89) / 8.0
+    tau = -(0.125 / 0.5) * math.log(1.0 - 0.3)
+    assert out["meta"]["moment_origin"] == pytest.approx(9.0, abs=1e-12)
+    np.testing.assert_allclose(out["optical_depth"][..., 1], tau * len(t), rtol=1e-6)
+    np.testing.assert_allclose(out["optical_depth_moment1"][..., 1], tau * (t - 9).sum(), rtol=1e-6)
+    np.testing.assert_allclose(out["optical_depth_moment2"][..., 1], tau * ((t - 9) ** 2).sum(),
+                               rtol=1e-6)
+    assert not out["optical_depth_moment1"][..., 0].any()
+    layers = out["layers"]
+    assert len(layers) == 4
+    for name in ("optical_depth", "optical_depth_moment1", "optical_depth_moment2"):
+        total = sum(np.asarray(l[name], np.float64) for l in layers)
+        np.testing.assert_allclose(total, out[name], rtol=1e-6, atol=1e-7)
+    simple.Delete(f)

@@ -137,7 +137,8 @@ def test_keys_take_the_limits_and_encodings_from_the_table():
     ("range", [1, 1], "cfg: 'range' must be [s0, s1] of finite numbers with s0 < s1 (or null: "
                       "the global finite range of the array), got [1, 1]"),
     ("channels", "depth,x", "cfg: 'channels' must be a list of 'depth_moment', "
-                            "'optical_depth' (or depth, tau), got 'depth,x'"),
+                            "'optical_depth', 'optical_depth_moments' (or depth, tau, moments), "
+                            "got 'depth,x'"),
 ])
 def test_one_wording_for_every_bad_value(name, value, message):
     with pytest.raises(RafError) as err:
@@ -148,6 +149,7 @@ def test_one_wording_for_every_bad_value(name, value, message):
 def test_values_in_their_one_form():
     assert options.check("channels", "depth, tau,depth") == ["depth_moment", "optical_depth"]
     assert options.check("channels", ["optical_depth"]) == ["optical_depth"]
+    assert options.check("channels", "moments,tau") == ["optical_depth_moments", "optical_depth"]
     assert options.check("component", "magnitude") == "magnitude"
     assert options.check("size", (3, 4)) == [3, 4]
     assert options.check("range", None) is None

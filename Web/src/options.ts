@@ -33,7 +33,7 @@ export const KEYS = {
   "opacity": {"type": "opacity", "default": null},
   "sample_distance": {"type": "number", "min": 0, "default": 0.0},
   "unit_distance": {"type": "number", "min": 0, "default": 1.0},
-  "channels": {"type": "choice_list", "choices": ["depth_moment", "optical_depth"], "default": []},
+  "channels": {"type": "choice_list", "choices": ["depth_moment", "optical_depth", "optical_depth_moments"], "default": []},
   "depth_layers": {"type": "int", "min": 1, "max": 64, "default": 1},
   "encoding": {"type": "choice", "choices": ["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light", "png-depth"], "default": "float32"},
   "encoding_params": {"type": "object", "default": null},
