@@ -200,3 +200,68 @@ def test_a_layered_store_read_and_written_again_keeps_its_layers(filters, tmp_pa
     assert c.meta["camera"] == e.meta["camera"]
     for p in (writer, reader):
         simple.Delete(p)
+
+
+MOMENTS = ("optical_depth", "optical_depth_moment1", "optical_depth_moment2")
+
+
+@pytest.mark.parametrize("encoding", ("float32", "png16", "png16-log"))
+def test_the_optical_depth_moments_pass_through_writer_and_reader(tmp_path, encoding):
+    """ComputeOpticalDepthMoments: RAFStoreWriter stores the filter's moments (entry and
+    layers) and raf_moment_origin as moment_origin (in float32 exactly the filter's arrays; in
+    every encoding what the Python writer makes of the same output), and RAFStoreReader gives
+    them back as the filter's arrays and field data."""
+    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
+    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
+                                      ImageSize=[28, 20], Azimuth=30, Elevation=20,
+                                      ComputeOpticalDepthMoments=1, DepthLayers=LAYERS,
+                                      TransferFunctionMode="Preset", Preset="Cool to Warm")
+    r = pvsupport.fetch_result(f)
+    assert all(n in r for n in MOMENTS) and all(n in r["layers"][1] for n in MOMENTS)
+    origin = r["meta"]["moment_origin"]
+    path = tmp_path / "cpp.raf"
+    writer = sm.writers.RAFStoreWriter(Input=f, FileName=str(path), ArrayName="RTData",
+                                       Encoding=list(ENCODINGS).index(encoding), TimeStep=0)
+    errors = pvsupport.VtkErrors(writer)
+    try:
+        writer.UpdatePipeline()
+        errors.check("RAFStoreWriter")
+    finally:
+        errors.close()
+    simple.Delete(writer)
+    e = raf.open(path).single()
+    assert tuple(e.channels) == ("optical_depth", "optical_depth_moments")
+    assert e.moment_origin == origin
+    py = raf.open(_moment_python_store(tmp_path / "py.raf", r, encoding)).single()
+    atol, rtol = tolerances(encoding)
+    for n in MOMENTS:
+        if encoding == "float32":
+            np.testing.assert_array_equal(getattr(e, n), r[n], err_msg=n)
+            for l in range(LAYERS):
+                np.testing.assert_array_equal(getattr(e.layers[l], n), r["layers"][l][n])
+        np.testing.assert_allclose(getattr(e, n), getattr(py, n), atol=atol, rtol=rtol, err_msg=n)
+        for l in range(LAYERS):
+            np.testing.assert_allclose(getattr(e.layers[l], n), getattr(py.layers[l], n),
+                                       atol=atol, rtol=rtol, err_msg="layer %d %s" % (l, n))
+    reader, img = reader_image(path)
+    w, h, _ = img.GetDimensions()
+    pd = img.GetPointData()
+    for n in MOMENTS:
+        got = vtk_to_numpy(pd.GetArray(n)).reshape(h, w, -1)[::-1]
+        np.testing.assert_array_equal(got, np.asarray(getattr(e, n)), err_msg=n)
+        got = vtk_to_numpy(pd.GetArray("layer_02_" + n)).reshape(h, w, -1)[::-1]
+        np.testing.assert_array_equal(got, np.asarray(e.layers[2].__getattribute__(n)), err_msg=n)
+    assert vtk_to_numpy(img.GetFieldData().GetArray("raf_moment_origin")).tolist() == [origin]
+    for p in (reader, f, src):
+        simple.Delete(p)
+
+
+def _moment_python_store(path, r, encoding):
+    names = ("attenuation", "transmittance") + MOMENTS
+    meta = {"range": list(r["meta"]["range"]), "opacity": r["meta"]["opacity"],
+            "camera": r["meta"]["camera"], "moment_origin": r["meta"]["moment_origin"]}
+    raf.write_store(path, [dict(time_step=0, time=0.0, view=0, **{n: r[n] for n in names},
+                                layers=[{n: l[n] for n in names} for l in r["layers"]],
+                                layer_boundaries=r["meta"]["layer_boundaries"], meta=meta)],
+                    encoding=encoding)
+    return path
