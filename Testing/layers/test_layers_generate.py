@@ -136,3 +136,60 @@ def test_bad_depth_layers_refused(tmp_path):
         assert p.returncode == 2, p.stderr
         assert "--depth-layers must be an integer in 1..64, got %s" % bad in p.stderr
         assert not (tmp_path / "x.raf").exists()
+
+
+MOMENTS = ("optical_depth", "optical_depth_moment1", "optical_depth_moment2")
+
+
+@pytest.fixture(scope="module")
+def moments(tmp_path_factory):
+    """The same volume and view with the optical-depth moments: unlayered, and layered on 1 and
+    2 processes."""
+    d = tmp_path_factory.mktemp("moments")
+    extra = ["--channels", "depth,tau,moments"]
+    plain = generate(d / "plain.raf", extra=extra)
+    layered = generate(d / "layered.raf", extra=extra + ["--depth-layers", str(LAYERS)])
+    two = generate(d / "two.raf", 2, extra + ["--depth-layers", str(LAYERS)])
+    return plain, layered, two
+
+
+def test_moments_compose_over_layers_and_processes(moments, serial):
+    """The layers' moments add up to the unlayered store's, the layers on 2 processes are the
+    serial ones, the plain arrays do not change with the channel, and the moments are those of
+    a distribution along the ray: M1 / Tau inside the box's view depths from the origin, and
+    M2 / Tau >= (M1 / Tau)^2."""
+    plain, layered, two = moments
+    _, plain_no_moments, _ = serial
+    assert plain.channels == ("depth_moment", "optical_depth", "optical_depth_moments")
+    assert layered.moment_origin == plain.moment_origin == two.moment_origin
+    for n in NAMES:
+        np.testing.assert_array_equal(getattr(plain, n), getattr(plain_no_moments, n), err_msg=n)
+    composed = depthlayers.compose(layered.layers)
+    for n in MOMENTS:
+        close(np.nan_to_num(composed[n], posinf=0.0),
+              np.nan_to_num(np.asarray(getattr(plain, n), np.float64), posinf=0.0),
+              "composed " + n)
+        for l, (g, s) in enumerate(zip(two.layers, layered.layers)):
+            close(np.nan_to_num(np.asarray(getattr(g, n), np.float64), posinf=0.0),
+                  np.nan_to_num(np.asarray(getattr(s, n), np.float64), posinf=0.0),
+                  "2 processes, layer %d %s" % (l, n))
+    tau = np.asarray(plain.optical_depth, np.float64)
+    lit = np.isfinite(tau) & (tau > 1e-6)
+    mu = np.asarray(plain.optical_depth_moment1, np.float64)[lit] / tau[lit]
+    m2 = np.asarray(plain.optical_depth_moment2, np.float64)[lit] / tau[lit]
+    assert mu.min() >= 0.0 and lit.sum() > 100
+    assert np.all(m2 >= mu * mu * (1 - 1e-5) - 1e-9)
+
+
+def test_layered_with_moments_uses_the_spread_model(moments):
+    _, layered, _ = moments
+    channels = modulation.channels_of(layered)
+    assert modulation.check_method("auto", channels) == "layered"
+    assert modulation.uses_spread(channels)
+    # s = 1 is the stored RAF (the model's ratio carried over with weight 1)
+    parts = list(modulation.modulate(layered, np.ones(layered.bins), "layered"))
+    Fp = np.concatenate([p[2] for p in parts])
+    np.testing.assert_allclose(Fp, np.asarray(layered.attenuation, np.float64).reshape(
+        -1, layered.bins), atol=2e-6)
+    img = raf.reconstruct(layered, "viridis", opacity_scale=0.5)
+    assert np.isfinite(img).all()
