@@ -151,7 +151,7 @@ struct vtkRAFScalarField
 
 namespace
 {
-void extractScalar(vtkDataArray* array, int component, vtkRAFScalarField& field)
+void extractScalar(vtkDataArray* array, int component, vtkRAFScalarField& field, bool findRange = true)
 {
   const int nc = array->GetNumberOfComponents();
   const vtkIdType n = array->GetNumberOfTuples();
@@ -202,8 +202,12 @@ void extractScalar(vtkDataArray* array, int component, vtkRAFScalarField& field)
     field.type = raf::ScalarType::Float64;
     field.values = field.copy.data();
   }
-  // Finite range of what will be sampled (docs/conventions.md item 1).
-  raf::widenFiniteRange(field.type, field.values, n, field.finiteMin, field.finiteMax);
+  // Finite range of what will be sampled (docs/conventions.md item 1), unless the caller takes
+  // it over a part (the owned points of a piece with ghost layers).
+  if (findRange)
+  {
+    raf::widenFiniteRange(field.type, field.values, n, field.finiteMin, field.finiteMax);
+  }
 }
 
 /// vtkPiecewiseFunction -> the contract's piecewise-linear a(v). Nodes with midpoint 0.5 and
@@ -313,13 +317,35 @@ bool nonGhostExtent(vtkImageData* image, raf::Extent& own)
   const int* e = image->GetExtent();
   const int nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1;
   int lo[3] = { e[1] + 1, e[3] + 1, e[5] + 1 }, hi[3] = { e[0] - 1, e[2] - 1, e[4] - 1 };
-  auto take = [&](int i, int j, int k, int up)
+  // Row by row (every step in situ, so no division per element): the first and last owned
+  // element of each row widen the box; `up` 1 for cells (a cell reaches its upper corner).
+  auto scan = [&](const unsigned char* g, vtkIdType count, int rx, int ry, unsigned char flag, int up)
   {
-    const int p[3] = { i, j, k };
-    for (int a = 0; a < 3; ++a)
+    const vtkIdType rows = count / rx;
+    for (vtkIdType r = 0; r < rows; ++r)
     {
-      lo[a] = std::min(lo[a], p[a]);
-      hi[a] = std::max(hi[a], p[a] + up);
+      const unsigned char* row = g + r * rx;
+      int first = 0, last = rx - 1;
+      while (first < rx && (row[first] & flag))
+      {
+        ++first;
+      }
+      if (first == rx)
+      {
+        continue;
+      }
+      while (row[last] & flag)
+      {
+        --last;
+      }
+      const int j = static_cast<int>(r % ry), k = static_cast<int>(r / ry);
+      const int p0[3] = { e[0] + first, e[2] + j, e[4] + k };
+      const int p1[3] = { e[0] + last + up, e[2] + j + up, e[4] + k + up };
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::min(lo[a], p0[a]);
+        hi[a] = std::max(hi[a], p1[a]);
+      }
     }
   };
   vtkUnsignedCharArray* cells = image->GetCellData()->GetGhostArray();
@@ -327,27 +353,11 @@ bool nonGhostExtent(vtkImageData* image, raf::Extent& own)
   if (cells && image->GetNumberOfCells() > 0 && cells->GetNumberOfTuples() == image->GetNumberOfCells())
   {
     const int cx = std::max(1, nx - 1), cy = std::max(1, ny - 1);
-    for (vtkIdType c = 0; c < cells->GetNumberOfTuples(); ++c)
-    {
-      if (!(cells->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL))
-      {
-        const int i = static_cast<int>(c % cx), j = static_cast<int>((c / cx) % cy),
-                  k = static_cast<int>(c / (static_cast<vtkIdType>(cx) * cy));
-        take(e[0] + i, e[2] + j, e[4] + k, 1);
-      }
-    }
+    scan(cells->GetPointer(0), cells->GetNumberOfTuples(), cx, cy, vtkDataSetAttributes::DUPLICATECELL, 1);
   }
   else if (points && points->GetNumberOfTuples() == image->GetNumberOfPoints())
   {
-    for (vtkIdType p = 0; p < points->GetNumberOfTuples(); ++p)
-    {
-      if (!(points->GetValue(p) & vtkDataSetAttributes::DUPLICATEPOINT))
-      {
-        const int i = static_cast<int>(p % nx), j = static_cast<int>((p / nx) % ny),
-                  k = static_cast<int>(p / (static_cast<vtkIdType>(nx) * ny));
-        take(e[0] + i, e[2] + j, e[4] + k, 0);
-      }
-    }
+    scan(points->GetPointer(0), points->GetNumberOfTuples(), nx, ny, vtkDataSetAttributes::DUPLICATEPOINT, 0);
   }
   else
   {
@@ -1064,17 +1074,20 @@ void vtkRayAttenuationFunction::DescribePiece(
         << " tuples for " << input->GetNumberOfPoints() << " points";
     throw std::invalid_argument(msg.str());
   }
-  extractScalar(array, this->Component, field);
-  block.type = field.type;
-  block.values = field.values;
-  block.finiteMin = field.finiteMin;
-  block.finiteMax = field.finiteMax;
   input->GetExtent(block.grid.extent);
   // Ghost layers (vtkGhostType) belong to the neighbours: the piece stands for its own points,
   // and so does its range (ghosts beyond the whole extent, a simulation's boundary values, are
   // no point of the volume; the others are a neighbour's, counted there).
   raf::Extent own;
-  if (nonGhostExtent(input, own))
+  const bool ghosts = nonGhostExtent(input, own);
+  const int* e = block.grid.extent;
+  const bool part = ghosts && own != raf::Extent{ { e[0], e[1], e[2], e[3], e[4], e[5] } };
+  extractScalar(array, this->Component, field, !part);
+  block.type = field.type;
+  block.values = field.values;
+  block.finiteMin = field.finiteMin;
+  block.finiteMax = field.finiteMax;
+  if (ghosts)
   {
     block.piece = own;
     if (own[0] > own[1])
@@ -1082,8 +1095,7 @@ void vtkRayAttenuationFunction::DescribePiece(
       block.empty = true; // nothing but ghosts
       return;
     }
-    const int* e = block.grid.extent;
-    if (own != raf::Extent{ { e[0], e[1], e[2], e[3], e[4], e[5] } })
+    if (part)
     {
       const std::int64_t nx = e[1] - e[0] + 1, ny = e[3] - e[2] + 1;
       const std::size_t B = static_cast<std::size_t>(raf::scalarSize(block.type));
