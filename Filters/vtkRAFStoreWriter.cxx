@@ -18,13 +18,16 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 
+#include "rafOptions.h"
 #include "rafStoreLayout.h"
 #include "rafStoreReader.h"
 #include "rafStoreWriter.h"
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
@@ -35,6 +38,19 @@ namespace
 {
 const char* const EncodingNames[] = { "float32", "png16", "png8", "gmm", "gmm-fixed", "kde",
   "png16-log", "png-light", "png-depth" };
+
+/// The index in EncodingNames of the options table's default encoding.
+int defaultEncoding()
+{
+  for (int i = 0; i < static_cast<int>(std::size(EncodingNames)); ++i)
+  {
+    if (std::string(EncodingNames[i]) == raf::options::DefaultEncoding)
+    {
+      return i;
+    }
+  }
+  return 0;
+}
 
 /// Point array `name` of `image` with its rows flipped into the store's order (row 0 on top);
 /// empty when absent. Throws when it has the wrong number of components.
@@ -159,7 +175,8 @@ raf::EntryMeta entryMeta(vtkFieldData* fd, const char* arrayName)
 }
 
 vtkRAFStoreWriter::vtkRAFStoreWriter()
-  : Time(std::numeric_limits<double>::quiet_NaN())
+  : Encoding(defaultEncoding())
+  , Time(std::numeric_limits<double>::quiet_NaN())
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(0);

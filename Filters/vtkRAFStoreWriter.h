@@ -62,12 +62,12 @@ public:
   ///@}
 
   ///@{
-  /// The payload encoding (default FLOAT32, lossless; PNG16_LOG quantises uniformly in
-  /// ln(value) and stays within 2/255 of FLOAT32 under opacity modulation; PNG_LIGHT codes F and
-  /// T on a curve of the light; PNG_DEPTH codes each bin's optical depth front to back, 16x-115x
-  /// smaller than FLOAT32 on real volumes without depth channels and within 2/255 under opacity
-  /// modulation, docs/format.md) and its parameters as a JSON object (empty: the encoding's
-  /// defaults).
+  /// The payload encoding (default: the options table's, PNG_DEPTH, which codes each bin's
+  /// optical depth front to back, 16x-115x smaller than FLOAT32 on real volumes without depth
+  /// channels and within 2/255 of it under opacity factors 0.2-2, png16-log with depth channels;
+  /// FLOAT32 is lossless; PNG16_LOG quantises uniformly in ln(value); PNG_LIGHT codes F and T on
+  /// a curve of the light; docs/format.md) and its parameters as a JSON object (empty: the
+  /// encoding's defaults).
   vtkSetClampMacro(Encoding, int, FLOAT32, PNG_DEPTH);
   vtkGetMacro(Encoding, int);
   vtkSetStringMacro(EncodingParameters);
@@ -128,7 +128,7 @@ protected:
   int WriteImage(vtkImageData* input, vtkInformation* inInfo);
 
   char* FileName = nullptr;
-  int Encoding = FLOAT32;
+  int Encoding; ///< the options table's default encoding (set by the constructor)
   char* EncodingParameters = nullptr;
   int TimeStep = -1;
   int View = 0;

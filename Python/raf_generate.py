@@ -321,34 +321,46 @@ def size_text(n):
 
 
 def estimated_store_bytes(a, entries):
-    """(estimate, exact?) of the store's payload bytes: float32 exactly; the compressed
-    encodings bounded by their uncompressed samples (raf.encodings.sizes)."""
+    """(estimate, bound) of the store's payload bytes: float32 exactly (both the same); the
+    compressed encodings bounded by their uncompressed samples, and for png-depth without
+    channels a typical size besides (raf.encodings.sizes; estimate None where there is none)."""
     from raf.encodings import check_params, sizes
 
     w, h = a.size
     params = check_params(a.encoding, a.encoding_params, a.bins, "--encoding")
-    per = sizes.entry_bound(a.encoding, params, w, h, a.bins, len(a.channel_list),
-                            a.depth_layers)
-    if a.gt_tf:
-        per += sizes.ground_truth_bytes(w, h)
-    return float(entries) * per, a.encoding == "float32"
+    typical, bound = sizes.entry_estimate(a.encoding, params, w, h, a.bins,
+                                          len(a.channel_list), a.depth_layers)
+    extra = sizes.ground_truth_bytes(w, h) if a.gt_tf else 0
+    if a.encoding == "float32":
+        return float(entries) * (bound + extra), float(entries) * (bound + extra)
+    return (None if typical is None else float(entries) * (typical + extra),
+            float(entries) * (bound + extra))
 
 
 def check_store_size(a, entries):
     """Print the store's estimated size before rendering, and refuse a run whose store would
-    exceed --max-store-size."""
+    exceed --max-store-size: by its typical size where the encoding has one (png-depth without
+    channels), else by its upper bound."""
     limit = parse_size(a.max_store_size)
-    need, exact = estimated_store_bytes(a, entries)
+    typical, bound = estimated_store_bytes(a, entries)
     w, h = a.size
+    if a.encoding == "float32":
+        size = size_text(bound)
+    elif typical is None:
+        size = "at most " + size_text(bound)
+    else:
+        size = "about %s (at most %s)" % (size_text(typical), size_text(bound))
     if rank() == 0:
-        print("raf_generate: %d entr%s of %dx%d pixels, %d bins, encoding %s: store of %s%s"
-              % (entries, "y" if entries == 1 else "ies", w, h, a.bins, a.encoding,
-                 "" if exact else "at most ", size_text(need)), flush=True)
+        print("raf_generate: %d entr%s of %dx%d pixels, %d bins, encoding %s: store of %s"
+              % (entries, "y" if entries == 1 else "ies", w, h, a.bins, a.encoding, size),
+              flush=True)
+    need = bound if typical is None else typical
     if need > limit:
-        fail("%d entr%s of %dx%d pixels with %d bins in %s would make a store of %s%s, more "
+        fail("%d entr%s of %dx%d pixels with %d bins in %s would make a store of %s, more "
              "than --max-store-size %s allows" % (
                  entries, "y" if entries == 1 else "ies", w, h, a.bins, a.encoding,
-                 "" if exact else "up to ", size_text(need), a.max_store_size))
+                 size if a.encoding == "float32" or typical is not None
+                 else "up to " + size_text(bound), a.max_store_size))
 
 
 def open_input(a):

@@ -10,6 +10,7 @@
 #include "rafOutputFields.h"
 
 #include "rafCamera.h"
+#include "rafOptions.h"
 #include "rafCompositeSchedule.h"
 #include "rafDistributedRaf.h"
 #include "rafRenderer.h"
@@ -94,7 +95,7 @@ struct Config
   /// channels optical_depth_moments: M1, M2 per bin (implies opticalDepth; conventions item 18)
   bool opticalDepthMoments = false;
   int depthLayers = 1; ///< interval RAFs of L per-pixel depth intervals besides the RAF (docs/format.md)
-  std::string encoding = "float32";
+  std::string encoding = options::DefaultEncoding; ///< overwritten by the config (key default)
   Json encodingParams; ///< null or an object
   std::string output;  ///< absolute path of the store
   bool overwrite = false;

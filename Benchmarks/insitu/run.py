@@ -59,6 +59,8 @@ def run_once(args, ranks, mode, work):
               "bins": args.bins, "size": [args.image, args.image], "azimuth": 30,
               "elevation": 25, "opacity": [[0.0, 0.0], [0.08, 0.0], [0.2, 0.05], [0.35, 0.2]],
               "threads": threads, "separate_phases": not args.unseparated}
+    if args.encoding:
+        config["encoding"] = args.encoding  # else the config's default (png-depth)
     (work / "config.json").write_text(json.dumps(config))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     env.setdefault("RAF_PLUGIN", str(args.build / "lib" / "paraview-plugins" / "RAF" / "RAF.so"))
@@ -346,6 +348,8 @@ def main(argv=None):
                     help="no barriers between the phases (separate_phases false, as a "
                          "simulation runs): the RAF total without the barriers' waits, phase "
                          "times that overlap")
+    ap.add_argument("--encoding", help="the store's encoding (default: the in-situ config's, "
+                    "png-depth); e.g. float32 to compare the writer's cost")
     ap.add_argument("--build", type=Path, default=ROOT / "build")
     ap.add_argument("--mpiexec", default="mpiexec")
     ap.add_argument("-o", "--output", type=Path, default=HERE / "results")

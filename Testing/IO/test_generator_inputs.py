@@ -27,7 +27,10 @@ pytestmark = pytest.mark.skipif(not os.environ.get("RAF_PLUGIN"),
 
 
 def generate(*args, cwd=None, mpi=None):
-    cmd = [PVBATCH] + (["--sym"] if mpi else []) + [GENERATE] + [str(a) for a in args]
+    args = [str(a) for a in args]
+    if "--encoding" not in args:  # exact values and sizes: float32, not the compact default
+        args += ["--encoding", "float32"]
+    cmd = [PVBATCH] + (["--sym"] if mpi else []) + [GENERATE] + args
     if mpi:
         cmd = [MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-np", str(mpi)] + cmd
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
@@ -146,6 +149,12 @@ def test_work_is_bounded_before_rendering(tmp_path):
     p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size", "900K",
                  "--encoding", "png16-log", "-o", tmp_path / "c.raf")
     assert p.returncode == 2 and "up to 1007.70 KiB" in one_error(p), p.stderr
+    # png-depth without channels (the default) is checked by its typical size, float32's / 12:
+    # 2,040,000 / 12 bytes = 166.02 KiB; its bound is that of png16-log (17 planes of 16-bit
+    # samples), 1007.70 KiB.
+    p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size", "160K",
+                 "--encoding", "png-depth", "-o", tmp_path / "c.raf")
+    assert p.returncode == 2 and "about 166.02 KiB (at most 1007.70 KiB)" in one_error(p), p.stderr
     p = generate("source:Wavelet", "--size", 4, 4, "--max-store-size", "lots",
                  "-o", tmp_path / "c.raf")
     assert p.returncode == 2 and "--max-store-size: expected a size" in one_error(p)

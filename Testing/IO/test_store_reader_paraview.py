@@ -189,6 +189,39 @@ def test_the_writer_stores_the_filter_output(tmp_path, encoding):
         simple.Delete(p)
 
 
+def test_the_writer_defaults_to_the_tables_encoding(tmp_path):
+    """The writer's Encoding is the options table's default in the server-manager XML (the
+    constructor's: paraview.cxx.StoreWriter.DefaultEncodingIsTheTables), and its store of the filter's F and T stays within 2/255 of
+    the float32 store of the same output under opacity factors 0.2-2."""
+    from raf import options
+
+    index = list(raf.ENCODINGS).index(options.DEFAULT_ENCODING)
+    wavelet = simple.Wavelet(WholeExtent=[-10, 10, -10, 10, -10, 10])
+    f = RayAttenuationFunction(Input=wavelet, Scalars=["POINTS", "RTData"],  # noqa: F821
+                               NumberOfBins=16, ImageSize=[40, 32])
+    paths = {}
+    for name, props in (("default", {}), ("float32", {"Encoding": 0})):
+        paths[name] = tmp_path / ("%s.raf" % name)
+        writer = sm.writers.RAFStoreWriter(Input=f, FileName=str(paths[name]),
+                                           ArrayName="RTData", **props)
+        if name == "default":
+            assert writer.SMProxy.GetProperty("Encoding").GetElement(0) == index
+        writer.UpdatePipeline()
+        simple.Delete(writer)
+    a, b = raf.open(paths["default"]).single(), raf.open(paths["float32"]).single()
+    assert a.encoding == options.DEFAULT_ENCODING and b.encoding == "float32"
+    assert {r["encoding"] for r in a.meta["arrays"].values()} == {options.DEFAULT_ENCODING}
+    half = np.arange(16) < 8
+    for s in (None, 0.2, 0.5, 2.0, np.where(half, 0.2, 2.0), np.where(half, 2.0, 0.2)):
+        for bg in ((0, 0, 0), (1, 1, 1)):
+            got, want = (raf.to_uint8(np.clip(raf.reconstruct(e, "viridis", bg, opacity_scale=s,
+                                                              method="layers"), 0, 1))
+                         for e in (a, b))
+            assert np.abs(got.astype(int) - want.astype(int)).max() <= 2, (s, bg)
+    for p in (f, wavelet):
+        simple.Delete(p)
+
+
 def test_a_store_read_and_written_again_is_the_same(tmp_path):
     store = series(tmp_path / "src.raf")
     reader = sm.sources.RAFStoreReader(FileName=str(store / "raf.json"), TimeStep=1)

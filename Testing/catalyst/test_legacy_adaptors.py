@@ -19,7 +19,9 @@ MPIEXEC = os.environ.get("RAF_MPIEXEC", "mpiexec")
 GRID = [29, 23, 19]  # the adaptor's grid
 SETTINGS = dict(RAF_CATALYST_BINS="8", RAF_CATALYST_SIZE="[48,40]", RAF_CATALYST_FREQUENCY="2",
                 RAF_CATALYST_OVERWRITE="true", RAF_CATALYST_AZIMUTH="25",
-                RAF_CATALYST_ELEVATION="15")
+                RAF_CATALYST_ELEVATION="15",
+                # exact values are compared: float32, not the compact default
+                RAF_CATALYST_ENCODING="float32")
 
 pytestmark = pytest.mark.skipif(not ADAPTOR, reason="RAF_LEGACY_ADAPTOR is not set (run by CTest)")
 
@@ -34,7 +36,7 @@ def offline(work, whole):
     if not out.exists():
         cmd = [PVBATCH, os.path.join(SOURCE, "Python", "raf_generate.py"), str(whole),
                "--array", "f", "--bins", "8", "--size", "48", "40", "--azimuth", "25",
-               "--elevation", "15", "-o", str(out)]
+               "--elevation", "15", "--encoding", "float32", "-o", str(out)]
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
         assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     return raf.open(out)

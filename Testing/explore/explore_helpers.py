@@ -70,6 +70,8 @@ def write_json(path, doc):
 def generate(volume, out, *args):
     """``pvbatch raf_generate.py VOLUME ... -o OUT``; returns OUT."""
     path, raw = volume
+    if "--encoding" not in map(str, args):  # the truths are exact: float32, not the default
+        args = (*args, "--encoding", "float32")
     run([PVBATCH, GENERATE, path, *raw, *args, "-o", out])
     return out
 

@@ -28,7 +28,8 @@ foreach (pair IN ITEMS
     "find_package|test_find_package"
     "pkg_config_makefile|test_pkg_config_makefile_consumer"
     "report_rows|test_report_rows_only_for_what_was_measured"
-    "demo|test_insitu_demo_script")
+    "demo|test_insitu_demo_script"
+    "default_encoding|test_default_encoding_of_the_generator_and_the_insitu_config")
   string(REPLACE "|" ";" parts "${pair}")
   list(GET parts 0 name)
   list(GET parts 1 selection)

@@ -58,9 +58,13 @@ def run(cmd, check=True, timeout=300, **kw):
 
 
 def simulate(tmp, np_, config, size=(32, 24, 20), steps=10, every=5, raw=True, extra=(),
-             environ=None):
-    """Runs the example on np_ ranks with `config` (a dict); returns (store, raw dir, output)."""
+             environ=None, pin=True):
+    """Runs the example on np_ ranks with `config` (a dict); returns (store, raw dir, output).
+    The stores are compared exactly, so the encoding is float32 unless the config names one
+    (``pin=False``: the config's default)."""
     tmp.mkdir(parents=True, exist_ok=True)
+    if pin:
+        config = dict({"encoding": "float32"}, **config)
     cfg = tmp / "config.json"
     cfg.write_text(json.dumps(config))
     cmd = [MPIEXEC, "-np", np_, "--oversubscribe", GRAY_SCOTT, "--size", *size, "--steps", steps,
@@ -73,7 +77,11 @@ def simulate(tmp, np_, config, size=(32, 24, 20), steps=10, every=5, raw=True, e
     return Path(config["output"]), rawdir, p.stdout + p.stderr
 
 
-def generate(raw_or_source, out, args, dims=None, dtype=None, np_=1):
+def generate(raw_or_source, out, args, dims=None, dtype=None, np_=1, pin=True):
+    """raf_generate.py (pvbatch) of a raw file or source; float32 unless ``args`` name an
+    encoding (``pin=False``: the generator's default)."""
+    if pin and "--encoding" not in map(str, args):
+        args = [*args, "--encoding", "float32"]
     cmd = [PVBATCH, GENERATE, raw_or_source, "-o", out, *args]
     if dims:
         cmd += ["--dims", *dims, "--dtype", dtype]
@@ -522,3 +530,59 @@ def test_report_rows_only_for_what_was_measured(tmp_path):
     assert [l for l in table if l.startswith("| adaptor, step not triggered")], table
     per = json.loads((raw / "insitu_report.json").read_text())["per_step"]
     assert per["raw_bytes"] == 16 ** 3 * 8 and per["raw_write_s"] > 0 and per["idle_call_s"] > 0
+
+
+# ---------------------------------------------------------------- the default encoding
+
+#: Opacity factors the compact default must survive (issue 14 item 3): uniform, and the low and
+#: high halves of the bins scaled apart both ways.
+def _factor_cases(bins):
+    half = np.arange(bins) < bins // 2
+    return [None, 0.2, 0.5, 2.0, np.where(half, 0.2, 2.0), np.where(half, 2.0, 0.2)]
+
+
+def assert_default_store_survives_modulation(default, lossless, where):
+    """``default`` (a store in the table's default encoding, F and T only) against ``lossless``
+    (the same view in float32): modulated images within 2/255, over black and white."""
+    from raf import options
+
+    a, b = raf.open(default), raf.open(lossless)
+    assert sorted((e.time_step, e.view) for e in a) == sorted((e.time_step, e.view) for e in b)
+    for x in a:
+        y = b.entry(time_step=x.time_step, view=x.view)
+        assert x.encoding == options.DEFAULT_ENCODING and y.encoding == "float32", where
+        assert {r["encoding"] for r in x.meta["arrays"].values()} == {options.DEFAULT_ENCODING}
+        assert x.payload_bytes()["attenuation"] < y.payload_bytes()["attenuation"], where
+        for bg in ((0, 0, 0), (1, 1, 1)):
+            for s in _factor_cases(x.bins):
+                for method in ("auto", "layers"):
+                    got = raf.to_uint8(np.clip(raf.reconstruct(
+                        x, "viridis", bg, opacity_scale=s, method=method), 0, 1)).astype(int)
+                    want = raf.to_uint8(np.clip(raf.reconstruct(
+                        y, "viridis", bg, opacity_scale=s, method=method), 0, 1)).astype(int)
+                    err = int(np.abs(got - want).max())
+                    assert err <= 2, (where, x.time_step, x.view, bg, s, method, err)
+
+
+def test_default_encoding_of_the_generator_and_the_insitu_config(tmp_path):
+    """raf_generate.py without --encoding and the in-situ config without 'encoding' write the
+    options table's default encoding (png-depth), and its stores stay within 2/255 of float32
+    stores of the same views under opacity factors 0.2-2 (an analytic volume; the in-situ
+    example's field)."""
+    sys.path.insert(0, str(ROOT / "Testing"))
+    import volumes
+
+    raw, args = volumes.analytic("blobs41")
+    common = ["--bins", 16, "--size", 64, 48, "--views", 2, "--elevation", 25, *args]
+    generate(raw, tmp_path / "default.raf", common, pin=False)
+    generate(raw, tmp_path / "float32.raf", common + ["--encoding", "float32"])
+    assert_default_store_survives_modulation(tmp_path / "default.raf", tmp_path / "float32.raf",
+                                             "raf_generate")
+    base = dict(mode="native", array="v", bins=16, size=[48, 40], views=2, elevation=20.0,
+                overwrite=True, report=False)
+    simulate(tmp_path / "d", 1, dict(base, output=str(tmp_path / "insitu_default.raf")),
+             raw=False, pin=False)
+    simulate(tmp_path / "f", 1, dict(base, output=str(tmp_path / "insitu_float32.raf"),
+                                     encoding="float32"), raw=False)
+    assert_default_store_survives_modulation(tmp_path / "insitu_default.raf",
+                                             tmp_path / "insitu_float32.raf", "in situ")

@@ -42,6 +42,8 @@ ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
 
 
 def generate(out, processes=1, extra=()):
+    if "--encoding" not in map(str, extra):  # compared exactly: float32, not the default
+        extra = (*extra, "--encoding", "float32")
     cmd = [PVBATCH, str(GENERATE), str(VOLUME), *ARGS, *extra, "-o", str(out)]
     if processes > 1:
         cmd = [MPIEXEC, "-np", str(processes), *cmd]

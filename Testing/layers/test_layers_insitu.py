@@ -54,6 +54,7 @@ def run(cmd, timeout=600):
 
 def simulate(tmp, ranks, config, raw=False):
     tmp.mkdir(parents=True, exist_ok=True)
+    config = dict({"encoding": "float32"}, **config)  # compared exactly unless it names one
     cfg = tmp / "config.json"
     cfg.write_text(json.dumps(config))
     cmd = [MPIEXEC, "-np", ranks, GRAY_SCOTT, "--size", *GRID, "--steps", STEP, "--every", STEP,
@@ -93,7 +94,8 @@ def offline(tmp_path_factory):
     stores = {}
     for layers in (1, LAYERS):
         out = tmp / ("offline_L%d.raf" % layers)
-        run([PVBATCH, GENERATE, *args, "--depth-layers", layers, "-o", out])
+        run([PVBATCH, GENERATE, *args, "--depth-layers", layers, "--encoding", "float32",
+             "-o", out])
         stores[layers] = raf.open(out)
     return dict(config=config, stores=stores)
 

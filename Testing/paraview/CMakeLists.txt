@@ -64,3 +64,8 @@ add_test(NAME paraview.generate_resampled
           "${CMAKE_CURRENT_SOURCE_DIR}/test_generate_resampled.py")
 set_tests_properties(paraview.generate_resampled PROPERTIES
   ENVIRONMENT "${RAF_TEST_ENV};RAF_PVPYTHON=${RAF_PVPYTHON}" TIMEOUT 1500)
+
+add_executable(rafStoreWriterDefaultTests rafStoreWriterDefaultTests.cxx)
+target_link_libraries(rafStoreWriterDefaultTests PRIVATE RAF::Filters raf_core VTK::CommonCore
+  GTest::gtest_main)
+gtest_discover_tests(rafStoreWriterDefaultTests TEST_PREFIX "paraview.cxx." DISCOVERY_TIMEOUT 60)

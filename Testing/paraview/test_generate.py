@@ -37,7 +37,10 @@ TF = [{"Name": "test", "ColorSpace": "RGB",
 
 
 def run(args, mpi=0, check=True):
-    cmd = [PVBATCH, str(GENERATE), *map(str, args)]
+    args = [str(a) for a in args]
+    if "--encoding" not in args:  # most tests compare exact values: float32, not the default
+        args += ["--encoding", "float32"]
+    cmd = [PVBATCH, str(GENERATE), *args]
     if mpi:
         cmd = [MPIEXEC, "-np", str(mpi), *cmd]
     p = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=600)

@@ -50,8 +50,10 @@ simple.SaveState(folder + "/none.pvsm")
 
 
 def run(cmd, **kw):
-    return subprocess.run([str(c) for c in cmd], env=ENV, capture_output=True, text=True,
-                          timeout=600, **kw)
+    cmd = [str(c) for c in cmd]
+    if str(GENERATE) in cmd and "--encoding" not in cmd:  # exact values: float32, not the default
+        cmd += ["--encoding", "float32"]
+    return subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=600, **kw)
 
 
 def with_display(cmd):

@@ -54,7 +54,7 @@ def offline_store(kind, meta, tmp_path):
            "--azimuth", str(s["azimuth"]), "--elevation", str(s["elevation"]),
            "--range", str(meta["range"][0]), str(meta["range"][1]),
            "--opacity", str(opacity), "--tf-range", "preset",
-           "--unit-distance", str(meta["unit_distance"])]
+           "--unit-distance", str(meta["unit_distance"]), "--encoding", "float32"]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, "raf_generate: %s\n%s" % (p.stdout[-2000:], p.stderr[-2000:])
     entry = raf.open(str(store)).entry(0, 0)

@@ -14,7 +14,7 @@ export const MAX_JSON_BYTES = 16777216;
 export const MAX_JSON_DEPTH = 64;
 export const ENCODINGS = ["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light", "png-depth"] as const;
 export type Encoding = (typeof ENCODINGS)[number];
-export const DEFAULT_ENCODING: Encoding = "float32";
+export const DEFAULT_ENCODING: Encoding = "png-depth";
 export const KEYS = {
   "mode": {"type": "choice", "choices": ["catalyst", "native"], "default": "native"},
   "script": {"type": "path", "default": null},
@@ -35,7 +35,7 @@ export const KEYS = {
   "unit_distance": {"type": "number", "min": 0, "default": 1.0},
   "channels": {"type": "choice_list", "choices": ["depth_moment", "optical_depth", "optical_depth_moments"], "default": []},
   "depth_layers": {"type": "int", "min": 1, "max": 64, "default": 1},
-  "encoding": {"type": "choice", "choices": ["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light", "png-depth"], "default": "float32"},
+  "encoding": {"type": "choice", "choices": ["float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light", "png-depth"], "default": "png-depth"},
   "encoding_params": {"type": "object", "default": null},
   "encoding_param": {"type": "key_value", "default": []},
   "output": {"type": "path", "default": "insitu.raf"},

@@ -3,7 +3,11 @@ rendered: the generator prints it and refuses a run whose store would exceed its
 
 float32 is exact. The compressed encodings are bounded by their uncompressed samples (zlib
 never grows data by more than a few bytes per 16 KiB block, and the PNG framing is tens of
-bytes a file), so the figure is an upper bound; real stores are usually far smaller.
+bytes a file), so the figure is an upper bound; real stores are usually far smaller. For
+png-depth without depth channels (the default store) that bound, half of float32, is 8x-60x
+above what real volumes take, so :func:`entry_estimate` also gives a typical size: float32's
+over ``TYPICAL_RATIO``, below the smallest ratio measured on the real volumes at 512^2 x 16
+bins (miranda 15.9x; docs/format.md, "png-depth").
 """
 
 #: Bytes per sample of the plane images of each encoding of the attenuation array.
@@ -47,6 +51,21 @@ def entry_bound(encoding, params, width, height, bins, channels=0, layers=1):
            + channels * attenuation_bound(other, {}, width, height, bins)
            + attenuation_bound(other, {}, width, height, 1))
     return per * (1 if layers <= 1 else 1 + layers)
+
+
+#: encoding -> how many times smaller than float32 its F and T are at least expected to be, for
+#: the encodings whose bound is far above real stores (F and T only, no depth channels).
+TYPICAL_RATIO = {"png-depth": 12.0}
+
+
+def entry_estimate(encoding, params, width, height, bins, channels=0, layers=1):
+    """``(typical, bound)`` payload bytes of one entry: ``typical`` is None where the bound is
+    the only estimate (float32: both exact)."""
+    bound = entry_bound(encoding, params, width, height, bins, channels, layers)
+    if channels or encoding not in TYPICAL_RATIO:
+        return None, bound
+    f32 = entry_bound("float32", {}, width, height, bins, 0, layers)
+    return min(bound, f32 / TYPICAL_RATIO[encoding]), bound
 
 
 def ground_truth_bytes(width, height):
