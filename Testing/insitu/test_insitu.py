@@ -272,7 +272,7 @@ def test_pipeline_script_under_the_wavelet_miniapp_in_parallel(tmp_path):
     config = tmp_path / "raf_pipeline.json"
     out = tmp_path / "wavelet.raf"
     config.write_text(json.dumps({"output": str(out), "frequency": 2, "size": [40, 36],
-                                  "bins": 8, "views": 2}))
+                                  "bins": 8, "views": 2, "encoding": "float32"}))
     run([MPIEXEC, "-np", 4, "--oversubscribe", PVBATCH, "--sym", "-m",
          "paraview.demos.wavelet_miniapp", "-t", 4, "--size", 21, "-s", SCRIPT,
          "--script-version", 2], environ=env(RAF_CATALYST_CONFIG=config))
@@ -311,7 +311,7 @@ def test_pipeline_script_under_the_filedriver_miniapp(tmp_path):
          "paraview.demos.filedriver_miniapp", "-g", tmp_path / "f_*.vti", "-s", SCRIPT,
          "--script-version", 2],
         environ=env(RAF_CATALYST_OUTPUT=out, RAF_CATALYST_SIZE="[32,28]", RAF_CATALYST_BINS=8,
-                    RAF_CATALYST_ARRAY="f"))
+                    RAF_CATALYST_ARRAY="f", RAF_CATALYST_ENCODING="float32"))
     got = entries(out)
     assert sorted(got) == [(0, 0), (1, 0), (2, 0)]
     ref = generate(tmp_path / "f_1.vti", tmp_path / "offline.raf",
@@ -420,6 +420,18 @@ def test_store_is_readable_while_running_and_after_a_kill(tmp_path):
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # killed mid-run, wherever it is
         proc.wait(timeout=30)
+    # mpiexec dies at once; its ranks notice a moment later and may append an entry or more
+    # meanwhile: the store is checked once it has stopped changing.
+    def snapshot():
+        return (out / "raf.json").read_bytes(), sorted(p.name for p in out.iterdir())
+
+    before, deadline = snapshot(), time.time() + 60
+    while time.time() < deadline:
+        time.sleep(1.0)
+        now = snapshot()
+        if now == before:
+            break
+        before = now
     assert seen >= 6
     s = raf.open(out)
     listed = list(s)

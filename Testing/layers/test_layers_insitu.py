@@ -164,7 +164,7 @@ def test_pipeline_script_under_the_wavelet_miniapp_writes_layers(tmp_path):
     out = tmp_path / "wavelet.raf"
     config.write_text(json.dumps({"output": str(out), "frequency": 2, "size": [30, 24],
                                   "bins": 6, "channels": ["depth_moment"],
-                                  "depth_layers": 3}))
+                                  "depth_layers": 3, "encoding": "float32"}))
     env = dict(ENV, RAF_CATALYST_CONFIG=str(config))
     p = subprocess.run([str(c) for c in [
         MPIEXEC, "-np", 2, PVBATCH, "--sym", "-m", "paraview.demos.wavelet_miniapp", "-t", 3,
@@ -177,7 +177,7 @@ def test_pipeline_script_under_the_wavelet_miniapp_writes_layers(tmp_path):
     ref_out = tmp_path / "offline.raf"
     run([PVBATCH, GENERATE, "source:Wavelet:WholeExtent=[-8,8,-8,8,-8,8]:Maximum=%r" % maximum,
          "--size", 30, 24, "--bins", 6, "--channels", "depth", "--depth-layers", 3,
-         "-o", ref_out])
+         "--encoding", "float32", "-o", ref_out])
     ref = raf.open(ref_out).single()
     np.testing.assert_allclose(got.layer_boundaries, ref.layer_boundaries, rtol=1e-12)
     for l, (a, b) in enumerate(zip(got.layers, ref.layers)):
