@@ -246,7 +246,7 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
   // Depth layers (the filter's DepthLayers): layer_LL_attenuation, ..., front first.
   struct Layer
   {
-    const float *F, *T, *D, *Tau;
+    const float *F, *T, *D, *Tau, *M1, *M2;
   };
   std::vector<Layer> layers;
   for (int l = 0;; ++l)
@@ -261,7 +261,9 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
     layers.push_back({ floats(input, (p + "attenuation").c_str(), N, true),
       floats(input, (p + "transmittance").c_str(), 1, true),
       floats(input, (p + "depth_moment").c_str(), N, false),
-      floats(input, (p + "optical_depth").c_str(), N, false) });
+      floats(input, (p + "optical_depth").c_str(), N, false),
+      floats(input, (p + "optical_depth_moment1").c_str(), N, false),
+      floats(input, (p + "optical_depth_moment2").c_str(), N, false) });
   }
   auto requested = static_cast<raf::ModulationMethod>(this->Method);
   if (requested == raf::ModulationMethod::Auto && layers.size() > 1)
@@ -275,12 +277,16 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
                                 "which the RAF does not hold (generate it with Depth Layers > 1, "
                                 "or raf_generate.py --depth-layers L)");
   }
-  bool layersD = !layers.empty(), layersTau = !layers.empty();
+  bool layersD = !layers.empty(), layersTau = !layers.empty(), layersMoments = !layers.empty();
   for (const Layer& l : layers)
   {
     layersD = layersD && l.D;
     layersTau = layersTau && l.Tau;
+    layersMoments = layersMoments && l.M1 && l.M2;
   }
+  // With Tau and both moments in every layer each interval gets the spread model (as
+  // raf.modulation.uses_spread decides for the whole entry); else none does.
+  const bool spread = layersTau && layersMoments;
   // Layered: each layer with the best single-interval method its channels allow.
   const raf::ModulationMethod method = layered
     ? raf::resolveMethod(raf::ModulationMethod::Auto, layersD, layersTau)
@@ -338,6 +344,8 @@ void vtkRAFRecolor::Execute(vtkImageData* input, vtkImageData* output)
                 lp[l].T = layers[l].T[i];
                 lp[l].D = layers[l].D ? layers[l].D + o : nullptr;
                 lp[l].Tau = layers[l].Tau ? layers[l].Tau + o : nullptr;
+                lp[l].M1 = spread ? layers[l].M1 + o : nullptr;
+                lp[l].M2 = spread ? layers[l].M2 + o : nullptr;
               }
               Tp = raf::modulateLayers(lp.data(), static_cast<int>(lp.size()), N, s.data(),
                 method, Fp.data(), Fl.data(), w);

@@ -59,7 +59,9 @@ public:
   vtkGetObjectMacro(OpacityFunction, vtkPiecewiseFunction);
   ///@}
 
-  /// 0 auto (the best the channels allow), 1 layers, 2 depth, 3 consistent.
+  /// 0 auto (the best the channels allow), 1 layers, 2 depth, 3 consistent, 4 layered (each
+  /// layer_NN_ interval on its own: the spread model when every layer has optical_depth and
+  /// optical_depth_moment1/2, else the best of 1-3; composed exactly).
   vtkSetClampMacro(Method, int, 0, 4);
   vtkGetMacro(Method, int);
 

@@ -127,7 +127,7 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="OpacityModulation" value="0" inverse="1"/>
         </Hints>
-        <Documentation>The model of sample order used to modulate (raf.reconstruct's methods, docs/exploration.md): auto (the best the RAF's channels allow: layered when it has depth layers), layers (bins in scalar order; F and T only), depth (needs depth_moment), consistent (needs depth_moment and optical_depth), layered (each depth layer of a RAF computed with Depth Layers &gt; 1 modulated with the best of the others, the layers composed exactly).</Documentation>
+        <Documentation>The model of sample order used to modulate (raf.reconstruct's methods, docs/exploration.md): auto (the best the RAF's channels allow: layered when it has depth layers), layers (bins in scalar order; F and T only), depth (needs depth_moment), consistent (needs depth_moment and optical_depth), layered (each depth layer of a RAF computed with Depth Layers &gt; 1 modulated on its own, with the spread model when the layers carry optical_depth and the optical-depth moments, else with the best of the others, the layers composed exactly).</Documentation>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="Background" command="SetBackground"

@@ -21,6 +21,7 @@ add_executable(rafCoreTests
   Cxx/rafMarcherTests.cxx
   Cxx/rafMomentTests.cxx
   Cxx/rafScheduleTests.cxx
+  Cxx/rafSpreadModelTests.cxx
   Cxx/rafTestVectors.cxx
   Cxx/rafValidationTests.cxx)
 target_link_libraries(rafCoreTests PRIVATE raf_core GTest::gtest_main VTK::nlohmannjson)

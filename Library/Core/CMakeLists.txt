@@ -13,6 +13,7 @@ add_library(raf_core STATIC
   rafRenderer.cxx
   rafScalarField.cxx
   rafScalarRange.cxx
+  rafSpreadModel.cxx
   rafTransferFunction.cxx
   rafVisibilityOrder.cxx)
 include(rafOptions.cmake)

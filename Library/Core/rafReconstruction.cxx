@@ -237,10 +237,15 @@ double modulateLayers(const RafPixel* layers, int count, int n, const double* s,
   {
     throw std::invalid_argument("modulateLayers: needs layers and a single-interval method");
   }
-  double Tp = modulate(layers[0], n, s, inner, Fp, scratch);
+  auto interval = [&](const RafPixel& p, double* out)
+  {
+    return p.Tau && p.M1 && p.M2 ? spreadModulate(p.F, p.Tau, p.M1, p.M2, n, s, out, scratch.spread)
+                                 : modulate(p, n, s, inner, out, scratch);
+  };
+  double Tp = interval(layers[0], Fp);
   for (int l = 1; l < count; ++l)
   {
-    const double t = modulate(layers[l], n, s, inner, Fl, scratch);
+    const double t = interval(layers[l], Fl);
     for (int k = 0; k < n; ++k)
     {
       Fp[k] += Tp * Fl[k];

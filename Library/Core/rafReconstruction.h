@@ -6,6 +6,8 @@
 #ifndef rafReconstruction_h
 #define rafReconstruction_h
 
+#include "rafSpreadModel.h"
+
 #include <array>
 #include <string>
 #include <vector>
@@ -33,6 +35,8 @@ struct RafPixel
   float T = 1.0f;
   const float* D = nullptr;   ///< depth moment, or null
   const float* Tau = nullptr; ///< optical depth, or null
+  const float* M1 = nullptr;  ///< optical-depth moment 1 (sum tau_i w_i), or null
+  const float* M2 = nullptr;  ///< optical-depth moment 2 (sum tau_i w_i^2), or null
 };
 
 /// Reusable per-thread scratch for modulate().
@@ -40,6 +44,7 @@ struct ModulationScratch
 {
   std::vector<double> a, b, c, d, e, f, g;
   std::vector<int> order;
+  SpreadScratch spread;
 };
 
 /// The modulated RAF of one pixel: Fp (N values) and the returned T'. `s` holds N factors >= 0;
@@ -48,7 +53,9 @@ double modulate(const RafPixel& p, int bins, const double* s, ModulationMethod m
   double* Fp, ModulationScratch& scratch);
 
 /// Method Layered for one pixel: `layers` holds its interval RAFs front first (count >= 1),
-/// each modulated with `inner` (a resolved single-interval method), then composed exactly:
+/// each modulated with the spread model (rafSpreadModel.h) where the interval has Tau and both
+/// optical-depth moments, else with `inner` (a resolved single-interval method), then composed
+/// exactly (raf.modulation's layered):
 /// F' = sum_l (prod_{m<l} T'_m) F'_l, T' = prod_l T'_l (raf.depthlayers.modulate_blocks). `Fl`
 /// is scratch of N values.
 double modulateLayers(const RafPixel* layers, int count, int bins, const double* s,

@@ -13,6 +13,8 @@ RAF), the Python writer's store of that output in the same encoding, and raf.rec
   (RAFStoreReader, the C++ reader), gives the layers as the filter does (layer_NN_* and
   raf_layer_boundaries), and RAF Recolor with method 'layered' (and 'auto') on it equals
   raf.reconstruct(..., method='layered') within 1e-5 in every encoding (the brief: 1/255).
+- With the optical-depth moments in the layers, RAF Recolor 'layered' modulates every interval
+  with the spread model as raf.reconstruct does (within 1e-6, and 1/255 in the 8-bit colours).
 """
 
 import numpy as np
@@ -23,7 +25,7 @@ from paraview import simple
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import raf
-from raf import depthlayers, pvsupport
+from raf import depthlayers, modulation, pvsupport
 
 simple.LoadPlugin(pvsupport.plugin_path(), ns=globals())
 NS = globals()
@@ -265,3 +267,66 @@ def _moment_python_store(path, r, encoding):
                                 layer_boundaries=r["meta"]["layer_boundaries"], meta=meta)],
                     encoding=encoding)
     return path
+
+
+@pytest.mark.parametrize("encoding", ("float32", "png16", "png16-log"))
+def test_a_store_with_the_moments_recolours_with_the_spread_model(tmp_path, encoding):
+    """A layered store with depth_moment, optical_depth and the optical-depth moments (the
+    filter's output with ComputeOpticalDepthMoments, DepthLayers 4, as raf_generate.py
+    --channels depth,tau,moments --depth-layers 4 writes it), written by the Python writer and
+    opened with RAFStoreReader: RAF Recolor 'layered' and 'auto' equal raf.reconstruct(...,
+    method='layered'), which modulates every interval with the spread model, within 1e-6 in the
+    floats and 1/255 in the 8-bit colours; the same store without the moments reconstructs
+    differently (so the recolour follows the moments, not the single-interval methods)."""
+    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
+    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
+                                      ImageSize=[28, 20], Azimuth=30, Elevation=20,
+                                      ComputeDepthMoment=1, ComputeOpticalDepthMoments=1,
+                                      DepthLayers=LAYERS, TransferFunctionMode="Preset",
+                                      Preset="Cool to Warm")
+    r = pvsupport.fetch_result(f)
+    for p in (f, src):
+        simple.Delete(p)
+    names = NAMES + MOMENTS[1:]
+    meta = {"range": list(r["meta"]["range"]), "opacity": r["meta"]["opacity"],
+            "camera": r["meta"]["camera"], "moment_origin": r["meta"]["moment_origin"]}
+
+    def store(path, arrays):
+        raf.write_store(path, [dict(time_step=0, time=0.0, view=0, **{n: r[n] for n in arrays},
+                                    layers=[{n: l[n] for n in arrays} for l in r["layers"]],
+                                    layer_boundaries=r["meta"]["layer_boundaries"], meta=meta)],
+                        encoding=encoding)
+        return raf.open(path).single()
+
+    path = tmp_path / ("moments-%s.raf" % encoding)
+    e = store(path, names)
+    assert "optical_depth_moments" in e.channels and e.depth_layers == LAYERS
+    assert modulation.uses_spread(modulation.channels_of(e))
+    factors = np.linspace(2.5, 0.2, BINS)
+    s0, s1 = e.range
+    points = [(s0, 0.1, 0.0, 0.6), (0.5 * (s0 + s1), 0.9, 0.7, 0.1), (s1, 0.8, 0.0, 0.1)]
+    lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
+    tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
+    want = raf.reconstruct(e, tf, opacity_scale=factors, method="layered")
+    want8 = np.round(np.clip(want, 0.0, 1.0) * 255.0)
+    plain = store(tmp_path / ("plain-%s.raf" % encoding), NAMES)
+    without = raf.reconstruct(plain, tf, opacity_scale=factors, method="layered")
+    assert np.abs(want - without).max() > 1e-3, "the moments made no difference to the model"
+    reader, img = reader_image(path)
+    pd = img.GetPointData()
+    for n in MOMENTS[1:]:
+        assert pd.GetArray("layer_%02d_%s" % (LAYERS - 1, n)) is not None, n
+    for method in ("layered", "auto"):
+        rc = NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
+                                         OpacityModulation="Per-bin factors",
+                                         BinOpacityScales=list(factors), Method=method)
+        got = recolored(rc)
+        err = np.abs(got - want).max()
+        assert err <= 1e-6, "%s %s: %.3g > 1e-6" % (encoding, method, err)
+        out = sm.Fetch(rc)
+        w, h, _ = out.GetDimensions()
+        got8 = vtk_to_numpy(out.GetPointData().GetArray("colors")).reshape(h, w, 3)[::-1]
+        err8 = np.abs(got8.astype(np.float64) - want8).max()
+        assert err8 <= 1, "%s %s: 8-bit colours %d/255 apart" % (encoding, method, err8)
+        simple.Delete(rc)
+    simple.Delete(reader)
