@@ -85,10 +85,8 @@ def tolerances(encoding):
     return atol, rtol
 
 
-@pytest.mark.parametrize("encoding", ENCODINGS)
-def test_the_writer_stores_the_filter_layers(filters, tmp_path, encoding):
-    f, r, r1 = filters
-    path = tmp_path / ("cpp-%s.raf" % encoding)
+def write_with_plugin(f, path, encoding):
+    """Write the filter f's output to path with the plugin's store writer (no VTK error allowed)."""
     writer = sm.writers.RAFStoreWriter(Input=f, FileName=str(path), ArrayName="RTData",
                                        Encoding=list(ENCODINGS).index(encoding), TimeStep=0)
     errors = pvsupport.VtkErrors(writer)
@@ -98,6 +96,13 @@ def test_the_writer_stores_the_filter_layers(filters, tmp_path, encoding):
     finally:
         errors.close()
     simple.Delete(writer)
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_the_writer_stores_the_filter_layers(filters, tmp_path, encoding):
+    f, r, r1 = filters
+    path = tmp_path / ("cpp-%s.raf" % encoding)
+    write_with_plugin(f, path, encoding)
     e = raf.open(path).single()
     assert e.encoding == encoding and e.depth_layers == LAYERS
     assert e.layer_boundaries == list(r["meta"]["layer_boundaries"])
@@ -222,15 +227,7 @@ def test_the_optical_depth_moments_pass_through_writer_and_reader(tmp_path, enco
     assert all(n in r for n in MOMENTS) and all(n in r["layers"][1] for n in MOMENTS)
     origin = r["meta"]["moment_origin"]
     path = tmp_path / "cpp.raf"
-    writer = sm.writers.RAFStoreWriter(Input=f, FileName=str(path), ArrayName="RTData",
-                                       Encoding=list(ENCODINGS).index(encoding), TimeStep=0)
-    errors = pvsupport.VtkErrors(writer)
-    try:
-        writer.UpdatePipeline()
-        errors.check("RAFStoreWriter")
-    finally:
-        errors.close()
-    simple.Delete(writer)
+    write_with_plugin(f, path, encoding)
     e = raf.open(path).single()
     assert tuple(e.channels) == ("optical_depth", "optical_depth_moments")
     assert e.moment_origin == origin
