@@ -155,6 +155,45 @@ def test_catalyst_layers_equal_the_offline_layers(offline, tmp_path):
         assert e.meta["insitu"]["path"] == "catalyst"
 
 
+MOMENTS = ("optical_depth_moment1", "optical_depth_moment2")
+
+
+def test_moments_in_situ_equal_the_offline_moments(tmp_path):
+    """The optical-depth moments channel with 4 layers, native on 1 and 3 ranks and Catalyst on
+    2, against the offline generator on the field the simulation dumped: the same moment
+    origin, and every layer's and the entry's F, T, D, Tau, M1 and M2 within 1e-5."""
+    tf = tmp_path / "tf.json"
+    tf.write_text(json.dumps(OPACITY_PRESET))
+    config = dict(mode="native", array="v", bins=8, size=[36, 28], views=1, elevation=25.0,
+                  channels=["depth_moment", "moments"], opacity=str(tf), depth_layers=LAYERS,
+                  overwrite=True, report=False)
+    got = {}
+    for mode, ranks in (("native", 1), ("native", 3), ("catalyst", 2)):
+        where = "%s np %d" % (mode, ranks)
+        store = simulate(tmp_path / ("%s%d" % (mode, ranks)), ranks,
+                         dict(config, mode=mode, output=str(tmp_path / ("%s%d.raf" % (mode, ranks)))),
+                         raw=(mode, ranks) == ("native", 1))
+        assert sorted(store) == [(STEP, 0)], where
+        got[where] = store[(STEP, 0)]
+    raw = tmp_path / "native1" / "raw" / ("v_%06d.raw" % STEP)
+    out = tmp_path / "offline.raf"
+    run([PVBATCH, GENERATE, raw, "--dims", *GRID, "--dtype", "float64", "--array", "v",
+         "--bins", 8, "--size", 36, 28, "--views", 1, "--elevation", 25,
+         "--channels", "depth,tau,moments", "--opacity", tf, "--tf-range", "preset",
+         "--depth-layers", LAYERS, "--encoding", "float32", "-o", out])
+    ref = raf.open(out).single()
+    names = NAMES + MOMENTS
+    assert ref.moment_origin is not None and np.any(ref.optical_depth_moment1 > 0)
+    for where, e in got.items():
+        assert tuple(e.channels) == tuple(ref.channels), where
+        assert e.moment_origin == pytest.approx(ref.moment_origin, rel=1e-12), where
+        assert e.depth_layers == LAYERS, where
+        for n in names:
+            close(getattr(e, n), getattr(ref, n), "%s entry %s" % (where, n))
+            for l, (a, b) in enumerate(zip(e.layers, ref.layers)):
+                close(getattr(a, n), getattr(b, n), "%s layer %d %s" % (where, l, n))
+
+
 def test_pipeline_script_under_the_wavelet_miniapp_writes_layers(tmp_path):
     """The Catalyst script under ParaView's own driver (no C adaptor: the script gathers the
     rows, layers included, and writes the entries itself) on 2 processes, against the offline
