@@ -936,6 +936,26 @@ Json encodeArray(const std::string& name, const float* values, const std::vector
   return encodeGmm(name, values, shape, encoding, params, files);
 }
 
+namespace
+{
+/// Where Tau alone decides a moment (and its form): +inf behind an opaque sample, 0 where the
+/// bin has no optical depth. Returns whether it did, with the value in `out`.
+bool momentFixedByTau(double tau, float& out)
+{
+  if (std::isinf(tau) && tau > 0)
+  {
+    out = INFINITY;
+    return true;
+  }
+  if (!(std::isfinite(tau) && tau > 0))
+  {
+    out = 0.0f;
+    return true;
+  }
+  return false;
+}
+} // namespace
+
 std::string momentFormName(const std::string& name)
 {
   return name == "optical_depth_moment1" ? "mean" : "sd";
@@ -949,14 +969,8 @@ std::vector<float> momentForm(const std::string& name, const float* tau, const f
   for (std::size_t i = 0; i < count; ++i)
   {
     const double t = tau[i];
-    if (std::isinf(t) && t > 0)
+    if (momentFixedByTau(t, out[i]))
     {
-      out[i] = INFINITY;
-      continue;
-    }
-    if (!(std::isfinite(t) && t > 0))
-    {
-      out[i] = 0.0f;
       continue;
     }
     const double mu = static_cast<double>(m1[i]) / t;
@@ -1000,14 +1014,8 @@ public:
     for (std::size_t i = 0; i < out.size(); ++i)
     {
       const double t = tau[i];
-      if (std::isinf(t) && t > 0)
+      if (momentFixedByTau(t, out[i]))
       {
-        out[i] = INFINITY;
-        continue;
-      }
-      if (!(std::isfinite(t) && t > 0))
-      {
-        out[i] = 0.0f;
         continue;
       }
       const double mu = mean[i];
