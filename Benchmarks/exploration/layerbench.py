@@ -67,6 +67,28 @@ def _plain_minor_ticks(ax):
     ax.yaxis.set_minor_formatter(NullFormatter())
 
 
+def _error_axis(ax, key, xlabel, row, name):
+    """A log-log error axis of the mean (row 0) or max (row 1) figure: the issue's target
+    dashed, labels, grid, and the dataset's name over the top row."""
+    ax.axhline(TARGET_MEAN if key == "mean" else TARGET_MAX, color="gray", ls="--", lw=0.8)
+    ax.set_yscale("log")
+    _plain_minor_ticks(ax)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3)
+    if row == 0:
+        ax.set_title(name, fontsize=8)
+
+
+def _save(fig, axes, title, path):
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    _pyplot().close(fig)
+
+
 def plot_vs_layers(path, series, title):
     """Worst-case mean and max error against L, one column per dataset.
 
@@ -88,24 +110,11 @@ def plot_vs_layers(path, series, title):
                 if xs:
                     ax.plot(xs, [max(by[L][key], 1e-3) for L in xs], color=cmap(i),
                             marker="os^Dv<>p*h"[i % 10], ms=3, lw=1, label=label)
-            ax.axhline(TARGET_MEAN if key == "mean" else TARGET_MAX, color="gray", ls="--",
-                       lw=0.8)
             ax.set_xscale("log", base=2)
-            ax.set_yscale("log")
             ax.set_xticks(Ls)
             ax.set_xticklabels([str(L) for L in Ls])
-            _plain_minor_ticks(ax)
-            ax.set_xlabel("depth layers L", fontsize=8)
-            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-            if row == 0:
-                ax.set_title(name, fontsize=8)
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+            _error_axis(ax, key, "depth layers L", row, name)
+    _save(fig, axes, title, path)
 
 
 def plot_vs_bytes(path, series, title):
@@ -128,19 +137,6 @@ def plot_vs_bytes(path, series, title):
                 for x, y, r in zip(xs, ys, rows):
                     ax.annotate(str(r["L"]), (x, y), fontsize=5, xytext=(2, 2),
                                 textcoords="offset points")
-            ax.axhline(TARGET_MEAN if key == "mean" else TARGET_MAX, color="gray", ls="--",
-                       lw=0.8)
             ax.set_xscale("log")
-            ax.set_yscale("log")
-            _plain_minor_ticks(ax)
-            ax.set_xlabel("bytes per pixel (entry + layers)", fontsize=8)
-            ax.set_ylabel("worst-case %s error (0..255)" % key, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-            if row == 0:
-                ax.set_title(name, fontsize=8)
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+            _error_axis(ax, key, "bytes per pixel (entry + layers)", row, name)
+    _save(fig, axes, title, path)
