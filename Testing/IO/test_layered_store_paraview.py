@@ -35,13 +35,15 @@ LAYERS = 4
 BINS = 8
 
 
-def make_filter(layers):
+def make_filter(layers, **channels):
+    """A Wavelet source and the filter over it with `layers` depth layers and the channel
+    properties `channels` (default: ComputeDepthMoment and ComputeOpticalDepth)."""
+    channels = channels or dict(ComputeDepthMoment=1, ComputeOpticalDepth=1)
     src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
     f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
                                       ImageSize=[28, 20], Azimuth=30, Elevation=20,
-                                      ComputeDepthMoment=1, ComputeOpticalDepth=1,
                                       DepthLayers=layers, TransferFunctionMode="Preset",
-                                      Preset="Cool to Warm")
+                                      Preset="Cool to Warm", **channels)
     return src, f
 
 
@@ -218,11 +220,7 @@ def test_the_optical_depth_moments_pass_through_writer_and_reader(tmp_path, enco
     layers) and raf_moment_origin as moment_origin (in float32 exactly the filter's arrays; in
     every encoding what the Python writer makes of the same output), and RAFStoreReader gives
     them back as the filter's arrays and field data."""
-    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
-    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
-                                      ImageSize=[28, 20], Azimuth=30, Elevation=20,
-                                      ComputeOpticalDepthMoments=1, DepthLayers=LAYERS,
-                                      TransferFunctionMode="Preset", Preset="Cool to Warm")
+    src, f = make_filter(LAYERS, ComputeOpticalDepthMoments=1)
     r = pvsupport.fetch_result(f)
     assert all(n in r for n in MOMENTS) and all(n in r["layers"][1] for n in MOMENTS)
     origin = r["meta"]["moment_origin"]
@@ -275,12 +273,7 @@ def test_a_store_with_the_moments_recolours_with_the_spread_model(tmp_path, enco
     method='layered'), which modulates every interval with the spread model, within 1e-6 in the
     floats and 1/255 in the 8-bit colours; the same store without the moments reconstructs
     differently (so the recolour follows the moments, not the single-interval methods)."""
-    src = simple.Wavelet(WholeExtent=[-8, 8, -8, 8, -8, 8])
-    f = NS["RayAttenuationFunction"](Input=src, Scalars=["POINTS", "RTData"], NumberOfBins=BINS,
-                                      ImageSize=[28, 20], Azimuth=30, Elevation=20,
-                                      ComputeDepthMoment=1, ComputeOpticalDepthMoments=1,
-                                      DepthLayers=LAYERS, TransferFunctionMode="Preset",
-                                      Preset="Cool to Warm")
+    src, f = make_filter(LAYERS, ComputeDepthMoment=1, ComputeOpticalDepthMoments=1)
     r = pvsupport.fetch_result(f)
     for p in (f, src):
         simple.Delete(p)
