@@ -49,20 +49,12 @@ def quantize(F, T, step, snap=0.5, dead=0.5):
     many codes, ``dead`` > 0.5 zeroes codes up to that value. With the defaults it is
     depth.quantize exactly."""
     height, width, bins = F.shape
-    f = np.ascontiguousarray(F.reshape(-1, bins).T)
-    t_out = T.reshape(-1)
-    reaching = np.empty_like(f)
-    behind = np.zeros(f.shape[1])
-    for k in range(bins - 1, -1, -1):
-        behind += f[k]
-        reaching[k] = t_out + behind
+    f, tau = depth.bin_major_optical_depths(F, T)
     reach, carry = np.ones(f.shape[1]), np.zeros(f.shape[1])
     codes = np.zeros(f.shape, np.uint16)
     for k in range(bins):
         lit = f[k] > 0.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.clip(np.where(reaching[k] > 0.0, f[k] / reaching[k], 0.0), 0.0, 1.0)
-            t = -np.log1p(-a)
+        t = tau[k]
         scale = depth.scale_of(reach, step)
         top = np.ceil(depth.PHI_INF * scale)
         opaque = np.isinf(t)

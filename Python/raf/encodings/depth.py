@@ -31,6 +31,7 @@ import numpy as np
 
 from .. import layout, storefiles
 from ..errors import RafError
+from ..layers import layer_optical_depths
 from ..png import decode_png
 from .light import joined_codes, plane_png
 from .planes import pool_map
@@ -90,27 +91,29 @@ def applies(F, T):
     return bool(np.all(np.abs(total - 1.0) <= SUM_TOLERANCE))
 
 
+def bin_major_optical_depths(F, T):
+    """F (H, W, N) and each bin's optical depth as a layer in bin order
+    (:func:`raf.layers.layer_optical_depths`), both float64 (N, H W), each bin's pixels
+    contiguous."""
+    bins = F.shape[-1]
+    f = np.asarray(F, np.float64).reshape(-1, bins)
+    tau = layer_optical_depths(f, np.asarray(T, np.float64).reshape(-1))
+    return np.ascontiguousarray(f.T), np.ascontiguousarray(tau.T)
+
+
 def quantize(F, T, step):
     """Codes (H, W, N) uint16 of F and T (an attenuation function) at ``step``.
 
     Bin-major (each bin's pixels contiguous), with the light reaching each bin summed from the
     back in the order of :func:`raf.layers.light_reaching` (the C++ writer's too)."""
     height, width, bins = F.shape
-    f = np.ascontiguousarray(np.asarray(F, np.float64).reshape(-1, bins).T)
-    t_out = np.asarray(T, np.float64).reshape(-1)
-    reaching = np.empty_like(f)
-    behind = np.zeros(f.shape[1])
-    for k in range(bins - 1, -1, -1):
-        behind += f[k]
-        reaching[k] = t_out + behind
+    f, tau = bin_major_optical_depths(F, T)
     reach = np.ones(f.shape[1])
     carry = np.zeros(f.shape[1])
     codes = np.zeros(f.shape, np.uint16)
     for k in range(bins):
         lit = f[k] > 0.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.clip(np.where(reaching[k] > 0.0, f[k] / reaching[k], 0.0), 0.0, 1.0)
-            t = -np.log1p(-a)
+        t = tau[k]
         scale = scale_of(reach, step)
         top = np.ceil(PHI_INF * scale)
         opaque = np.isinf(t)
