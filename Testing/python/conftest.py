@@ -86,6 +86,51 @@ def entry_fields(time_step=0, view=0, time=None, seed=None, channels=True, groun
     return fields
 
 
+def write_entry(tmp_path, F, T, encoding, name="s.raf", **extra):
+    """Write one entry of F and T (and the ``extra`` fields) to ``tmp_path / name`` in
+    ``encoding``; return it read back by :func:`raf.open`."""
+    fields = dict(time_step=0, time=0.0, view=0, attenuation=F, transmittance=T,
+                  meta=base_meta(0.0, 1.0), encoding=encoding, **extra)
+    raf.write_store(tmp_path / name, [fields])
+    return raf.open(tmp_path / name).single()
+
+
+def write_with_depth_channels(tmp_path, encoding):
+    """A RAF (6 x 7 pixels, 4 bins) written in ``encoding`` with its depth moment and optical
+    depth; return the RAF and the entry read back."""
+    s = synthetic_raf(6, 7, 4, seed=3)
+    return s, write_entry(tmp_path, s["F"], s["T"], encoding,
+                          depth_moment=s["D"], optical_depth=s["Tau"])
+
+
+def write_two_layers(tmp_path, encoding, name="l.raf"):
+    """Two depth layers (RAFs of 5 x 6 pixels, 3 bins) in one entry written in ``encoding``;
+    return the two layers' RAFs and the entry read back."""
+    s1, s2 = synthetic_raf(5, 6, 3, seed=5), synthetic_raf(5, 6, 3, seed=6)
+    layers = [{"attenuation": s["F"], "transmittance": s["T"]} for s in (s1, s2)]
+    raf.write_store(tmp_path / name, [dict(time_step=0, time=0.0, view=0, layers=layers,
+                                           layer_boundaries=[0.0, 1.0, 2.0],
+                                           meta=base_meta(0.0, 1.0), encoding=encoding)])
+    return s1, s2, raf.open(tmp_path / name).single()
+
+
+def float32_and_encoded(tmp_path, encoding, bins=16):
+    """One RAF (40 x 40 pixels) written twice, in float32 and in ``encoding``; return the two
+    entries read back."""
+    s = synthetic_raf(40, 40, bins, samples=24, seed=1)
+    return (write_entry(tmp_path, s["F"], s["T"], "float32", name="f.raf"),
+            write_entry(tmp_path, s["F"], s["T"], encoding))
+
+
+def modulation_cases(bins=16):
+    """(background, opacity_scale) pairs to compare images under: black and white backgrounds,
+    no factor, uniform factors 0.2, 0.5 and 2, and 0.2 on half the bins with 2 on the other
+    half, both ways round."""
+    half = np.arange(bins) < bins // 2
+    scales = [None, 0.2, 0.5, 2.0, np.where(half, 0.2, 2.0), np.where(half, 2.0, 0.2)]
+    return [(bg, c) for bg in ((0, 0, 0), (1, 1, 1)) for c in scales]
+
+
 def bin_colors(bins):
     """A fixed table of distinct bin colours in [0, 1]."""
     k = np.arange(bins) / max(bins - 1, 1)

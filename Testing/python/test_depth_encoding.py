@@ -9,24 +9,20 @@ the float32 store's; empty bins exactly 0, empty pixels exactly T = 1, opaque bi
 hostile records refused with messages naming the file and the entry.
 """
 
+import functools
 import json
 import math
 
 import numpy as np
 import pytest
 
-from conftest import base_meta, synthetic_raf
+from conftest import (float32_and_encoded, modulation_cases, synthetic_raf, write_entry,
+                      write_two_layers, write_with_depth_channels)
 
 import raf
 
 STEP = 0.006
-
-
-def write(tmp_path, F, T, encoding="png-depth", name="s.raf", **extra):
-    fields = dict(time_step=0, time=0.0, view=0, attenuation=F, transmittance=T,
-                  meta=base_meta(0.0, 1.0), encoding=encoding, **extra)
-    raf.write_store(tmp_path / name, [fields])
-    return raf.open(tmp_path / name).single()
+write = functools.partial(write_entry, encoding="png-depth")
 
 
 def codes_of(e, k):
@@ -78,19 +74,12 @@ def test_a_pixel_decodes_by_the_documented_formulas(tmp_path):
 
 
 def test_modulated_images_stay_within_a_step_of_float32(tmp_path):
-    s = synthetic_raf(40, 40, 16, samples=24, seed=1)
-    ref = write(tmp_path, s["F"], s["T"], encoding="float32", name="f.raf")
-    got = write(tmp_path, s["F"], s["T"])
-    half = np.arange(16) < 8
-    cases = [None, 0.2, 0.5, 2.0, np.where(half, 0.2, 2.0), np.where(half, 2.0, 0.2)]
-    for bg in ((0, 0, 0), (1, 1, 1)):
-        for c in cases:
-            for method in ("auto", "layers"):
-                a = np.clip(raf.reconstruct(ref, "viridis", bg, opacity_scale=c, method=method),
-                            0, 1)
-                b = np.clip(raf.reconstruct(got, "viridis", bg, opacity_scale=c, method=method),
-                            0, 1)
-                assert np.abs(a - b).max() <= STEP, (bg, c, method)
+    ref, got = float32_and_encoded(tmp_path, "png-depth")
+    for bg, c in modulation_cases():
+        for method in ("auto", "layers"):
+            a = np.clip(raf.reconstruct(ref, "viridis", bg, opacity_scale=c, method=method), 0, 1)
+            b = np.clip(raf.reconstruct(got, "viridis", bg, opacity_scale=c, method=method), 0, 1)
+            assert np.abs(a - b).max() <= STEP, (bg, c, method)
 
 
 def test_empty_opaque_and_untouched_pixels(tmp_path):
@@ -111,8 +100,7 @@ def test_empty_opaque_and_untouched_pixels(tmp_path):
 
 
 def test_with_depth_channels_every_array_is_png16_log(tmp_path):
-    s = synthetic_raf(6, 7, 4, seed=3)
-    e = write(tmp_path, s["F"], s["T"], depth_moment=s["D"], optical_depth=s["Tau"])
+    s, e = write_with_depth_channels(tmp_path, "png-depth")
     assert e.encoding == "png-depth"
     assert {r["encoding"] for r in e.meta["arrays"].values()} == {"png16-log"}
     assert np.allclose(e.attenuation, s["F"], rtol=0.003, atol=0)
@@ -129,12 +117,7 @@ def test_not_an_attenuation_function_is_stored_as_light_codes(tmp_path):
 
 
 def test_layers_and_copies(tmp_path):
-    s1, s2 = synthetic_raf(5, 6, 3, seed=5), synthetic_raf(5, 6, 3, seed=6)
-    layers = [{"attenuation": s["F"], "transmittance": s["T"]} for s in (s1, s2)]
-    raf.write_store(tmp_path / "l.raf", [dict(time_step=0, time=0.0, view=0, layers=layers,
-                                             layer_boundaries=[0.0, 1.0, 2.0],
-                                             meta=base_meta(0.0, 1.0), encoding="png-depth")])
-    e = raf.open(tmp_path / "l.raf").single()
+    s1, s2, e = write_two_layers(tmp_path, "png-depth")
     assert e.depth_layers == 2
     rec = e.meta["depth_layers"]["arrays"][1]["transmittance"]
     assert rec["files"][0] == "layer_01/attenuation/bin_000.png"

@@ -6,26 +6,24 @@ zero, and images under opacity factors 0.2..2 within 2/255 of the float32 store'
 by the contract's formulas (conftest.synthetic_raf); the layout of the 8-bit planes.
 """
 
+import functools
+
 import numpy as np
 import pytest
 
-from conftest import base_meta, synthetic_raf
+from conftest import (float32_and_encoded, modulation_cases, synthetic_raf, write_entry,
+                      write_two_layers, write_with_depth_channels)
 
 import raf
 from raf.encodings import light
+
+write = functools.partial(write_entry, encoding="png-light")
 
 
 def G(x):
     a, k = 0.2, 0.1 ** 1.25
     x = np.asarray(x, np.float64)
     return np.where(x <= k, x ** a, k ** a + a * k ** (a - 1) * (x - k))
-
-
-def write(tmp_path, F, T, encoding="png-light", name="s.raf", **extra):
-    fields = dict(time_step=0, time=0.0, view=0, attenuation=F, transmittance=T,
-                  meta=base_meta(0.0, 1.0), encoding=encoding, **extra)
-    raf.write_store(tmp_path / name, [fields])
-    return raf.open(tmp_path / name).single()
 
 
 def test_round_trip_within_half_a_step_of_the_curve(tmp_path):
@@ -46,16 +44,11 @@ def test_round_trip_within_half_a_step_of_the_curve(tmp_path):
 
 
 def test_modulated_images_stay_within_2_of_float32(tmp_path):
-    s = synthetic_raf(40, 40, 16, samples=24, seed=1)
-    ref = write(tmp_path, s["F"], s["T"], encoding="float32", name="f.raf")
-    got = write(tmp_path, s["F"], s["T"])
-    half = np.arange(16) < 8
-    cases = [None, 0.2, 0.5, 2.0, np.where(half, 0.2, 2.0), np.where(half, 2.0, 0.2)]
-    for bg in ((0, 0, 0), (1, 1, 1)):
-        for c in cases:
-            a = raf.to_uint8(np.clip(raf.reconstruct(ref, "viridis", bg, opacity_scale=c), 0, 1))
-            b = raf.to_uint8(np.clip(raf.reconstruct(got, "viridis", bg, opacity_scale=c), 0, 1))
-            assert np.abs(a.astype(int) - b.astype(int)).max() <= 2, (bg, c)
+    ref, got = float32_and_encoded(tmp_path, "png-light")
+    for bg, c in modulation_cases():
+        a = raf.to_uint8(np.clip(raf.reconstruct(ref, "viridis", bg, opacity_scale=c), 0, 1))
+        b = raf.to_uint8(np.clip(raf.reconstruct(got, "viridis", bg, opacity_scale=c), 0, 1))
+        assert np.abs(a.astype(int) - b.astype(int)).max() <= 2, (bg, c)
 
 
 def test_planes_are_8_bit_images_of_one_or_two_byte_rows(tmp_path):
@@ -72,20 +65,14 @@ def test_planes_are_8_bit_images_of_one_or_two_byte_rows(tmp_path):
 
 
 def test_with_depth_channels_every_array_is_png16_log(tmp_path):
-    s = synthetic_raf(6, 7, 4, seed=3)
-    e = write(tmp_path, s["F"], s["T"], depth_moment=s["D"], optical_depth=s["Tau"])
+    s, e = write_with_depth_channels(tmp_path, "png-light")
     assert e.encoding == "png-light"
     assert {r["encoding"] for r in e.meta["arrays"].values()} == {"png16-log"}
     assert np.allclose(e.attenuation, s["F"], rtol=0.003, atol=0)
 
 
 def test_layers_and_copies(tmp_path):
-    s1, s2 = synthetic_raf(5, 6, 3, seed=5), synthetic_raf(5, 6, 3, seed=6)
-    layers = [{"attenuation": s["F"], "transmittance": s["T"]} for s in (s1, s2)]
-    raf.write_store(tmp_path / "l.raf", [dict(time_step=0, time=0.0, view=0, layers=layers,
-                                             layer_boundaries=[0.0, 1.0, 2.0],
-                                             meta=base_meta(0.0, 1.0), encoding="png-light")])
-    e = raf.open(tmp_path / "l.raf").single()
+    s1, s2, e = write_two_layers(tmp_path, "png-light")
     assert e.depth_layers == 2
     rec = e.meta["depth_layers"]["arrays"][1]["attenuation"]
     assert rec["transmittance"] == "layer_01/transmittance.png"
