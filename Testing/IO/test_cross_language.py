@@ -34,26 +34,43 @@ def tool(*args, expect_ok=True):
     return done
 
 
-def entry(time_step, view, height=5, width=7, bins=6, seed=0, opaque=True, ground_truth=True):
-    """Keyword fields of a synthetic entry, composited by the contract's formulas; with
-    ``opaque`` one sample of opacity 1 (Tau = +inf). Metadata keys are in the order the C++
-    writer writes them, so that both writers produce the same meta.json text."""
-    rng = np.random.default_rng(seed)
+def composite(rng, height, width, bins, samples, opaque_sample, max_alpha, moments=False):
+    """The RAF of random samples by the contract's formulas: at each pixel the samples of
+    indices ``samples``, sample i at depth 0.5 i, with an opacity drawn in [0, max_alpha) and a
+    bin; pixel (0, 0)'s sample ``opaque_sample`` (None: none) has opacity 1 (Tau = +inf). With
+    ``moments`` also the optical-depth moments M1 = sum tau w and M2 = sum tau w^2, w = 0.5 i +
+    0.25 the sample's depth from the moment origin."""
     F = np.zeros((height, width, bins))
-    D = np.zeros_like(F)
-    Tau = np.zeros_like(F)
+    D, Tau, M1, M2 = (np.zeros_like(F) for _ in range(4))
     T = np.ones((height, width))
     for y in range(height):
         for x in range(width):
             t = 1.0
-            for i in range(6):
-                a = 1.0 if (opaque and y == x == 0 and i == 5) else rng.uniform(0.0, 0.4)
+            for i in samples:
+                a = 1.0 if (y == x == 0 and i == opaque_sample) else rng.uniform(0.0, max_alpha)
                 k = rng.integers(bins)
+                tau = np.inf if a >= 1.0 else -np.log1p(-a)
+                w = 0.5 * i + 0.25
                 F[y, x, k] += a * t
                 D[y, x, k] += a * t * 0.5 * i
-                Tau[y, x, k] += np.inf if a >= 1.0 else -np.log1p(-a)
+                Tau[y, x, k] += tau
+                M1[y, x, k] += tau * w
+                M2[y, x, k] += tau * w * w
                 t *= 1.0 - a
             T[y, x] = t
+    arrays = {"attenuation": F, "transmittance": T, "depth_moment": D, "optical_depth": Tau}
+    if moments:
+        arrays.update(optical_depth_moment1=M1, optical_depth_moment2=M2)
+    return arrays
+
+
+def entry(time_step, view, height=5, width=7, bins=6, seed=0, opaque=True, ground_truth=True):
+    """Keyword fields of a synthetic entry of 6 samples a ray, composited by the contract's
+    formulas; with ``opaque`` one sample of opacity 1 (Tau = +inf). Metadata keys are in the
+    order the C++ writer writes them, so that both writers produce the same meta.json text."""
+    rng = np.random.default_rng(seed)
+    arrays = composite(rng, height, width, bins, range(6), 5 if opaque else None, 0.4)
+    F, T = arrays["attenuation"], arrays["transmittance"]
     meta = {
         "array": "density", "component": 0, "range": [0.0, 2.5], "range_mode": "custom",
         "camera": {"position": [0.0, 0.0, 5.0], "focal_point": [0.0, 0.0, 0.0],
@@ -66,8 +83,7 @@ def entry(time_step, view, height=5, width=7, bins=6, seed=0, opaque=True, groun
         "compositing": {"strategy": "2-3 swap", "bytes_sent_rank0": 0},
         "generator": "cross-language test",
     }
-    fields = dict(time_step=time_step, view=view, time=time_step / 10.0, attenuation=F,
-                  transmittance=T, depth_moment=D, optical_depth=Tau, meta=meta)
+    fields = dict(time_step=time_step, view=view, time=time_step / 10.0, **arrays, meta=meta)
     if ground_truth:
         k = np.arange(bins) / max(bins - 1, 1)
         colors = np.stack([k, 1.0 - k, 0.5 + 0.25 * k], axis=1)
@@ -83,16 +99,29 @@ def entries():
             entry(0, 1, seed=3, opaque=False)]
 
 
+def dumped(out, records):
+    """{name: array} of the float32 files the C++ reader dumped into ``out``."""
+    return {name: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
+            for name, rec in records.items()}
+
+
 def cpp_arrays(store, out):
     """{(time_step, view): {name: array}} decoded by the C++ reader."""
     tool("dump", store, out)
     summary = json.loads((Path(out) / "summary.json").read_text())
-    result = {}
-    for e in summary["entries"]:
-        arrays = {name: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
-                  for name, rec in e["arrays"].items()}
-        result[(e["time_step"], e["view"])] = arrays
+    result = {(e["time_step"], e["view"]): dumped(out, e["arrays"]) for e in summary["entries"]}
     return summary, result
+
+
+def encode_both(tmp_path, entries, encoding):
+    """Write ``entries`` to a float32 store and encode it in ``encoding`` with the C++ writer
+    and with raf.encode; return the source, the C++ and the Python stores."""
+    source = tmp_path / "source.raf"
+    raf.write_store(source, entries)
+    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
+    tool("encode", source, cpp, encoding)
+    raf.encode(source, py, encoding)
+    return source, cpp, py
 
 
 def python_arrays(store):
@@ -143,11 +172,7 @@ def test_cpp_reads_python_stores(tmp_path, encoding):
 
 @pytest.mark.parametrize("encoding", ENCODINGS)
 def test_python_reads_cpp_stores(tmp_path, encoding):
-    source = tmp_path / "source.raf"
-    raf.write_store(source, entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
+    _, cpp, py = encode_both(tmp_path, entries(), encoding)
     read_cpp = python_arrays(cpp)
     # The same data and the same algorithm: exactly the same values for the quantising encodings;
     # the fits may differ by a quantum where differently ordered sums round a code the other way.
@@ -165,9 +190,10 @@ def test_python_reads_cpp_stores(tmp_path, encoding):
         assert e.encoding == encoding and e.meta["generator"] == "cross-language test"
 
 
-def assert_same_files(cpp, py, files):
-    """Both stores hold exactly `files`, with the same bytes, except PNGs: the same samples
-    (the compressed bytes are zlib's choice)."""
+def assert_same_files(cpp, py):
+    """Both stores hold the same files, with the same bytes, except PNGs: the same samples
+    (the compressed bytes are zlib's choice). Returns the files (relative paths, sorted)."""
+    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(cpp) for p in cpp.rglob("*") if p.is_file())
     for rel in files:
         a, b = (cpp / rel), (py / rel)
@@ -175,6 +201,7 @@ def assert_same_files(cpp, py, files):
             np.testing.assert_array_equal(raf.read_png(a), raf.read_png(b), err_msg=str(rel))
         else:
             assert a.read_bytes() == b.read_bytes(), rel
+    return files
 
 
 @pytest.mark.parametrize("encoding", ("float32", "png16", "png8"))
@@ -182,13 +209,8 @@ def test_cpp_writes_the_files_python_writes(tmp_path, encoding):
     """For the lossless and quantising encodings the two writers make the same store: the same
     raf.json, data.csv and meta.json text, the same float32 bytes, the same PNG samples (the
     compressed bytes are zlib's choice)."""
-    source = tmp_path / "source.raf"
-    raf.write_store(source, entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
-    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
-    assert_same_files(cpp, py, files)
+    _, cpp, py = encode_both(tmp_path, entries(), encoding)
+    assert_same_files(cpp, py)
 
 
 def test_appends_from_both_languages_make_one_store(tmp_path):
@@ -235,36 +257,21 @@ def test_cpp_reader_refuses_damage_like_python(tmp_path):
 LAYERS = 3
 
 
-def layered_entry(time_step, view, height=5, width=7, bins=6, seed=0, ground_truth=True):
+def layered_entry(time_step, view, height=5, width=7, bins=6, seed=0, ground_truth=True,
+                  moments=False):
     """Keyword fields of a synthetic entry with LAYERS depth layers: each ray's 9 samples, at
     depths 0.5 i, fall into layers of 3 consecutive samples, and each layer is the interval
     RAF of its samples by the contract's formulas (T counted from the layer's first sample,
-    depths from the ray origin); the writer composes the entry's arrays from them. One sample
-    of opacity 1 (Tau = +inf) in the back layer of pixel (0, 0)."""
+    depths from the ray origin; with ``moments`` the moments too); the writer composes the
+    entry's arrays from them. One sample of opacity 1 (Tau = +inf) in the back layer of pixel
+    (0, 0)."""
     rng = np.random.default_rng(seed)
     base = entry(time_step, view, height, width, bins, seed, opaque=False,
                  ground_truth=ground_truth)
-    layers = []
-    for l in range(LAYERS):
-        F = np.zeros((height, width, bins))
-        D, Tau = np.zeros_like(F), np.zeros_like(F)
-        T = np.ones((height, width))
-        for y in range(height):
-            for x in range(width):
-                t = 1.0
-                for i in range(3 * l, 3 * l + 3):
-                    a = 1.0 if (y == x == 0 and i == 8) else rng.uniform(0.0, 0.35)
-                    k = rng.integers(bins)
-                    F[y, x, k] += a * t
-                    D[y, x, k] += a * t * 0.5 * i
-                    Tau[y, x, k] += np.inf if a >= 1.0 else -np.log1p(-a)
-                    t *= 1.0 - a
-                T[y, x] = t
-        layers.append({"attenuation": F, "transmittance": T, "depth_moment": D,
-                       "optical_depth": Tau})
     for name in PAYLOADS:
         del base[name]
-    base["layers"] = layers
+    base["layers"] = [composite(rng, height, width, bins, range(3 * l, 3 * l + 3), 8, 0.35,
+                                moments) for l in range(LAYERS)]
     base["layer_boundaries"] = [0.0, 1.5, 3.0, 4.5]
     return base
 
@@ -284,9 +291,7 @@ def cpp_layers(store, out):
     summary, _ = cpp_arrays(store, out)
     result = {}
     for e in summary["entries"]:
-        result[(e["time_step"], e["view"])] = [
-            {n: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
-             for n, rec in layer.items()} for layer in e["layers"]]
+        result[(e["time_step"], e["view"])] = [dumped(out, layer) for layer in e["layers"]]
     return summary, result
 
 
@@ -316,11 +321,7 @@ def test_python_reads_cpp_layered_stores(tmp_path, encoding):
     """The C++ writer writes layered entries in every encoding as the Python writer does: the
     same decoded layers (exactly where the encoding is elementwise, within a quantum for the
     fits, as for plain entries), and the layers of the float32 store compose to its RAF."""
-    source = tmp_path / "source.raf"
-    raf.write_store(source, layered_entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
+    source, cpp, py = encode_both(tmp_path, layered_entries(), encoding)
     atol = 0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4
     rtol = 0.02 if encoding == "png16-log" else 0.0
     assert_same_layers(python_layers(cpp), python_layers(py), encoding, atol, rtol)
@@ -345,14 +346,9 @@ def test_python_reads_cpp_layered_stores(tmp_path, encoding):
 def test_cpp_writes_the_layer_files_python_writes(tmp_path, encoding):
     """Layered entries: the same files, meta.json text (depth_layers record and all) and
     payloads from both writers."""
-    source = tmp_path / "source.raf"
-    raf.write_store(source, layered_entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
-    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
+    _, cpp, py = encode_both(tmp_path, layered_entries(), encoding)
+    files = assert_same_files(cpp, py)
     assert any(str(f).startswith("t000000_v000/layer_02/") for f in files)
-    assert_same_files(cpp, py, files)
 
 
 def test_cpp_reader_refuses_bad_layers_like_python(tmp_path):
@@ -448,9 +444,7 @@ def plain_cpp_arrays(store, out):
         key = (e["time_step"], e["view"])
         result[key + (-1,)] = {n: arrays[key][n] for n in ("attenuation", "transmittance")}
         for i, layer in enumerate(e.get("layers") or []):
-            result[key + (i,)] = {
-                n: np.fromfile(Path(out) / rec["file"], "<f4").reshape(rec["shape"])
-                for n, rec in layer.items()}
+            result[key + (i,)] = dumped(out, layer)
     return result
 
 
@@ -461,12 +455,9 @@ def test_light_and_depth_codes_across_languages(tmp_path, encoding):
     numpy's last bits), both writers make the same codes up to one where their exp, log and pow
     round a tie the other way, and the decoded arrays are within the encoding's bound of the
     float32 original (png-depth: F and T within its step, docs/format.md)."""
-    source = tmp_path / "source.raf"
     layered = [dict(without_channels(e), view=2) for e in layered_entries()]
-    raf.write_store(source, [without_channels(e) for e in entries()] + layered)
-    py, cpp = tmp_path / "py.raf", tmp_path / "cpp.raf"
-    raf.encode(source, py, encoding)
-    tool("encode", source, cpp, encoding)
+    source, cpp, py = encode_both(tmp_path, [without_channels(e) for e in entries()] + layered,
+                                  encoding)
     truth = plain_arrays(source)
     for store in (py, cpp):
         for e in raf.open(store):
@@ -487,11 +478,7 @@ def test_png_depth_of_what_is_not_an_attenuation_function_is_light_codes(tmp_pat
     """Both writers store F and T of an entry whose pixels do not sum to 1 as png-light."""
     fields = without_channels(entry(0, 0, seed=5))
     fields["attenuation"] = fields["attenuation"] * 1.5
-    source = tmp_path / "source.raf"
-    raf.write_store(source, [fields])
-    py, cpp = tmp_path / "py.raf", tmp_path / "cpp.raf"
-    raf.encode(source, py, "png-depth")
-    tool("encode", source, cpp, "png-depth")
+    _, cpp, py = encode_both(tmp_path, [fields], "png-depth")
     for store in (py, cpp):
         e = raf.open(store).single()
         assert e.encoding == "png-depth"
@@ -509,41 +496,13 @@ def moment_entry(time_step, view, height=5, width=7, bins=6, seed=0, ground_trut
     M1 = sum tau w and M2 = sum tau w^2 of its samples, w = 0.5 i + 0.25 their depth from the
     moment origin; +inf where Tau is (the opaque sample of pixel (0, 0)). moment_origin sits
     after unit_distance, where the C++ writer puts it."""
-    rng = np.random.default_rng(seed)
-    base = entry(time_step, view, height, width, bins, seed, opaque=False,
-                 ground_truth=ground_truth)
-    layers = []
-    for l in range(LAYERS):
-        F = np.zeros((height, width, bins))
-        D, Tau, M1, M2 = (np.zeros_like(F) for _ in range(4))
-        T = np.ones((height, width))
-        for y in range(height):
-            for x in range(width):
-                t = 1.0
-                for i in range(3 * l, 3 * l + 3):
-                    a = 1.0 if (y == x == 0 and i == 8) else rng.uniform(0.0, 0.35)
-                    k = rng.integers(bins)
-                    tau = np.inf if a >= 1.0 else -np.log1p(-a)
-                    w = 0.5 * i + 0.25
-                    F[y, x, k] += a * t
-                    D[y, x, k] += a * t * 0.5 * i
-                    Tau[y, x, k] += tau
-                    M1[y, x, k] += tau * w
-                    M2[y, x, k] += tau * w * w
-                    t *= 1.0 - a
-                T[y, x] = t
-        layers.append({"attenuation": F, "transmittance": T, "depth_moment": D,
-                       "optical_depth": Tau, "optical_depth_moment1": M1,
-                       "optical_depth_moment2": M2})
-    for name in PAYLOADS:
-        del base[name]
+    base = layered_entry(time_step, view, height, width, bins, seed, ground_truth, moments=True)
     meta = {}
     for key, value in base["meta"].items():
         meta[key] = value
         if key == "unit_distance":
             meta["moment_origin"] = 3.25
     base["meta"] = meta
-    base["layers"] = layers
     base["layer_boundaries"] = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]
     return base
 
@@ -581,14 +540,9 @@ def cpp_moment_arrays(store, out):
 def test_cpp_writes_the_moment_files_python_writes(tmp_path, encoding):
     """Entries and layers with the moments: the same files, meta.json text (moment_origin, the
     records' forms) and payloads from both writers."""
-    source = tmp_path / "source.raf"
-    raf.write_store(source, moment_entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
-    files = sorted(p.relative_to(py) for p in py.rglob("*") if p.is_file())
+    _, cpp, py = encode_both(tmp_path, moment_entries(), encoding)
+    files = assert_same_files(cpp, py)
     assert any("optical_depth_moment2" in str(f) for f in files)
-    assert_same_files(cpp, py, files)
 
 
 @pytest.mark.parametrize("encoding", ENCODINGS)
@@ -612,11 +566,7 @@ def test_python_reads_cpp_moment_stores(tmp_path, encoding):
     writer wrote (exactly where the encoding is elementwise; png16-log and the encodings that
     use it for channels within its step: the two writers' log offsets may differ in the last
     bit, as for the other arrays)."""
-    source = tmp_path / "source.raf"
-    raf.write_store(source, moment_entries())
-    cpp, py = tmp_path / "cpp.raf", tmp_path / "py.raf"
-    tool("encode", source, cpp, encoding)
-    raf.encode(source, py, encoding)
+    _, cpp, py = encode_both(tmp_path, moment_entries(), encoding)
     got, want = moment_arrays(cpp), moment_arrays(py)
     exact = encoding in ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde")
     assert got.keys() == want.keys()
