@@ -42,6 +42,7 @@ import numpy as np  # noqa: E402
 
 import raf  # noqa: E402
 from compact_prototypes import PROTOTYPES  # noqa: E402
+from raf import atomic  # noqa: E402
 from raf.encodings.light import split_image  # noqa: E402
 from raf.encodings.planes import PNG_OPTIONS  # noqa: E402
 from raf.png import encode_png  # noqa: E402
@@ -226,6 +227,14 @@ def print_summary(rows):
                                          else "short: " + "; ".join(r["short_of_targets"])))
 
 
+def write_results(path, doc):
+    """Write the results ``doc`` to ``path`` as indented JSON, atomically (a reader never sees
+    half a file), creating its directory."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    text = json.dumps(doc, indent=1)
+    atomic.write_file(path, lambda fh: fh.write(text.encode("utf-8")))
+
+
 def main():
     from datasets import CACHE
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -255,10 +264,7 @@ def main():
                                           channels=not a.without_channels)
     doc["summary"] = summary(doc["stores"])
     print_summary(doc["summary"])
-    os.makedirs(os.path.dirname(a.output), exist_ok=True)
-    with open(a.output + ".partial", "w") as fh:
-        json.dump(doc, fh, indent=1)
-    os.replace(a.output + ".partial", a.output)
+    write_results(a.output, doc)
 
 
 if __name__ == "__main__":

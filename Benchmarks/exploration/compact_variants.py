@@ -23,7 +23,6 @@ Variants (none needs a reader change; each reads back with the png-depth decoder
 """
 
 import argparse
-import json
 import os
 import sys
 import zlib
@@ -35,7 +34,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "Python"))
 import numpy as np  # noqa: E402
 
 import raf  # noqa: E402
-from compact import factors  # noqa: E402
+from compact import factors, write_results  # noqa: E402
 from raf import layers  # noqa: E402
 from raf.encodings import depth  # noqa: E402
 from raf.encodings.light import plane_png, split_image  # noqa: E402
@@ -168,10 +167,7 @@ def main():
             continue
         print(name, flush=True)
         doc["stores"][name] = measure(os.path.join(a.stores, name))
-    os.makedirs(os.path.dirname(a.output), exist_ok=True)
-    with open(a.output + ".partial", "w") as fh:
-        json.dump(doc, fh, indent=1)
-    os.replace(a.output + ".partial", a.output)
+    write_results(a.output, doc)
 
 
 if __name__ == "__main__":
