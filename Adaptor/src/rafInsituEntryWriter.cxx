@@ -1,6 +1,7 @@
 #include "rafInsituEntryWriter.h"
 
 #include "rafInsituInternal.h"
+#include "rafWorkers.h"
 
 #include <chrono>
 #include <ctime>
@@ -62,6 +63,10 @@ EntryWriter::Done EntryWriter::collect()
 
 void EntryWriter::run()
 {
+  // The encoders' planes one after the other on this thread: it writes behind the simulation,
+  // whose ranks own the cores (a second encoder thread on rank 0 competes with them for a core,
+  // and every rank then waits for rank 0 in the next collective).
+  const WorkersOnThisThreadOnly serial;
   for (;;)
   {
     Job job;

@@ -113,32 +113,43 @@ std::vector<std::uint16_t> quantize(const float* attenuation, const float* trans
           reaching[k] = static_cast<double>(transmittance[p]) + behind;
         }
         double reach = 1.0, carry = 0.0;
+        // The scale only changes with the light reaching a bin, which only a lit bin changes:
+        // computed again after each lit bin, not for every bin (pow is the slowest call here).
+        double scale = scaleOf(reach, step);
+        double top = std::ceil(PhiInf * scale);
         for (std::size_t k = 0; k < bins; ++k)
         {
           const double fk = f[k];
+          if (!(fk > 0.0))
+          {
+            // An empty bin: code 0 (the codes start at 0), which decodes to an optical depth of
+            // exactly 0, so the light and the carry pass on unchanged. Most bins of most pixels
+            // are empty; skipping them gives the same codes as coding them.
+            continue;
+          }
           double a = reaching[k] > 0.0 ? fk / reaching[k] : 0.0;
           a = std::clamp(a, 0.0, 1.0);
           const double t = -std::log1p(-a);
-          const double scale = scaleOf(reach, step);
-          const double top = std::ceil(PhiInf * scale);
           const bool opaque = std::isinf(t);
           const double t0 = opaque ? 0.0 : t;
           const double u0 = phi(t0) * scale;
           const double u = std::clamp(
             phi(std::max(t0 + carry, 0.0)) * scale, u0 - CarryLimit, u0 + CarryLimit);
           double q = opaque ? top : std::min(std::floor(u + 0.5), top - 1.0);
-          if (!(fk > 0.0))
-          {
-            q = 0.0;
-          }
           q = std::min(q, MaxCode);
           const double tHat = decodeTau(q, scale, top);
-          if (fk > 0.0 && !opaque)
+          if (!opaque)
           {
             carry = (carry + t) - tHat;
           }
           codes[p * bins + k] = static_cast<std::uint16_t>(q);
+          const double before = reach;
           reach = reach * std::exp(-tHat);
+          if (reach != before)
+          {
+            scale = scaleOf(reach, step);
+            top = std::ceil(PhiInf * scale);
+          }
         }
       }
     });
@@ -151,12 +162,22 @@ void decode(const std::uint16_t* codes, std::size_t pixels, std::size_t bins, do
   for (std::size_t p = 0; p < pixels; ++p)
   {
     double reach = 1.0;
+    double scale = scaleOf(reach, step); // again only after a lit bin (as quantize)
     for (std::size_t k = 0; k < bins; ++k)
     {
-      const double scale = scaleOf(reach, step);
+      if (codes[p * bins + k] == 0)
+      {
+        attenuation[p * bins + k] = 0.0; // an empty bin: no light, the light passes on
+        continue;
+      }
       const double tHat = decodeTau(codes[p * bins + k], scale, std::ceil(PhiInf * scale));
       attenuation[p * bins + k] = reach * -std::expm1(-tHat);
+      const double before = reach;
       reach = reach * std::exp(-tHat);
+      if (reach != before)
+      {
+        scale = scaleOf(reach, step);
+      }
     }
     transmittance[p] = reach;
   }

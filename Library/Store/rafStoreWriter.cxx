@@ -57,6 +57,17 @@ std::string entryWhere(const EntryData& e)
 void checkValues(const std::vector<float>& values, std::size_t rowValues, const char* name,
   const std::string& where, bool allowPosinf)
 {
+  // A branch-free pass first (v - v is 0 for every finite v, NaN otherwise; it vectorises),
+  // and the exact test, which names the first bad row, only when it finds something.
+  bool allFinite = true;
+  for (const float v : values)
+  {
+    allFinite &= (v - v == 0.0f);
+  }
+  if (allFinite)
+  {
+    return;
+  }
   for (std::size_t i = 0; i < values.size(); ++i)
   {
     const float v = values[i];

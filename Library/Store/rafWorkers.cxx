@@ -10,10 +10,27 @@
 
 namespace raf
 {
+namespace
+{
+thread_local bool OnThisThreadOnly = false;
+}
+
+WorkersOnThisThreadOnly::WorkersOnThisThreadOnly()
+  : Before(OnThisThreadOnly)
+{
+  OnThisThreadOnly = true;
+}
+
+WorkersOnThisThreadOnly::~WorkersOnThisThreadOnly()
+{
+  OnThisThreadOnly = this->Before;
+}
+
 void forEachIndex(std::size_t count, const std::function<void(std::size_t)>& body)
 {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t workers = std::min<std::size_t>({ count, cores, 4 });
+  const std::size_t workers =
+    OnThisThreadOnly ? 1 : std::min<std::size_t>({ count, cores, 4 });
   if (workers < 2)
   {
     for (std::size_t i = 0; i < count; ++i)
