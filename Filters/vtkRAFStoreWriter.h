@@ -63,8 +63,9 @@ public:
 
   ///@{
   /// The payload encoding (default: the options table's, PNG_DEPTH, which codes each bin's
-  /// optical depth front to back, 16x-115x smaller than FLOAT32 on real volumes without depth
-  /// channels and within 2/255 of it under opacity factors 0.2-2, png16-log with depth channels;
+  /// optical depth front to back, 16.0x-111.5x smaller than FLOAT32 on real volumes at zlib
+  /// level 6 without depth channels and within 2/255 of it under opacity factors 0.2-2,
+  /// png16-log with depth channels;
   /// FLOAT32 is lossless; PNG16_LOG quantises uniformly in ln(value); PNG_LIGHT codes F and T on
   /// a curve of the light; docs/format.md) and its parameters as a JSON object (empty: the
   /// encoding's defaults).

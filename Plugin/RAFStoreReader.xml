@@ -8,7 +8,7 @@
                  label="RAF Store Reader">
       <Documentation
         short_help="Reads one entry of a RAF store as a 2D attenuation image."
-        long_help="Opens a RAF store (its raf.json) or one entry (its meta.json) in any encoding (float32, png16, png8, gmm, gmm-fixed, kde) and outputs the entry as the RayAttenuation filter does: point arrays attenuation (N components), transmittance, and the optional channels and ground truth the entry holds, rows bottom to top, with the entry's bin range, camera and opacity as field data.">
+        long_help="Opens a RAF store (its raf.json) or one entry (its meta.json) in any encoding (float32, png16, png8, gmm, gmm-fixed, kde, png16-log, png-light, png-depth) and outputs the entry as the RayAttenuation filter does: point arrays attenuation (N components), transmittance, and the optional channels and ground truth the entry holds, rows bottom to top, with the entry's bin range, camera and opacity as field data.">
         The reader follows the animation time through the times of the store's entries of the
         chosen view, unless TimeStep names a time step.
       </Documentation>
@@ -87,7 +87,7 @@
           <Entry value="7" text="png-light"/>
           <Entry value="8" text="png-depth (default: most compact without depth channels, survives modulation)"/>
         </EnumerationDomain>
-        <Documentation>How the payloads are stored (docs/format.md, "Encodings"). The default, png-depth (Python/raf/options.json), is 16x-115x smaller than float32 on real volumes and within 2/255 of it under opacity factors 0.2-2; float32 is lossless.</Documentation>
+        <Documentation>How the payloads are stored (docs/format.md, "Encodings"). The default, png-depth (Python/raf/options.json), is 16.0x-111.5x smaller than float32 on the real volumes at the default zlib level 6 (Benchmarks/exploration/results/compact_png_depth_level6.json) and within 2/255 of it under opacity factors 0.2-2; float32 is lossless.</Documentation>
       </IntVectorProperty>
 
       <StringVectorProperty name="EncodingParameters" command="SetEncodingParameters"

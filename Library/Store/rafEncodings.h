@@ -8,6 +8,12 @@
  *     gmm              gmm           png16          (w, mu, sigma per component)
  *     gmm-fixed        gmm-fixed     png16          (w, mu; one sigma per entry)
  *     kde              kde           png16          (M kernel estimates)
+ *     png16-log        png16-log     png16-log      (16-bit codes of ln(value) per bin)
+ *     png-light        png-light     png-light      (F and T as codes of a curve of the light)
+ *     png-depth        png-depth     png-depth      (F and T as optical depths front to back)
+ * png-light and png-depth keep F and T in their own codes only without depth channels: with
+ * them every array is png16-log; png-depth writes F and T in png-light where they are not an
+ * attenuation function.
  *
  * checkEncodingParams() fills in and validates an encoding's parameters, encodeArray() turns a
  * validated float32 array into its meta.json record and file bytes, and openArray() validates a
@@ -29,7 +35,8 @@
 
 namespace raf
 {
-/// float32, png16, png8, gmm, gmm-fixed, kde.
+/// float32, png16, png8, gmm, gmm-fixed, kde, png16-log, png-light, png-depth (the options
+/// table's order, Python/raf/options.json).
 const std::vector<std::string>& encodingNames();
 bool isKnownEncoding(const std::string& encoding);
 /// Entry format version of an encoding: 1 for float32, 2 for the others.
@@ -45,6 +52,10 @@ std::string arrayEncoding(
 /// completed with the defaults, in the order the Python package writes them:
 ///   png16, png8:  level (zlib 0..9, default 9)
 ///   png16-log:    level (zlib 0..9, default 6), step (ln units per code, 1e-5..0.1, 0.004)
+///   png-light:    level (zlib 0..9, default 9), step (light-curve units per code, 1e-4..0.1,
+///                 0.003)
+///   png-depth:    level (zlib 0..9, default 6), step (largest colour move per code, 1e-4..0.1,
+///                 0.006)
 ///   gmm:          components (1..32, 4), iterations (0..1000, 10), bits (8/16, 16), level
 ///   gmm-fixed:    components, sigma ("auto" or bins in (0, 256], "auto"), iterations, bits, level
 ///   kde:          estimates (1..N, ceil(N/2)), bandwidth (> 0, 0.3 N/M), bits, level

@@ -4,10 +4,12 @@ rendered: the generator prints it and refuses a run whose store would exceed its
 float32 is exact. The compressed encodings are bounded by their uncompressed samples (zlib
 never grows data by more than a few bytes per 16 KiB block, and the PNG framing is tens of
 bytes a file), so the figure is an upper bound; real stores are usually far smaller. For
-png-depth without depth channels (the default store) that bound, half of float32, is 8x-60x
-above what real volumes take, so :func:`entry_estimate` also gives a typical size: float32's
-over ``TYPICAL_RATIO``, below the smallest ratio measured on the real volumes at 512^2 x 16
-bins (miranda 15.9x; docs/format.md, "png-depth").
+png-depth without depth channels (the default store) that bound, half of float32, is 8.0x-55.8x
+above what the real volumes take at 512^2 x 16 bins and the default zlib level 6 (16.0x-111.5x
+smaller than float32: miranda 15.96x, hcci_oh 111.5x; docs/format.md, "png-depth", and
+Benchmarks/exploration/results/compact_png_depth_level6.json), so :func:`entry_estimate` also
+gives a typical size: float32's over ``TYPICAL_RATIO`` (12), below the smallest of those
+ratios. It is an estimate, not a bound: a store of a noisier field can be larger.
 """
 
 #: Bytes per sample of the plane images of each encoding of the attenuation array.
