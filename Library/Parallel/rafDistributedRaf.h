@@ -55,8 +55,9 @@ struct RafRequest
   /// RafResult::momentOrigin.
   bool opticalDepthMoments = false;
   /// Depth layers L (docs/conventions.md item 16): L > 1 also gives, per pixel, the interval RAF
-  /// of each of L intervals of the ray closed by accumulated opacity, made of whole fine
-  /// view-depth slabs of the volume's box (fineSlabCount(L) of them; RAF only; 1 = none).
+  /// of each of L intervals of the ray closed at equal steps of log(1 + accumulated optical
+  /// depth), made of whole fine view-depth slabs of the volume's box (fineSlabCount(L) of them;
+  /// RAF only; 1 = none).
   int depthLayers = 1;
   /// DVR colour: piecewise (x, r, g, b) points; empty = white.
   std::vector<double> colorX;
@@ -111,8 +112,8 @@ struct RafResult
   RafPiece piece;            ///< this rank's rows of the final image; DVR: rgb in `attenuation` (3)
   /// With depthLayers L > 1: the same rows of each layer's interval RAF (front first), the fine
   /// slabs composited over the ranks each on its own and then merged per pixel into the L
-  /// intervals (rafDepthIntervals.h), and the L + 1 fractions of accumulated opacity that close
-  /// the intervals (0, 1/L, ..., 1).
+  /// intervals (rafDepthIntervals.h), and the L + 1 fractions of log(1 + accumulated optical
+  /// depth) that close the intervals (0, 1/L, ..., 1).
   std::vector<RafPiece> layers;
   std::vector<double> layerBoundaries;
   /// With opticalDepthMoments: the view depth the moments are measured from,

@@ -34,8 +34,8 @@ struct OutputFields
   };
   std::optional<Sampling> sampling;
   /// raf_layer_boundaries [L + 1]: with depth layers (L > 1), the fractions 0, 1/L, ..., 1 of
-  /// the accumulated opacity closing the per-pixel intervals (docs/conventions.md item 16); the
-  /// layers' images are the point arrays
+  /// log(1 + the accumulated optical depth) closing the per-pixel intervals
+  /// (docs/conventions.md item 16); the layers' images are the point arrays
   /// layer_NN_attenuation etc. Empty: no layers.
   std::vector<double> layerBoundaries;
   /// raf_moment_origin [1]: with the optical-depth moments (point arrays
