@@ -1,9 +1,11 @@
 """How many bytes an entry's payloads can take in each encoding, known before anything is
 rendered: the generator prints it and refuses a run whose store would exceed its limit.
 
-float32 is exact. The compressed encodings are bounded by their uncompressed samples (zlib
-never grows data by more than a few bytes per 16 KiB block, and the PNG framing is tens of
-bytes a file), so the figure is an upper bound; real stores are usually far smaller. For
+float32 is exact. The compressed encodings are bounded by their uncompressed samples, filter
+bytes and PNG framing, with 5 bytes per 16 KiB block for deflate's growth: an upper bound of
+real payloads, which are far smaller, though planes of random, incompressible codes exceed it
+by 0.06-0.17 % at 512^2 (the package's writer at each encoding's default level; the most for
+png-light's and png-depth's W x 2H planes, whose 2H filter bytes it counts as H). For
 png-depth without depth channels (the default store) that bound, half of float32, is 8.0x-55.8x
 above what the real volumes take at 512^2 x 16 bins and the default zlib level 6 (16.0x-111.5x
 smaller than float32: miranda 15.96x, hcci_oh 111.5x; docs/format.md, "png-depth", and
