@@ -74,10 +74,34 @@ install(TARGETS raf_insitu EXPORT RAFTargets
   PUBLIC_HEADER DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(TARGETS raf_insitu_catalyst LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(FILES include/raf_insitu.f90 DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+
+# --- what mode catalyst runs on in an installation, without PYTHONPATH or RAF_PLUGIN:
+# <prefix>/share/raf/catalyst/   the pipeline script and its support module (the library finds
+#                                the script there, beside its own lib/)
+# <prefix>/share/raf/python/raf/ the raf package (the support module puts share/raf/python on
+#                                sys.path), with install_layout.json naming the plugin
+#                                (<libdir>/paraview-plugins/RAF/RAF.so) relative to itself
+set(RAF_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/raf/python")
 install(FILES
   "${PROJECT_SOURCE_DIR}/Python/catalyst/raf_pipeline.py"
   "${PROJECT_SOURCE_DIR}/Python/catalyst/raf_catalyst_support.py"
   DESTINATION "${CMAKE_INSTALL_DATADIR}/raf/catalyst")
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/Python/raf" DESTINATION "${RAF_PYTHON_INSTALL_DIR}"
+  FILES_MATCHING PATTERN "*.py" PATTERN "*.json"
+  PATTERN "__pycache__" EXCLUDE)
+# Relative when both folders are (the usual case), so that a moved installation still works;
+# the plugin's folder is the one paraview_plugin_build installs it to (the top CMakeLists.txt).
+set(RAF_PLUGIN_INSTALL_FILE "${CMAKE_INSTALL_LIBDIR}/paraview-plugins/RAF/RAF.so")
+if (IS_ABSOLUTE "${RAF_PYTHON_INSTALL_DIR}" OR IS_ABSOLUTE "${RAF_PLUGIN_INSTALL_FILE}")
+  set(RAF_INSTALLED_PLUGIN "${CMAKE_INSTALL_FULL_LIBDIR}/paraview-plugins/RAF/RAF.so")
+else ()
+  file(RELATIVE_PATH RAF_INSTALLED_PLUGIN "/prefix/${RAF_PYTHON_INSTALL_DIR}/raf"
+       "/prefix/${RAF_PLUGIN_INSTALL_FILE}")
+endif ()
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/install_layout.json"
+  "{\"plugin\": \"${RAF_INSTALLED_PLUGIN}\"}\n")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/install_layout.json"
+  DESTINATION "${RAF_PYTHON_INSTALL_DIR}/raf")
 install(EXPORT RAFTargets NAMESPACE RAF:: DESTINATION "${RAF_CMAKE_INSTALL_DIR}")
 export(EXPORT RAFTargets NAMESPACE RAF:: FILE "${PROJECT_BINARY_DIR}/RAFTargets.cmake")
 configure_package_config_file(RAFConfig.cmake.in "${PROJECT_BINARY_DIR}/RAFConfig.cmake"

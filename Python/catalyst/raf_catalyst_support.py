@@ -207,11 +207,16 @@ def quiet_silent_logging():
 
 
 def add_python_paths(script_dir):
-    """Put the directory holding the ``raf`` package (``Python/``, the parent of this folder)
-    on ``sys.path``, unless ``raf`` can already be imported from elsewhere."""
+    """Put the directory holding the ``raf`` package beside this script's folder on
+    ``sys.path``: ``Python/`` in the source tree (the parent of ``Python/catalyst``), or
+    ``<prefix>/share/raf/python`` in an installation (``share/raf/catalyst`` beside it). That
+    copy comes first, so the script runs with the package of its own version."""
     parent = os.path.dirname(os.path.abspath(script_dir))
-    if os.path.isdir(os.path.join(parent, "raf")) and parent not in sys.path:
-        sys.path.insert(0, parent)
+    for d in (parent, os.path.join(parent, "python")):
+        if os.path.isfile(os.path.join(d, "raf", "__init__.py")):
+            if d not in sys.path:
+                sys.path.insert(0, d)
+            return
 
 
 #: The configuration the C adaptor handed over (:func:`adopt_config`), or None.

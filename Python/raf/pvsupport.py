@@ -9,6 +9,7 @@ item 7).
 """
 
 import contextlib
+import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -26,17 +27,38 @@ EXCHANGE = options.KEYS["boundary_exchange"]["choices"]
 #: Where the build puts the plugin, relative to the source tree holding ``Python/raf``.
 _BUILD_PLUGIN = Path("build") / "lib" / "paraview-plugins" / "RAF" / "RAF.so"
 
+#: Written by ``cmake --install`` into the installed package: where the plugin was installed,
+#: relative to the package's folder (so that a moved installation still finds it).
+_INSTALL_LAYOUT = "install_layout.json"
+
+
+def _installed_plugin(package_dir):
+    """The plugin of the installation holding this package, or None outside an installation."""
+    try:
+        layout_doc = json.loads((package_dir / _INSTALL_LAYOUT).read_text())
+    except (OSError, ValueError):
+        return None
+    plugin = layout_doc.get("plugin") if isinstance(layout_doc, dict) else None
+    return (package_dir / plugin).resolve() if isinstance(plugin, str) and plugin else None
+
 
 def plugin_path():
-    """The RAF plugin library: ``$RAF_PLUGIN`` if set, else the build tree beside this package."""
+    """The RAF plugin library: ``$RAF_PLUGIN`` if set, else the plugin of the installation this
+    package was installed with (``<prefix>/lib/paraview-plugins/RAF/RAF.so``), else the build
+    tree beside this package in the source tree."""
     env = os.environ.get("RAF_PLUGIN")
     candidates = [Path(env)] if env else []
-    candidates.append(Path(__file__).resolve().parents[2] / _BUILD_PLUGIN)
+    here = Path(__file__).resolve().parent
+    installed = _installed_plugin(here)
+    if installed is not None:
+        candidates.append(installed)
+    candidates.append(here.parents[1] / _BUILD_PLUGIN)
     for c in candidates:
         if c.is_file():
             return str(c)
-    raise RafError("cannot find the RAF ParaView plugin (looked at %s); build the project or "
-                   "set RAF_PLUGIN to the path of RAF.so" % ", ".join(map(str, candidates)))
+    raise RafError("cannot find the RAF ParaView plugin (looked at %s); build the project, "
+                   "install it with cmake --install, or set RAF_PLUGIN to the path of RAF.so"
+                   % ", ".join(map(str, candidates)))
 
 
 def load_plugin(namespace=None):

@@ -39,6 +39,14 @@ foreach (pair IN ITEMS
   set_tests_properties(insitu.${name} PROPERTIES ENVIRONMENT "${RAF_INSITU_ENV}" TIMEOUT 600)
 endforeach ()
 
+# An installation (a temporary prefix, then moved) runs mode catalyst on its own: no PYTHONPATH,
+# no RAF_PLUGIN, from another working directory (issue 12).
+add_test(NAME insitu.installed_catalyst
+  COMMAND "${RAF_PYTHON}" -m pytest -q -p no:cacheprovider -x
+          "${CMAKE_CURRENT_SOURCE_DIR}/test_installed.py")
+set_tests_properties(insitu.installed_catalyst PROPERTIES ENVIRONMENT "${RAF_INSITU_ENV}"
+  TIMEOUT 600)
+
 # Fortran (optional): the bind(C) module Adaptor/include/raf_insitu.f90, when a gfortran exists.
 include(CheckLanguage)
 if (NOT CMAKE_Fortran_COMPILER)
