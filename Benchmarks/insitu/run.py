@@ -327,7 +327,7 @@ def report_text(md, rows, machine, setup, args):
         best = min(native, key=lambda r: r["per_step"].get("raf_percent_of_step", 0.0))
         p = best["per_step"]
         lines += [
-            "Bytes: the raw field of one write is %s; one RAF entry is %s (%.2f x the raw field)."
+            "Bytes: the raw field of one write is %s; one RAF entry is %s (%.3g x the raw field)."
             % (fmt_b(p["raw_bytes"]), fmt_b(p["raf_entry_bytes"]),
                p["raf_entry_bytes"] / p["raw_bytes"] if p["raw_bytes"] else 0.0),
             "",

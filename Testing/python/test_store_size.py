@@ -35,10 +35,10 @@ def test_estimate_bounds_the_written_payloads(tmp_path, encoding, channels):
     else:
         assert written <= bound
         # ... and not a loose bound on data that does not compress: within 2x of it. png-depth
-        # without channels has no T plane, and the codes of bins behind others mostly fit one
-        # byte (their step grows as light runs out), while the bound counts two bytes a code
-        # (the fallback to png-light's planes when F + T is not 1 needs them): within 3x.
-        slack = 3 if encoding == "png-depth" and not channels else 2
+        # and png-light without channels: their codes mostly fit one byte (W x H planes; png-depth
+        # has no T plane, and its bins behind others get coarser steps as light runs out), while
+        # the bound counts two bytes a code (W x 2H planes, when codes pass 255): within 3x.
+        slack = 3 if encoding in ("png-depth", "png-light") and not channels else 2
         assert bound < slack * written or encoding in ("gmm", "gmm-fixed", "kde")
 
 
@@ -55,3 +55,19 @@ def test_ground_truth_bound(tmp_path):
     files = [p for p in e.path.iterdir() if p.name.startswith("ground_truth")]
     written = sum(p.stat().st_size for p in files)
     assert 4 * h * w * 4 < written <= sizes.ground_truth_bytes(w, h)
+
+
+@pytest.mark.parametrize("encoding", ["png8", "png16", "png-light", "png-depth"])
+def test_bound_holds_for_incompressible_planes_at_full_size(tmp_path, encoding):
+    """Random codes do not compress, so deflate's growth over the raw samples shows: at 512^2
+    it exceeded a bound of 5 bytes a 16 KiB block; zlib's own bound holds. (F random, each bin
+    below 1/bins, so F + T = 1 and png-depth codes it, not its png-light fallback.)"""
+    height = width = 512
+    bins = 2
+    arrays = entry(np.random.default_rng(5), height, width, bins, False)
+    store = raf.write_store(tmp_path / "s.raf", dict(time_step=0, time=0.0, view=0,
+                                                     meta={"range": [0, 1]}, **arrays),
+                            encoding=encoding)
+    written = sum(store.single().payload_bytes().values())
+    params = encodings.check_params(encoding, None, bins, "test")
+    assert written <= sizes.entry_bound(encoding, params, width, height, bins)

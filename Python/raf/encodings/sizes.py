@@ -1,11 +1,13 @@
 """How many bytes an entry's payloads can take in each encoding, known before anything is
 rendered: the generator prints it and refuses a run whose store would exceed its limit.
 
-float32 is exact. The compressed encodings are bounded by their uncompressed samples, filter
-bytes and PNG framing, with 5 bytes per 16 KiB block for deflate's growth: an upper bound of
-real payloads, which are far smaller, though planes of random, incompressible codes exceed it
-by 0.06-0.17 % at 512^2 (the package's writer at each encoding's default level; the most for
-png-light's and png-depth's W x 2H planes, whose 2H filter bytes it counts as H). For
+float32 is exact. The compressed encodings are bounded by their uncompressed samples, a filter
+byte for every image row (two a code row for the 2-byte codes: png-light's and png-depth's W x
+2H planes have 2H rows), PNG framing and deflate's worst growth as zlib's ``deflateBound``
+gives it for the writers' parameters (memLevel 9, which is not zlib's default, so its
+conservative form: n + n/8 + n/256 + n/512 + 4 bytes and the 6 of the zlib wrapper): an upper
+bound of every payload, random incompressible codes included (the earlier bound, 5 bytes a 16
+KiB block, was exceeded by such planes by 0.06-0.17 % at 512^2). For
 png-depth without depth channels (the default store) that bound, half of float32, is 8.0x-55.8x
 above what the real volumes take at 512^2 x 16 bins and the default zlib level 6 (16.0x-111.5x
 smaller than float32: miranda 15.96x, hcci_oh 111.5x; docs/format.md, "png-depth", and
@@ -17,14 +19,19 @@ ratios. It is an estimate, not a bound: a store of a noisier field can be larger
 #: Bytes per sample of the plane images of each encoding of the attenuation array.
 _SAMPLE_BYTES = {"float32": 4, "png16": 2, "png16-log": 2, "png8": 1,
                  "png-light": 2, "png-depth": 2}  # at most two 8-bit rows a row
-#: PNG signature, IHDR, IDAT and IEND framing (57 bytes), zlib header and checksum, and a
-#: stored block header, with room to spare.
+#: PNG signature, IHDR, IDAT and IEND framing (57 bytes), with room to spare.
 _PNG_OVERHEAD = 128
 
 
+def _deflate_bound(n):
+    """zlib's deflateBound for n bytes at non-default memLevel, zlib wrapper included."""
+    return n + (n >> 3) + (n >> 8) + (n >> 9) + 4 + 6
+
+
 def _planes_bytes(planes, width, height, sample_bytes):
-    raw = height * (width * sample_bytes + 1)  # one filter byte a row
-    return planes * (raw + raw // 16384 * 5 + _PNG_OVERHEAD)
+    # a filter byte for each row of each byte: 16-bit planes have fewer, W x 2H planes as many
+    raw = height * sample_bytes * (width + 1)
+    return planes * (_deflate_bound(raw) + _PNG_OVERHEAD)
 
 
 def attenuation_bound(encoding, params, width, height, bins):
