@@ -145,16 +145,19 @@ def test_work_is_bounded_before_rendering(tmp_path):
                  2039999, "-o", tmp_path / "c.raf")
     assert p.returncode == 2 and "--max-store-size 2039999" in one_error(p)
     assert "store of 1.95 MiB" in one_error(p)
-    # Sizes with a unit; the compressed encodings are bounded by their 16-bit samples.
+    # Sizes with a unit; the compressed encodings are bounded by their 16-bit samples: per plane
+    # n = 2 x 100 x (100 + 1) = 20,200 bytes of samples and filter bytes, zlib's deflateBound
+    # n + n/8 + n/256 + n/512 + 10 = 22,852, PNG framing 128: 17 planes x 3 views x 22,980 =
+    # 1,171,980 bytes = 1.12 MiB.
     p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size", "900K",
                  "--encoding", "png16-log", "-o", tmp_path / "c.raf")
-    assert p.returncode == 2 and "up to 1007.70 KiB" in one_error(p), p.stderr
+    assert p.returncode == 2 and "up to 1.12 MiB" in one_error(p), p.stderr
     # png-depth without channels (the default) is checked by its typical size, float32's / 12:
     # 2,040,000 / 12 bytes = 166.02 KiB; its bound is that of png16-log (17 planes of 16-bit
-    # samples), 1007.70 KiB.
+    # samples), 1.12 MiB.
     p = generate("source:Wavelet", "--size", 100, 100, "--views", 3, "--max-store-size", "160K",
                  "--encoding", "png-depth", "-o", tmp_path / "c.raf")
-    assert p.returncode == 2 and "about 166.02 KiB (at most 1007.70 KiB)" in one_error(p), p.stderr
+    assert p.returncode == 2 and "about 166.02 KiB (at most 1.12 MiB)" in one_error(p), p.stderr
     p = generate("source:Wavelet", "--size", 4, 4, "--max-store-size", "lots",
                  "-o", tmp_path / "c.raf")
     assert p.returncode == 2 and "--max-store-size: expected a size" in one_error(p)
