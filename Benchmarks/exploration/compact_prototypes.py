@@ -18,74 +18,73 @@ quantiser: errors do not add up along the ray for factors that change little bet
 the carried error moves a code by at most ``carry_limit`` (half a code), since a bin scaled by 2
 behind one scaled by 0.2 must not take on its coarse neighbour's error.
 Empty bins (F_k = 0) stay exactly empty; an opaque bin (tau = inf) gets the top code.
+
+The prototype became encoding ``png-depth`` (``raf/encodings/depth.py``): with feedback and a
+carry limit of half a code it is that encoder's quantiser and decoder, called here. What the
+encoder does not have stays here as variants of its loop (:func:`quantize_variant`): no
+feedback, other carry limits, and the snapping and dead zone that ``compact_variants.py``
+measures.
 """
 
 import numpy as np
 
-from raf import layers
-
-E1 = np.exp(-1.0)
-#: phi at the ends of its three pieces: 2 exp(-2 t) up to t = 0.5, 1 / (e t) up to t = 5,
-#: 0.2 exp(-0.2 t) beyond.
-PHI_1 = 1.0 - E1
-PHI_2 = PHI_1 + np.log(10.0) / np.e
-PHI_INF = PHI_2 + E1
-POWER = 0.2
+from raf.encodings import depth
+from raf.encodings.depth import PHI_INF, phi, phi_inverse  # noqa: F401  (the curve, for the tests)
 
 
-def phi(t):
-    """The code curve of an optical depth, increasing from phi(0) = 0 to PHI_INF."""
-    t = np.asarray(t, np.float64)
-    with np.errstate(over="ignore"):
-        near = -np.expm1(-2.0 * np.minimum(t, 0.5))
-        middle = PHI_1 + np.log(np.clip(t, 0.5, 5.0) / 0.5) / np.e
-        far = PHI_2 + E1 - np.exp(-0.2 * np.maximum(t, 5.0))
-    return np.where(t <= 0.5, near, np.where(t <= 5.0, middle, far))
-
-
-def phi_inverse(u):
-    u = np.asarray(u, np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        near = -0.5 * np.log1p(-np.minimum(u, PHI_1))
-        middle = 0.5 * np.exp((np.clip(u, PHI_1, PHI_2) - PHI_1) * np.e)
-        far = -5.0 * np.log(np.maximum(PHI_2 + E1 - u, 1e-300))
-    return np.where(u <= PHI_1, near, np.where(u <= PHI_2, middle, far))
-
-
-def optical_depth(F, T, step=0.004, feedback=True, carry_limit=0.5):
-    """Codes (H, W, N) uint16 and the decoded ``(F^, T^)`` (float32) of the ``optical-depth``
-    quantiser."""
+def quantize_variant(F, T, step, feedback=True, carry_limit=depth.CARRY_LIMIT, snap=0.5,
+                     dead=0.5):
+    """Codes (H, W, N) uint16 of :func:`raf.encodings.depth.quantize` with variants it does not
+    have: without ``feedback`` no rounding error is carried; ``carry_limit`` caps how far the
+    carried error moves a code; ``snap`` > 0.5 snaps a code to the one above it (PNG's Up
+    predictor) within that many codes; ``dead`` > 0.5 zeroes codes up to that value (an empty
+    bin), their optical depth carried. With the defaults it is the encoder's quantiser, and
+    that is what runs."""
+    if feedback and carry_limit == depth.CARRY_LIMIT and snap <= 0.5 and dead <= 0.5:
+        return depth.quantize(F, T, step)
     height, width, bins = F.shape
-    f = np.asarray(F, np.float64).reshape(-1, bins)
-    tau = layers.layer_optical_depths(f, np.asarray(T, np.float64).reshape(-1))
-    reach = np.ones(f.shape[0])
-    carry = np.zeros(f.shape[0])
-    codes = np.zeros(f.shape, np.int64)
-    decoded = np.zeros(f.shape)
+    f, tau = depth.bin_major_optical_depths(F, T)
+    reach, carry = np.ones(f.shape[1]), np.zeros(f.shape[1])
+    codes = np.zeros(f.shape, np.uint16)
     for k in range(bins):
-        scale = np.maximum(reach, 1e-300) ** POWER / step
-        top = np.ceil(PHI_INF * scale)
-        t = tau[:, k]
+        lit = f[k] > 0.0
+        t = tau[k]
+        scale = depth.scale_of(reach, step)
+        top = np.ceil(depth.PHI_INF * scale)
         opaque = np.isinf(t)
         t0 = np.where(opaque, 0.0, t)
-        u = phi(t0) * scale
+        u = depth.phi(t0) * scale
         if feedback:
-            u_target = phi(np.maximum(t0 + carry, 0.0)) * scale
-            u = np.clip(u_target, u - carry_limit, u + carry_limit)
+            u = np.clip(depth.phi(np.maximum(t0 + carry, 0.0)) * scale, u - carry_limit,
+                        u + carry_limit)
         q = np.where(opaque, top, np.minimum(np.floor(u + 0.5), top - 1))
-        q[f[:, k] <= 0.0] = 0
-        q = np.minimum(q, 65535)
-        t_hat = np.where(q >= top, np.inf, phi_inverse(q / scale))
+        q[~lit] = 0
+        if dead > 0.5:
+            q[(u <= dead) & ~opaque] = 0
+        q = np.minimum(q, depth.MAX_CODE)
+        if snap > 0.5:
+            q2, u2 = q.reshape(height, width), u.reshape(height, width)
+            ok, top2 = (lit & ~opaque).reshape(height, width), top.reshape(height, width)
+            for y in range(1, height):
+                p = q2[y - 1]
+                m = ok[y] & (np.abs(p - u2[y]) <= snap) & (p < top2[y]) & (p > 0)
+                q2[y] = np.where(m, p, q2[y])
+        t_hat = depth.decode_tau(q, scale, top)
         if feedback:
-            used = (f[:, k] > 0.0) & ~opaque
             with np.errstate(invalid="ignore"):
-                carry = np.where(used, carry + t - t_hat, carry)
-        codes[:, k] = q
-        decoded[:, k] = reach * -np.expm1(-t_hat)
+                carry = np.where(lit & ~opaque, carry + t - t_hat, carry)
+        codes[k] = q
         reach = reach * np.exp(-t_hat)
-    return (codes.reshape(height, width, bins).astype(np.uint16),
-            decoded.reshape(height, width, bins).astype(np.float32),
-            reach.reshape(height, width).astype(np.float32))
+    return np.ascontiguousarray(codes.T).reshape(height, width, bins)
+
+
+def optical_depth(F, T, step=0.004, feedback=True, carry_limit=depth.CARRY_LIMIT):
+    """Codes (H, W, N) uint16 and the decoded ``(F^, T^)`` (float32) of the ``optical-depth``
+    quantiser: png-depth's codes (or a variant's, :func:`quantize_variant`) decoded by its
+    decoder."""
+    codes = quantize_variant(F, T, step, feedback, carry_limit)
+    Fh, Th = depth.decode([codes[..., k] for k in range(codes.shape[2])], step)
+    return codes, Fh.astype(np.float32), Th.astype(np.float32)
 
 
 PROTOTYPES = {"optical-depth": optical_depth}

@@ -35,50 +35,13 @@ import numpy as np  # noqa: E402
 
 import raf  # noqa: E402
 from compact import factors, write_results  # noqa: E402
+from compact_prototypes import quantize_variant as quantize  # noqa: E402
 from raf import layers  # noqa: E402
 from raf.encodings import depth  # noqa: E402
 from raf.encodings.light import plane_png, split_image  # noqa: E402
 from raf.png import _filtered  # noqa: E402
 
 STEP = depth.DEFAULT_STEP
-
-
-def quantize(F, T, step, snap=0.5, dead=0.5):
-    """depth.quantize with the variants: ``snap`` > 0.5 snaps to the code above within that
-    many codes, ``dead`` > 0.5 zeroes codes up to that value. With the defaults it is
-    depth.quantize exactly."""
-    height, width, bins = F.shape
-    f, tau = depth.bin_major_optical_depths(F, T)
-    reach, carry = np.ones(f.shape[1]), np.zeros(f.shape[1])
-    codes = np.zeros(f.shape, np.uint16)
-    for k in range(bins):
-        lit = f[k] > 0.0
-        t = tau[k]
-        scale = depth.scale_of(reach, step)
-        top = np.ceil(depth.PHI_INF * scale)
-        opaque = np.isinf(t)
-        t0 = np.where(opaque, 0.0, t)
-        u = depth.phi(t0) * scale
-        u = np.clip(depth.phi(np.maximum(t0 + carry, 0.0)) * scale, u - depth.CARRY_LIMIT,
-                    u + depth.CARRY_LIMIT)
-        q = np.where(opaque, top, np.minimum(np.floor(u + 0.5), top - 1))
-        q[~lit] = 0
-        if dead > 0.5:
-            q[(u <= dead) & ~opaque] = 0
-        q = np.minimum(q, depth.MAX_CODE)
-        if snap > 0.5:
-            q2, u2 = q.reshape(height, width), u.reshape(height, width)
-            ok, top2 = (lit & ~opaque).reshape(height, width), top.reshape(height, width)
-            for y in range(1, height):
-                p = q2[y - 1]
-                m = ok[y] & (np.abs(p - u2[y]) <= snap) & (p < top2[y]) & (p > 0)
-                q2[y] = np.where(m, p, q2[y])
-        t_hat = depth.decode_tau(q, scale, top)
-        with np.errstate(invalid="ignore"):
-            carry = np.where(lit & ~opaque, carry + t - t_hat, carry)
-        codes[k] = q
-        reach = reach * np.exp(-t_hat)
-    return np.ascontiguousarray(codes.T).reshape(height, width, bins)
 
 
 def images(F, T, colours):
