@@ -35,9 +35,18 @@ target_link_libraries(raf_insitu
 # The static core libraries stay inside: their symbols are not exported, so that the library
 # does not clash with the RAF plugin (which holds its own copy) in a Catalyst process.
 target_link_options(raf_insitu PRIVATE "LINKER:--exclude-libs,ALL")
+# Where an installation's pipeline script is, from the folder of the installed library: relative
+# (libdir may be lib, lib64 or lib/x86_64-linux-gnu), so that a moved installation finds it.
+if (IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}")
+  set(RAF_INSITU_SCRIPT_FROM_LIBDIR "${CMAKE_INSTALL_FULL_DATADIR}/raf/catalyst")
+else ()
+  file(RELATIVE_PATH RAF_INSITU_SCRIPT_FROM_LIBDIR "/prefix/${CMAKE_INSTALL_LIBDIR}"
+       "/prefix/${CMAKE_INSTALL_DATADIR}/raf/catalyst")
+endif ()
 target_compile_definitions(raf_insitu PRIVATE
   RAF_INSITU_VERSION="${PROJECT_VERSION}"
-  RAF_INSITU_SOURCE_SCRIPT="${PROJECT_SOURCE_DIR}/Python/catalyst/raf_pipeline.py")
+  RAF_INSITU_SOURCE_SCRIPT="${PROJECT_SOURCE_DIR}/Python/catalyst/raf_pipeline.py"
+  RAF_INSITU_SCRIPT_FROM_LIBDIR="${RAF_INSITU_SCRIPT_FROM_LIBDIR}")
 target_compile_options(raf_insitu PRIVATE -Wall -Wextra)
 
 # --- raf_insitu_catalyst: the Catalyst path (ParaView's legacy Catalyst + Python), dlopen'ed

@@ -316,7 +316,11 @@ std::string findScript(const Json& given, const std::string& where, const std::s
   std::vector<std::string> candidates;
   if (!libdir.empty())
   {
-    candidates.push_back(libdir + "/../share/raf/catalyst/raf_pipeline.py");
+    // the installation's script folder, relative to the library's (or absolute, when the
+    // installation's folders were given absolute)
+    const std::string scripts = RAF_INSITU_SCRIPT_FROM_LIBDIR;
+    candidates.push_back(
+      (scripts.front() == '/' ? scripts : libdir + "/" + scripts) + "/raf_pipeline.py");
   }
 #ifdef RAF_INSITU_SOURCE_SCRIPT
   candidates.push_back(RAF_INSITU_SOURCE_SCRIPT);
