@@ -4,11 +4,16 @@ The truth is independent of the code under test: the RayAttenuation filter's own
 layer_NN_* arrays with DepthLayers 4, and the same filter with DepthLayers 1 for the unlayered
 RAF), the Python writer's store of that output in the same encoding, and raf.reconstruct.
 
-- Writer: the filter's output written by RAFStoreWriter (the C++ writer) in every encoding is
-  read by raf.open with its 4 layers and boundaries; in float32 the layers are the filter's
-  exactly and compose to the unlayered filter output within 1e-6; in every encoding they equal
-  the Python writer's store of the same output (exactly where the encoding is elementwise, as
-  the cross-language test holds for plain entries).
+- Writer: the filter's output written by RAFStoreWriter (the C++ writer) in every encoding (all
+  nine, the default png-depth included) is read by raf.open with its 4 layers and boundaries;
+  in float32 the layers are the filter's exactly and compose to the unlayered filter output
+  within 1e-6; in every lossy encoding each layer is within its encoding's documented bound of
+  the filter's layer and the layers compose within that bound carried through the compositing
+  operator of the filter's layers composed (Testing/layers/layer_bounds.py); in every encoding
+  they equal the Python writer's store of the same output (exactly where the encoding is
+  elementwise, as the cross-language test holds for plain entries). With depth channels
+  png-light and png-depth store png16-log; without them (the generator's default channels)
+  every layer holds their own codes, in its own planes, through the writer and the reader.
 - Reader: a layered store written by the Python package, opened with File > Open
   (RAFStoreReader, the C++ reader), gives the layers as the filter does (layer_NN_* and
   raf_layer_boundaries), and RAF Recolor with method 'layered' (and 'auto') on it equals
@@ -16,6 +21,9 @@ RAF), the Python writer's store of that output in the same encoding, and raf.rec
 - With the optical-depth moments in the layers, RAF Recolor 'layered' modulates every interval
   with the spread model as raf.reconstruct does (within 1e-6, and 1/255 in the 8-bit colours).
 """
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,10 +34,17 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import raf
 from raf import depthlayers, modulation, pvsupport
+from raf.encodings import ENCODINGS as ALL_ENCODINGS
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "layers"))
+import layer_bounds  # noqa: E402
 
 simple.LoadPlugin(pvsupport.plugin_path(), ns=globals())
 NS = globals()
-ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log")
+#: in the order of the writer's Encoding property (Python/raf/options.json)
+ENCODINGS = ("float32", "png16", "png8", "gmm", "gmm-fixed", "kde", "png16-log", "png-light",
+             "png-depth")
+LIGHT_AND_DEPTH = ("png-light", "png-depth")
 NAMES = ("attenuation", "transmittance", "depth_moment", "optical_depth")
 LAYERS = 4
 BINS = 8
@@ -59,10 +74,11 @@ def filters():
         simple.Delete(p)
 
 
-def python_store(path, r, encoding):
-    """The Python writer's store of the filter result ``r``."""
+def python_store(path, r, encoding, names=NAMES):
+    """The Python writer's store of the filter result ``r`` (its arrays ``names``)."""
     raf.write_store(path, [dict(
-        time_step=0, time=0.0, view=0, **{n: r[n] for n in NAMES}, layers=r["layers"],
+        time_step=0, time=0.0, view=0, **{n: r[n] for n in names},
+        layers=[{n: l[n] for n in names} for l in r["layers"]],
         layer_boundaries=r["meta"]["layer_boundaries"],
         meta={"range": list(r["meta"]["range"]), "opacity": r["meta"]["opacity"],
               "camera": r["meta"]["camera"]})], encoding=encoding)
@@ -78,13 +94,22 @@ def relative_error(got, want):
     return float(np.max(np.abs(got[finite] - want[finite]) / np.maximum(1.0, np.abs(want[finite]))))
 
 
-def tolerances(encoding):
+def tolerances(encoding, channels=True):
     """How far two writers' stores of the same floats may decode apart (as for plain entries in
     test_cross_language.py): 0 where the encoding is elementwise; a quantum of a fit; one
-    log step where C's log and numpy's round a code differently."""
-    atol = 0.0 if encoding in ("float32", "png16", "png8", "png16-log") else 1e-4
-    rtol = 0.02 if encoding == "png16-log" else 0.0
-    return atol, rtol
+    log step where C's log and numpy's round a code differently (png16-log, and png-light and
+    png-depth with depth channels, which store png16-log then); one code of png-light's and
+    png-depth's own codes without channels (C's pow and exp against numpy's)."""
+    log = encoding == "png16-log" or (channels and encoding in LIGHT_AND_DEPTH)
+    if log:
+        return 0.0, 0.02
+    if encoding in LIGHT_AND_DEPTH:
+        return 0.002, 0.0
+    return (0.0 if encoding in ("float32", "png16", "png8") else 1e-4), 0.0
+
+
+def test_every_encoding_is_tested():
+    assert list(ENCODINGS) == list(ALL_ENCODINGS)
 
 
 def write_with_plugin(f, path, encoding):
@@ -119,6 +144,15 @@ def test_the_writer_stores_the_filter_layers(filters, tmp_path, encoding):
         for n in NAMES:
             assert relative_error(composed[n], r1[n]) <= 1e-6, n
             np.testing.assert_array_equal(getattr(e, n), r1[n], err_msg=n)
+    else:
+        # held to the encoding's own bound against the filter's float32 layers (composed:
+        # carried through the operator), not against the lossy store itself
+        held = "png16-log" if encoding in LIGHT_AND_DEPTH else encoding
+        assert {layer_bounds.record_encoding(r["attenuation"])
+                for r in e.meta["depth_layers"]["arrays"]} == {held}
+        truth = python_store(tmp_path / "f32.raf", r, "float32")
+        worst = layer_bounds.check_layers(e, truth, "C++ " + encoding)
+        assert max(worst.values()) > 0, worst
     # The Python writer's store of the same output, in the same encoding.
     py = python_store(tmp_path / ("py-%s.raf" % encoding), r, encoding)
     atol, rtol = tolerances(encoding)
@@ -146,18 +180,16 @@ def recolored(rc):
         .astype(np.float64)
 
 
-@pytest.mark.parametrize("encoding", ENCODINGS)
-def test_a_layered_store_opened_recolours_with_the_layered_method(filters, tmp_path, encoding):
-    _, r, _ = filters
-    path = tmp_path / ("py-%s.raf" % encoding)
-    e = python_store(path, r, encoding)
-    reader, img = reader_image(path)
+def check_reader_and_recolour(img, reader, e, encoding, names):
+    """The reader's output ``img`` of store entry ``e`` holds the layers as the filter outputs
+    them, equal to raf.open's decoding, and RAF Recolor 'layered' and 'auto' on ``reader``
+    equal raf.reconstruct(..., method='layered'). Returns (that image, its colours, factors)."""
     w, h, _ = img.GetDimensions()
     pd = img.GetPointData()
     # the layers as the filter outputs them, equal to raf.open's decoding
     atol = 0.0 if encoding in ("float32", "png16", "png8") else 2e-7
     for l, layer in enumerate(e.layers):
-        for n in NAMES:
+        for n in names:
             a = pd.GetArray("layer_%02d_%s" % (l, n))
             assert a is not None, (l, n)
             got = vtk_to_numpy(a).reshape(h, w, -1)[::-1]
@@ -183,8 +215,65 @@ def test_a_layered_store_opened_recolours_with_the_layered_method(filters, tmp_p
         err = np.abs(got - want).max()
         assert err <= tol, "%s %s: %.3g > %.3g" % (encoding, method, err, tol)
         simple.Delete(rc)
+    return want, tf, factors
+
+
+@pytest.mark.parametrize("encoding", ENCODINGS)
+def test_a_layered_store_opened_recolours_with_the_layered_method(filters, tmp_path, encoding):
+    _, r, _ = filters
+    path = tmp_path / ("py-%s.raf" % encoding)
+    e = python_store(path, r, encoding)
+    reader, img = reader_image(path)
+    want, tf, factors = check_reader_and_recolour(img, reader, e, encoding, NAMES)
     single = raf.reconstruct(e, tf, opacity_scale=factors, method="consistent")
     assert np.abs(want - single).max() > 1e-3, "the layers made no difference to the model"
+    simple.Delete(reader)
+
+
+@pytest.fixture(scope="module")
+def filter_without_channels():
+    """The filter with 4 depth layers and no depth channels (what the generator computes by
+    default, so what png-light and png-depth code themselves)."""
+    src, f = make_filter(LAYERS, ComputeDepthMoment=0, ComputeOpticalDepth=0)
+    r = pvsupport.fetch_result(f)
+    assert len(r["layers"]) == LAYERS and "optical_depth" not in r
+    yield f, r
+    for p in (f, src):
+        simple.Delete(p)
+
+
+@pytest.mark.parametrize("encoding", LIGHT_AND_DEPTH)
+def test_light_and_depth_codes_in_every_layer(filter_without_channels, tmp_path, encoding):
+    """Without depth channels RAFStoreWriter stores every layer's F and T in png-light's or
+    png-depth's own codes (each layer an attenuation function), in the layer's own planes:
+    within the encoding's bound of the filter's layers (composed: of the filter's layers
+    composed), equal to the Python writer's store within one code; RAFStoreReader gives them
+    back as raf.open decodes them and RAF Recolor 'layered' and 'auto' equal raf.reconstruct."""
+    f, r = filter_without_channels
+    names = ("attenuation", "transmittance")
+    path = tmp_path / "cpp.raf"
+    write_with_plugin(f, path, encoding)
+    e = raf.open(path).single()
+    assert e.encoding == encoding and e.depth_layers == LAYERS and tuple(e.channels) == ()
+    for l, records in enumerate(e.meta["depth_layers"]["arrays"]):
+        assert sorted(records) == list(names), records
+        assert {layer_bounds.record_encoding(x) for x in records.values()} == {encoding}, records
+        assert all(n.startswith("layer_%02d/" % l) for n in records["attenuation"]["files"])
+        if encoding == "png-depth":  # T has no plane: the layer's own F planes
+            assert records["transmittance"]["files"] == records["attenuation"]["files"]
+        else:
+            assert records["attenuation"]["transmittance"].startswith("layer_%02d/" % l)
+    truth = python_store(tmp_path / "f32.raf", r, "float32", names)
+    worst = layer_bounds.check_layers(e, truth, "C++ " + encoding)
+    assert max(worst.values()) > 0, worst
+    py = python_store(tmp_path / "py.raf", r, encoding, names)
+    atol, rtol = tolerances(encoding, channels=False)
+    for l, (a, b) in enumerate(zip(e.layers, py.layers)):
+        for n in names:
+            np.testing.assert_allclose(getattr(a, n), getattr(b, n), atol=atol, rtol=rtol,
+                                       err_msg="%s layer %d %s" % (encoding, l, n))
+    reader, img = reader_image(path)
+    check_reader_and_recolour(img, reader, e, encoding, names)
     simple.Delete(reader)
 
 

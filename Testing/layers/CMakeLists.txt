@@ -1,6 +1,6 @@
 # Depth layers from the renderer end to end (issue 14): raf_generate.py --depth-layers under
-# mpiexec with 1, 2, 3, 4 and 8 processes against the serial unlayered store, in every encoding,
-# and 'layered' picked by 'auto'. pytest run by Debian's Python, starting pvbatch and mpiexec.
+# mpiexec with 1, 2, 3, 4, 5, 6 and 8 processes against the serial unlayered store, in every
+# encoding (each held to its documented bound, layer_bounds.py), and 'layered' picked by 'auto'. pytest run by Debian's Python, starting pvbatch and mpiexec.
 add_test(NAME layers.generate
   COMMAND "${RAF_PYTHON}" -m pytest -q -rs -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_layers_generate.py")
