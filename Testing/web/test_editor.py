@@ -16,6 +16,7 @@ import pytest
 
 import webstore
 from webtest import ROOT, max_diff, output_dir, raf, read_rgba, reference, run_scenario, serve
+from raf.writer.cinema import HEADER  # noqa: E402  (the package webtest puts on the path)
 
 TOLERANCE = 1  # of 255
 W, H, BINS = 48, 32, 12
@@ -118,10 +119,13 @@ def test_view_angles_from_cameras_and_from_the_cinema_index(tmp_path, out):
         report = run_scenario(url, steps, out / "views")
     labels = report["steps"][-1]["viewer"]["views"]
     assert labels == ["view 0 (φ 0°, θ 0°)", "view 1 (φ 90°, θ 0°)", "view 2 (φ 200°, θ 30°)"], labels
-    # a Cinema index with phi / theta columns is used as it is
+    # a Cinema index with phi / theta columns is used as it is: the writer's own index (it has
+    # those columns already), with only their values changed
     path = store.path / "data.csv"
-    rows = list(csv.DictReader(path.open()))
-    fields = list(rows[0].keys()) + ["phi", "theta"]
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        fields, rows = list(reader.fieldnames), list(reader)
+    assert fields == HEADER, fields
     for r, (phi, theta) in zip(rows, [(10, -5), (130, 0), (250, 45)]):
         r["phi"], r["theta"] = phi, theta
     with path.open("w", newline="") as f:

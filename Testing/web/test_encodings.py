@@ -102,13 +102,26 @@ def test_light_and_depth_stores_without_channels_like_python(tmp_path, out, enco
 
 @pytest.mark.parametrize("encoding,channels", [("float32", True), ("png16", True),
                                                ("png16-log", True), ("png8", False),
-                                               ("kde", True), ("png-light", False),
+                                               ("kde", True), ("gmm", True),
+                                               ("gmm-fixed", False), ("png-light", False),
                                                ("png-depth", False)])
 def test_layered_stores_like_python(tmp_path, out, encoding, channels):
+    """Every encoding's layers in the page (the models gmm, gmm-fixed and kde too: each layer
+    has its own fit, decoded by the page's workers from its own planes), with and without
+    depth channels, against raf.reconstruct with the methods layers, auto, consistent and
+    layered."""
     store = webstore.write(tmp_path / "layered.raf", width=W, height=H, bins=BINS,
                            encoding=encoding, layers=3, channels=channels)
     entry = store.entry(time_step=0, view=0)
     assert entry.depth_layers == 3
+    layer_records = entry.meta["depth_layers"]["arrays"]
+    # png-light and png-depth keep their own codes without depth channels, png16-log with them
+    own = "png16-log" if channels and encoding in ("png-light", "png-depth") else encoding
+    assert [r["attenuation"].get("encoding", "float32") for r in layer_records] == [own] * 3, \
+        layer_records
+    # the layers' planes are their own (layer_NN/...), not the entry's
+    for l, r in enumerate(layer_records):
+        assert all(f.startswith("layer_%02d/" % l) for f in _record_files(r["attenuation"])), r
     s = factors(BINS)
     methods = ["layers", "auto"] + (["consistent"] if channels else []) + ["layered"]
     prefix = "layered_%s" % encoding
@@ -124,6 +137,19 @@ def test_layered_stores_like_python(tmp_path, out, encoding, channels):
     assert max_diff(got["auto"], got["layered"]) == 0
     assert max_diff(got["layered"], got["layers"]) > 3 * TOLERANCE
     assert "layered" in state["method"], state["method"]
+
+
+def _record_files(record):
+    """Every file name a payload record names (plane sets, a gmm count image, float32 file)."""
+    out = []
+    for key, value in record.items():
+        if key in ("file", "count", "transmittance") and isinstance(value, str):
+            out.append(value)
+        elif key == "files":
+            out.extend(value)
+        elif isinstance(value, dict):
+            out.extend(_record_files(value))
+    return out
 
 
 #: Opacity factor sets for the spread model: all bins halved and doubled, the graded set of the
