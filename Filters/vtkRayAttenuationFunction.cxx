@@ -1316,9 +1316,13 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
   {
     std::fill(this->LastSamplingDimensions, this->LastSamplingDimensions + 3, 0);
     // The whole extent: what the pipeline announces for image data, else the extent of all
-    // the pieces of all processes.
-    int lo[3] = { std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::max() };
-    int hi[3] = { std::numeric_limits<int>::min(), std::numeric_limits<int>::min(), std::numeric_limits<int>::min() };
+    // the pieces of all processes. Agreed over the processes: one with no data may announce
+    // none (or its empty piece's), and must still render the others' volume with them.
+    // lo/hi: the pieces' [0..2] and the announced whole extents' [3..5].
+    const int none[2] = { std::numeric_limits<int>::max(), std::numeric_limits<int>::min() };
+    int lo[6], hi[6];
+    std::fill(lo, lo + 6, none[0]);
+    std::fill(hi, hi + 6, none[1]);
     for (const auto& p : pieces)
     {
       if (p->GetNumberOfPoints() > 0)
@@ -1331,23 +1335,30 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
         }
       }
     }
-    if (comm != MPI_COMM_NULL)
-    {
-      int glo[3], ghi[3];
-      MPI_Allreduce(lo, glo, 3, MPI_INT, MPI_MIN, comm);
-      MPI_Allreduce(hi, ghi, 3, MPI_INT, MPI_MAX, comm);
-      std::copy(glo, glo + 3, lo);
-      std::copy(ghi, ghi + 3, hi);
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      whole[2 * a] = lo[a];
-      whole[2 * a + 1] = hi[a];
-    }
     if (vtkImageData::SafeDownCast(input) && inInfo &&
       inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
     {
-      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+      int announced[6];
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), announced);
+      if (announced[0] <= announced[1] && announced[2] <= announced[3] && announced[4] <= announced[5])
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          lo[3 + a] = announced[2 * a];
+          hi[3 + a] = announced[2 * a + 1];
+        }
+      }
+    }
+    if (comm != MPI_COMM_NULL)
+    {
+      MPI_Allreduce(MPI_IN_PLACE, lo, 6, MPI_INT, MPI_MIN, comm);
+      MPI_Allreduce(MPI_IN_PLACE, hi, 6, MPI_INT, MPI_MAX, comm);
+    }
+    const int from = lo[3] <= hi[3] ? 3 : 0; // announced by some process, or the pieces'
+    for (int a = 0; a < 3; ++a)
+    {
+      whole[2 * a] = lo[from + a];
+      whole[2 * a + 1] = hi[from + a];
     }
   }
   if (!problem.empty())

@@ -615,6 +615,11 @@ class Pipeline:
         if has_points:
             if name is None:
                 error = "channel %r has no point arrays" % self.config.channel
+            elif name not in arrays and image is not None and leaf.GetCellData().GetArray(name):
+                # Image data is sampled as it is (only other datasets are resampled, which
+                # turns cell arrays into point arrays): a cell-centred field cannot be used.
+                error = ("channel %r: array %r is cell data; the RAF samples point data (hand "
+                         "the channel a point array)" % (self.config.channel, name))
             elif name not in arrays:
                 error = ("channel %r has no point array %r (point arrays: %s)"
                          % (self.config.channel, name, ", ".join(arrays) or "none"))
@@ -642,6 +647,8 @@ class Pipeline:
                       % (self.config.channel, data.GetClassName())}
         if source is not None and name in by_name:
             source["dtype"] = np.dtype(get_numpy_array_type(by_name[name].GetDataType())).name
+        if not has_points:
+            source = None  # a process without data describes nothing (:meth:`_agree`)
         return (name if has_points else (name if name in arrays else None)), error, source
 
     def _communicator(self):
@@ -660,19 +667,22 @@ class Pipeline:
                 self._comm = False
         return self._comm or None
 
-    def _agree(self, name, error):
-        """Every process learns every process's array choice and error; all raise alike."""
+    def _agree(self, name, error, source):
+        """Every process learns every process's array choice, error and source description;
+        all raise alike. Returns the source of the first process holding data (process 0,
+        which writes the entries, may hold none)."""
         comm = self._communicator()
-        triples = (comm.allgather((name, error, self._part)) if comm is not None
-                   else [(name, error, self._part)])
-        message = compose_errors([(e, part) for _, e, part in triples])
+        mine = (name, error, self._part, source)
+        quads = comm.allgather(mine) if comm is not None else [mine]
+        message = compose_errors([(e, part) for _, e, part, _ in quads])
         if message:
             raise _error(message)
-        names = [n for n, _, _ in triples if n is not None]
+        names = [n for n, _, _, _ in quads if n is not None]
         if self.array is None and names:
             self.array = names[0]
         if self.array is None:
             raise _error("channel %r has no point arrays" % self.config.channel)
+        return next((s for _, _, _, s in quads if s is not None), None)
 
     def _update(self, time_value):
         """Run the filter (collective) and agree on its outcome over the processes: all raise
@@ -784,7 +794,7 @@ class Pipeline:
         if self.filter is None:
             self.setup()
         name, error, source = self._local_description(time_value)
-        self._agree(name, error)
+        source = self._agree(name, error, source)
         settings = c.view_settings(self.array)
         figures = dict(exchange=0.0, sampling=0.0, compositing=0.0, gather=0.0, write=0.0,
                        bytes=0, views=len(settings))

@@ -6,8 +6,9 @@ add_test(NAME catalyst.decompositions
           "${CMAKE_CURRENT_SOURCE_DIR}/test_decompositions.py")
 set_tests_properties(catalyst.decompositions PROPERTIES ENVIRONMENT "${RAF_TEST_ENV}" TIMEOUT 1200)
 
-# Legacy Catalyst adaptors in the style of ParaView's examples (v1 script loader), each passing
-# a different decomposition: overlapping image slabs, unstructured grids, several image blocks.
+# Legacy Catalyst adaptors in the style of ParaView's examples (the v1, v2 and version-detecting
+# script loaders), each passing a different decomposition: image slabs overlapping by one to
+# three cells, unstructured grids, several image blocks (multiblock, partitioned), bad inputs.
 add_executable(raf_legacy_adaptor legacy_adaptor.cxx)
 target_link_libraries(raf_legacy_adaptor PRIVATE
   ParaView::Catalyst ParaView::PythonCatalyst VTK::CommonCore VTK::CommonDataModel MPI::MPI_CXX)

@@ -459,21 +459,17 @@ def test_find_package_raf_from_another_project(tmp_path):
     run([MPIEXEC, "-np", 2, "--oversubscribe", build / "consumer", out])
     got = entries(out)
     assert sorted(got) == [(0, 0)] and got[(0, 0)].attenuation.shape == (24, 24, 8)
-    # A rank without data (empty extent, no arrays): the same image as without it.
-    empty = tmp_path / "empty_native.raf"
-    run([MPIEXEC, "-np", 3, "--oversubscribe", build / "consumer", empty, "native", "empty-last"])
-    a = entries(empty)[(0, 0)]
-    assert_entries_equal(a, got[(0, 0)], where="empty rank vs 2 full ranks")
-    # The Catalyst path with an empty rank: the VTK filter (Filters/) leaves an empty piece's
-    # whole extent unset and refuses; expected to fail cleanly (no hang) until that is fixed.
-    cat = tmp_path / "empty_catalyst.raf"
-    p = run([MPIEXEC, "-np", 3, "--oversubscribe", build / "consumer", cat, "catalyst",
-             "empty-last"], check=False, timeout=180)
-    if p.returncode != 0 and "needs at least 2 points per axis" in p.stderr:
-        pytest.xfail("vtkRayAttenuationFunction refuses a rank without data (whole extent of "
-                     "an empty piece not set): %s" % p.stderr.splitlines()[-1])
-    assert p.returncode == 0, p.stderr
-    assert_entries_equal(a, entries(cat)[(0, 0)], where="empty rank, both paths")  # 3 ranks
+    # A rank without data (empty extent, no arrays), the last or rank 0 (which writes the
+    # store), on both paths: the same image as the 2 full ranks make.
+    for where in ("empty-last", "empty-first"):
+        for mode in ("native", "catalyst"):
+            store = tmp_path / ("%s_%s.raf" % (where, mode))
+            run([MPIEXEC, "-np", 3, "--oversubscribe", build / "consumer", store, mode, where],
+                timeout=180)
+            e = entries(store)[(0, 0)]
+            assert_entries_equal(e, got[(0, 0)], where="%s, %s path, vs 2 full ranks" % (where, mode))
+            assert e.meta["compositing"]["processes"] == 3
+            assert e.meta["source"] == got[(0, 0)].meta["source"], (where, mode)
 
 
 def test_insitu_demo_script(tmp_path):

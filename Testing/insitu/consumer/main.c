@@ -1,7 +1,8 @@
 /* A minimal simulation using RAF::insitu through find_package(RAF): a 12^3 field split along z,
  * blocks without shared points, one triggered step into the store named by argv[1].
- *     consumer STORE [native|catalyst] [empty-last]
- * With "empty-last" the last rank holds no data (empty extent, no arrays). */
+ *     consumer STORE [native|catalyst] [empty-last|empty-first]
+ * With "empty-last" the last rank holds no data (empty extent, no arrays); with "empty-first"
+ * rank 0 (the one writing the store) holds none. */
 #include <string.h>
 #include <raf_insitu.h>
 
@@ -11,7 +12,7 @@
 
 int main(int argc, char** argv)
 {
-  int rank, size, i, j, k, rc, z0, z1, parts, empty;
+  int rank, size, i, j, k, rc, z0, z1, parts, empty, none, part;
   char config[4096];
   double* v;
   raf_insitu_block b;
@@ -19,7 +20,9 @@ int main(int argc, char** argv)
   MPI_Init(&argc, &argv);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  empty = argc > 3 && !strcmp(argv[3], "empty-last") && size > 1;
+  empty = argc > 3 && (!strcmp(argv[3], "empty-last") || !strcmp(argv[3], "empty-first")) &&
+    size > 1;
+  none = !empty ? -1 : (!strcmp(argv[3], "empty-last") ? size - 1 : 0); /* the empty rank */
   snprintf(config, sizeof(config),
     "{\"mode\": \"%s\", \"output\": \"%s\", \"size\": [24, 24], \"bins\": 8, "
     "\"overwrite\": true, \"report\": false}", argc > 2 ? argv[2] : "native",
@@ -31,9 +34,10 @@ int main(int argc, char** argv)
     MPI_Abort(MPI_COMM_WORLD, 1);
   }
   parts = empty ? size - 1 : size;
-  z0 = rank * 12 / parts;
-  z1 = (rank + 1) * 12 / parts - 1;
-  if (rank >= parts)
+  part = none >= 0 && rank > none ? rank - 1 : rank;
+  z0 = part * 12 / parts;
+  z1 = (part + 1) * 12 / parts - 1;
+  if (rank == none)
   {
     z0 = 0;
     z1 = -1;
@@ -53,8 +57,8 @@ int main(int argc, char** argv)
   a.components = 1;
   a.data = v;
   a.num_tuples = 144 * (int64_t)(z1 - z0 + 1);
-  b.num_arrays = rank >= parts ? 0 : 1;
-  b.arrays = rank >= parts ? NULL : &a;
+  b.num_arrays = rank == none ? 0 : 1;
+  b.arrays = rank == none ? NULL : &a;
   rc = raf_insitu_execute(0, 0.0, &b);
   if (rc)
     fprintf(stderr, "consumer: %s\n", raf_insitu_last_error());
