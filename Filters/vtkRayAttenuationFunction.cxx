@@ -1316,13 +1316,15 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
   {
     std::fill(this->LastSamplingDimensions, this->LastSamplingDimensions + 3, 0);
     // The whole extent: what the pipeline announces for image data, else the extent of all
-    // the pieces of all processes. Agreed over the processes: one with no data may announce
-    // none (or its empty piece's), and must still render the others' volume with them.
+    // the pieces of all processes. A process whose pipeline announces none (a rank with no
+    // data, whose empty image announces its own empty extent) takes what the others announce:
+    // it must still render their volume with them. Announced extents that differ stay as
+    // they are (the computation refuses them: whole-extent disagreement).
     // lo/hi: the pieces' [0..2] and the announced whole extents' [3..5].
-    const int none[2] = { std::numeric_limits<int>::max(), std::numeric_limits<int>::min() };
     int lo[6], hi[6];
-    std::fill(lo, lo + 6, none[0]);
-    std::fill(hi, hi + 6, none[1]);
+    std::fill(lo, lo + 6, std::numeric_limits<int>::max());
+    std::fill(hi, hi + 6, std::numeric_limits<int>::min());
+    bool announces = false;
     for (const auto& p : pieces)
     {
       if (p->GetNumberOfPoints() > 0)
@@ -1340,7 +1342,9 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
     {
       int announced[6];
       inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), announced);
-      if (announced[0] <= announced[1] && announced[2] <= announced[3] && announced[4] <= announced[5])
+      announces = announced[0] <= announced[1] && announced[2] <= announced[3] &&
+        announced[4] <= announced[5];
+      if (announces)
       {
         for (int a = 0; a < 3; ++a)
         {
@@ -1354,11 +1358,18 @@ void vtkRayAttenuationFunction::CollectPieces(vtkDataObject* input, vtkInformati
       MPI_Allreduce(MPI_IN_PLACE, lo, 6, MPI_INT, MPI_MIN, comm);
       MPI_Allreduce(MPI_IN_PLACE, hi, 6, MPI_INT, MPI_MAX, comm);
     }
-    const int from = lo[3] <= hi[3] ? 3 : 0; // announced by some process, or the pieces'
-    for (int a = 0; a < 3; ++a)
+    if (announces)
     {
-      whole[2 * a] = lo[from + a];
-      whole[2 * a + 1] = hi[from + a];
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    }
+    else
+    {
+      const int from = lo[3] <= hi[3] ? 3 : 0; // announced by another process, or the pieces'
+      for (int a = 0; a < 3; ++a)
+      {
+        whole[2 * a] = lo[from + a];
+        whole[2 * a + 1] = hi[from + a];
+      }
     }
   }
   if (!problem.empty())
