@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT / "Python"))
 sys.path.insert(0, str(ROOT / "Testing"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import layer_bounds  # noqa: E402
+from store_records import record_files  # noqa: E402
 import raf  # noqa: E402
 import volumes  # noqa: E402
 from raf import depthlayers, modulation  # noqa: E402
@@ -127,19 +128,6 @@ def test_layers_on_processes_equal_the_serial_layers(serial, processes, tmp_path
 def entry_and_layer_records(entry):
     """The array records of the entry and of each of its layers."""
     return [entry.meta["arrays"]] + list(entry.meta["depth_layers"]["arrays"])
-
-
-def record_files(record):
-    """Every file name an array record names (plane sets, a model's count image, float32)."""
-    out = []
-    for key, value in record.items():
-        if key in ("file", "count", "transmittance") and isinstance(value, str):
-            out.append(value)
-        elif key == "files":
-            out.extend(value)
-        elif isinstance(value, dict):
-            out.extend(record_files(value))
-    return out
 
 
 def check_lossy_layers(layered, f32_layered, encoding):

@@ -19,17 +19,23 @@ def entry(rng, height, width, bins, channels):
     return arrays
 
 
-@pytest.mark.parametrize("encoding", encodings.ENCODINGS)
-@pytest.mark.parametrize("channels", [False, True])
-def test_estimate_bounds_the_written_payloads(tmp_path, encoding, channels):
-    height, width, bins = 23, 37, 5
-    arrays = entry(np.random.default_rng(3), height, width, bins, channels)
+def written_and_bound(tmp_path, encoding, seed, height, width, bins, channels):
+    """The payload bytes of a random entry written in ``encoding``, and the size module's bound
+    for it."""
+    arrays = entry(np.random.default_rng(seed), height, width, bins, channels)
     store = raf.write_store(tmp_path / "s.raf", dict(time_step=0, time=0.0, view=0,
                                                      meta={"range": [0, 1]}, **arrays),
                             encoding=encoding)
     written = sum(store.single().payload_bytes().values())
     params = encodings.check_params(encoding, None, bins, "test")
-    bound = sizes.entry_bound(encoding, params, width, height, bins, 2 if channels else 0)
+    return written, sizes.entry_bound(encoding, params, width, height, bins, 2 if channels else 0)
+
+
+@pytest.mark.parametrize("encoding", encodings.ENCODINGS)
+@pytest.mark.parametrize("channels", [False, True])
+def test_estimate_bounds_the_written_payloads(tmp_path, encoding, channels):
+    height, width, bins = 23, 37, 5
+    written, bound = written_and_bound(tmp_path, encoding, 3, height, width, bins, channels)
     if encoding == "float32":
         assert bound == written == 4 * height * width * (bins * (3 if channels else 1) + 1)
     else:
@@ -62,12 +68,5 @@ def test_bound_holds_for_incompressible_planes_at_full_size(tmp_path, encoding):
     """Random codes do not compress, so deflate's growth over the raw samples shows: at 512^2
     it exceeded a bound of 5 bytes a 16 KiB block; zlib's own bound holds. (F random, each bin
     below 1/bins, so F + T = 1 and png-depth codes it, not its png-light fallback.)"""
-    height = width = 512
-    bins = 2
-    arrays = entry(np.random.default_rng(5), height, width, bins, False)
-    store = raf.write_store(tmp_path / "s.raf", dict(time_step=0, time=0.0, view=0,
-                                                     meta={"range": [0, 1]}, **arrays),
-                            encoding=encoding)
-    written = sum(store.single().payload_bytes().values())
-    params = encodings.check_params(encoding, None, bins, "test")
-    assert written <= sizes.entry_bound(encoding, params, width, height, bins)
+    written, bound = written_and_bound(tmp_path, encoding, 5, 512, 512, 2, False)
+    assert written <= bound

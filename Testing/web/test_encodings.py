@@ -10,6 +10,8 @@ factors and method: the two read the same codes and differ only by float32 again
 arithmetic, so one level of 8-bit rounding is all that may separate them.
 """
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -17,6 +19,9 @@ import webstore
 from webtest import ROOT, hex_color, max_diff, output_dir, read_rgba, reference, run_scenario, serve
 
 import raf  # noqa: E402  (the package webtest puts on the path)
+
+sys.path.insert(0, str(ROOT / "Testing"))
+from store_records import record_files  # noqa: E402
 
 TOLERANCE = 1  # of 255
 W, H, BINS = 48, 32, 12
@@ -121,7 +126,7 @@ def test_layered_stores_like_python(tmp_path, out, encoding, channels):
         layer_records
     # the layers' planes are their own (layer_NN/...), not the entry's
     for l, r in enumerate(layer_records):
-        assert all(f.startswith("layer_%02d/" % l) for f in _record_files(r["attenuation"])), r
+        assert all(f.startswith("layer_%02d/" % l) for f in record_files(r["attenuation"])), r
     s = factors(BINS)
     methods = ["layers", "auto"] + (["consistent"] if channels else []) + ["layered"]
     prefix = "layered_%s" % encoding
@@ -137,19 +142,6 @@ def test_layered_stores_like_python(tmp_path, out, encoding, channels):
     assert max_diff(got["auto"], got["layered"]) == 0
     assert max_diff(got["layered"], got["layers"]) > 3 * TOLERANCE
     assert "layered" in state["method"], state["method"]
-
-
-def _record_files(record):
-    """Every file name a payload record names (plane sets, a gmm count image, float32 file)."""
-    out = []
-    for key, value in record.items():
-        if key in ("file", "count", "transmittance") and isinstance(value, str):
-            out.append(value)
-        elif key == "files":
-            out.extend(value)
-        elif isinstance(value, dict):
-            out.extend(_record_files(value))
-    return out
 
 
 #: Opacity factor sets for the spread model: all bins halved and doubled, the graded set of the
