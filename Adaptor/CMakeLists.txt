@@ -35,14 +35,22 @@ target_link_libraries(raf_insitu
 # The static core libraries stay inside: their symbols are not exported, so that the library
 # does not clash with the RAF plugin (which holds its own copy) in a Catalyst process.
 target_link_options(raf_insitu PRIVATE "LINKER:--exclude-libs,ALL")
-# Where an installation's pipeline script is, from the folder of the installed library: relative
-# (libdir may be lib, lib64 or lib/x86_64-linux-gnu), so that a moved installation finds it.
-if (IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}")
-  set(RAF_INSITU_SCRIPT_FROM_LIBDIR "${CMAKE_INSTALL_FULL_DATADIR}/raf/catalyst")
-else ()
-  file(RELATIVE_PATH RAF_INSITU_SCRIPT_FROM_LIBDIR "/prefix/${CMAKE_INSTALL_LIBDIR}"
-       "/prefix/${CMAKE_INSTALL_DATADIR}/raf/catalyst")
-endif ()
+# raf_install_relative(OUT FROM TO TO_ABSOLUTE): the path of the installed TO seen from the
+# installed folder FROM (both relative to the prefix), so that a moved installation still finds
+# it; TO_ABSOLUTE when either was configured as an absolute path.
+function(raf_install_relative out from to to_absolute)
+  if (IS_ABSOLUTE "${from}" OR IS_ABSOLUTE "${to}")
+    set(${out} "${to_absolute}" PARENT_SCOPE)
+  else ()
+    file(RELATIVE_PATH rel "/prefix/${from}" "/prefix/${to}")
+    set(${out} "${rel}" PARENT_SCOPE)
+  endif ()
+endfunction()
+
+# Where an installation's pipeline script is, from the folder of the installed library (libdir
+# may be lib, lib64 or lib/x86_64-linux-gnu).
+raf_install_relative(RAF_INSITU_SCRIPT_FROM_LIBDIR "${CMAKE_INSTALL_LIBDIR}"
+  "${CMAKE_INSTALL_DATADIR}/raf/catalyst" "${CMAKE_INSTALL_FULL_DATADIR}/raf/catalyst")
 target_compile_definitions(raf_insitu PRIVATE
   RAF_INSITU_VERSION="${PROJECT_VERSION}"
   RAF_INSITU_SOURCE_SCRIPT="${PROJECT_SOURCE_DIR}/Python/catalyst/raf_pipeline.py"
@@ -98,15 +106,11 @@ install(FILES
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/Python/raf" DESTINATION "${RAF_PYTHON_INSTALL_DIR}"
   FILES_MATCHING PATTERN "*.py" PATTERN "*.json"
   PATTERN "__pycache__" EXCLUDE)
-# Relative when both folders are (the usual case), so that a moved installation still works;
-# the plugin's folder is the one paraview_plugin_build installs it to (the top CMakeLists.txt).
-set(RAF_PLUGIN_INSTALL_FILE "${CMAKE_INSTALL_LIBDIR}/paraview-plugins/RAF/RAF.so")
-if (IS_ABSOLUTE "${RAF_PYTHON_INSTALL_DIR}" OR IS_ABSOLUTE "${RAF_PLUGIN_INSTALL_FILE}")
-  set(RAF_INSTALLED_PLUGIN "${CMAKE_INSTALL_FULL_LIBDIR}/paraview-plugins/RAF/RAF.so")
-else ()
-  file(RELATIVE_PATH RAF_INSTALLED_PLUGIN "/prefix/${RAF_PYTHON_INSTALL_DIR}/raf"
-       "/prefix/${RAF_PLUGIN_INSTALL_FILE}")
-endif ()
+# The plugin seen from the installed package; its folder is the one paraview_plugin_build
+# installs it to (the top CMakeLists.txt).
+raf_install_relative(RAF_INSTALLED_PLUGIN "${RAF_PYTHON_INSTALL_DIR}/raf"
+  "${CMAKE_INSTALL_LIBDIR}/paraview-plugins/RAF/RAF.so"
+  "${CMAKE_INSTALL_FULL_LIBDIR}/paraview-plugins/RAF/RAF.so")
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/install_layout.json"
   "{\"plugin\": \"${RAF_INSTALLED_PLUGIN}\"}\n")
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/install_layout.json"
