@@ -180,6 +180,23 @@ def recolored(rc):
         .astype(np.float64)
 
 
+def colour_maps(entry):
+    """One colour map on both sides, over the entry's range: ParaView's lookup table and raf's
+    transfer function (a named preset's table and raf's differ by ~1e-3)."""
+    s0, s1 = entry.range
+    points = [(s0, 0.1, 0.0, 0.6), (0.5 * (s0 + s1), 0.9, 0.7, 0.1), (s1, 0.8, 0.0, 0.1)]
+    lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
+    tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
+    return lut, tf
+
+
+def recolour_by_factors(reader, lut, factors, method):
+    """The RayAttenuationRecolor filter on the reader, per-bin opacity factors, ``method``."""
+    return NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
+                                       OpacityModulation="Per-bin factors",
+                                       BinOpacityScales=list(factors), Method=method)
+
+
 def check_reader_and_recolour(img, reader, e, encoding, names):
     """The reader's output ``img`` of store entry ``e`` holds the layers as the filter outputs
     them, equal to raf.open's decoding, and RAF Recolor 'layered' and 'auto' on ``reader``
@@ -199,18 +216,12 @@ def check_reader_and_recolour(img, reader, e, encoding, names):
     bounds = vtk_to_numpy(img.GetFieldData().GetArray("raf_layer_boundaries")).tolist()
     assert bounds == e.layer_boundaries
     factors = np.linspace(2.5, 0.2, BINS)
-    # one colour map on both sides (a named preset's table and raf's differ by ~1e-3)
-    s0, s1 = e.range
-    points = [(s0, 0.1, 0.0, 0.6), (0.5 * (s0 + s1), 0.9, 0.7, 0.1), (s1, 0.8, 0.0, 0.1)]
-    lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
-    tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
+    lut, tf = colour_maps(e)
     want = raf.reconstruct(e, tf, opacity_scale=factors, method="layered")
     # the reader decodes the floats raf.open does (within 2e-7 for the fits): far inside 1/255
     tol = 1e-5
     for method in ("layered", "auto"):
-        rc = NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
-                                         OpacityModulation="Per-bin factors",
-                                         BinOpacityScales=list(factors), Method=method)
+        rc = recolour_by_factors(reader, lut, factors, method)
         got = recolored(rc)
         err = np.abs(got - want).max()
         assert err <= tol, "%s %s: %.3g > %.3g" % (encoding, method, err, tol)
@@ -382,10 +393,7 @@ def test_a_store_with_the_moments_recolours_with_the_spread_model(tmp_path, enco
     assert "optical_depth_moments" in e.channels and e.depth_layers == LAYERS
     assert modulation.uses_spread(modulation.channels_of(e))
     factors = np.linspace(2.5, 0.2, BINS)
-    s0, s1 = e.range
-    points = [(s0, 0.1, 0.0, 0.6), (0.5 * (s0 + s1), 0.9, 0.7, 0.1), (s1, 0.8, 0.0, 0.1)]
-    lut = sm.rendering.PVLookupTable(ColorSpace="RGB", RGBPoints=[v for p in points for v in p])
-    tf = raf.TransferFunction(name="rgb", color_space="RGB", data_units=True, rgb_points=points)
+    lut, tf = colour_maps(e)
     want = raf.reconstruct(e, tf, opacity_scale=factors, method="layered")
     want8 = np.round(np.clip(want, 0.0, 1.0) * 255.0)
     plain = store(tmp_path / ("plain-%s.raf" % encoding), NAMES)
@@ -396,9 +404,7 @@ def test_a_store_with_the_moments_recolours_with_the_spread_model(tmp_path, enco
     for n in MOMENTS[1:]:
         assert pd.GetArray("layer_%02d_%s" % (LAYERS - 1, n)) is not None, n
     for method in ("layered", "auto"):
-        rc = NS["RayAttenuationRecolor"](Input=reader, LookupTable=lut,
-                                         OpacityModulation="Per-bin factors",
-                                         BinOpacityScales=list(factors), Method=method)
+        rc = recolour_by_factors(reader, lut, factors, method)
         got = recolored(rc)
         err = np.abs(got - want).max()
         assert err <= 1e-6, "%s %s: %.3g > 1e-6" % (encoding, method, err)
